@@ -9,6 +9,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/MotorState.msg"
   "msg/CableTension.msg"
   "msg/MantleState.msg"
+  "msg/AttachmentState.msg"
   DEPENDENCIES std_msgs
 )
 

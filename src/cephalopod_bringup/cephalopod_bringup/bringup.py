@@ -1,9 +1,12 @@
 """``bringup``: simulator, driver and logger as separate processes, one run, one summary.
 
-Starts the three nodes with one configuration, waits until they talk, applies
-the voltage (constant or a schedule) on ``motor/voltage_cmd``, runs for the
-configured simulated or wall time, stops everything (SIGINT, then SIGTERM,
-then SIGKILL: no orphans) and prints a summary of the steady regime.
+Starts the nodes of one configuration, waits until the loop runs in lockstep,
+applies the voltage (constant or a schedule, in simulated time) on
+``motor/voltage_cmd``, runs for the configured simulated (or wall) time,
+stops everything (SIGINT, then SIGTERM, then SIGKILL: no orphans) and prints
+a summary of the steady regime. The run is measured in the simulator's time,
+from the stamps of the messages it receives; the summary also gives the
+achieved real-time factor and whether the lockstep held.
 """
 from __future__ import annotations
 
@@ -15,75 +18,89 @@ from datetime import datetime
 from pathlib import Path
 
 import rclpy
+from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_msgs.msg import MantleState, MotorState
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.parameter import Parameter
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.executors import ExternalShutdownException
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 
 from cephalopod_bringup.config import ConfigError, RunConfig, load_run_config
 from cephalopod_bringup.processes import ProcessGroup
-from cephalopod_bringup.summary import RunTrace, format_summary, summarize
+from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize
 
 START_TIMEOUT_S = 60.0
 
 
-def ros_args(namespace: str, parameters: dict, use_sim_time: bool) -> list[str]:
+def ros_args(namespace: str, parameters: dict) -> list[str]:
     """``--ros-args`` for a node under ``namespace`` with ``-p name:=value`` parameters."""
     args = ["--ros-args", "-r", f"__ns:={namespace}"]
-    if use_sim_time:
-        args += ["-p", "use_sim_time:=true"]
     for name, value in parameters.items():
         text = str(value).lower() if isinstance(value, bool) else str(value)
         args += ["-p", f"{name}:={text}"]
     return args
 
 
-def start_nodes(config: RunConfig, group: ProcessGroup, bag_dir: Path | None) -> None:
-    """Start logger (first, so that it hears everything), simulator and driver."""
+def node_commands(config: RunConfig, bag_dir: Path | None) -> dict[str, list[str]]:
+    """The command line of each node of the run, in start order (the logger first, so it hears everything)."""
+    commands = {}
     if bag_dir is not None:
         topics = ["--topics", *config.record_topics] if config.record_topics else []
-        group.start("logger", ["logger", "-o", str(bag_dir), "--namespace", config.namespace, *topics,
-                               *ros_args(config.namespace, {}, config.uses_sim_time)])
+        commands["logger"] = ["logger", "-o", str(bag_dir), "--namespace", config.namespace, *topics,
+                              *ros_args(config.namespace, {})]
     sim_params = {"config": config.sim_config, "mode": config.sim_mode,
                   "rate_factor": config.rate_factor, **config.sim_parameters}
-    group.start("simulator", ["simulator", *ros_args(config.namespace, sim_params, False)])
-    group.start("motor_driver", ["motor_driver", *ros_args(config.namespace, config.driver_parameters,
-                                                           config.uses_sim_time)])
+    commands["simulator"] = ["simulator", *ros_args(config.namespace, sim_params)]
+    commands["motor_driver"] = ["motor_driver", *ros_args(config.namespace, config.driver_parameters)]
+    return commands
 
 
 class RunMonitor:
-    """The bring-up's own node: publishes the voltage, records what the summary needs."""
+    """The bring-up's own node: publishes the voltage, takes what the summary needs.
+
+    No executor: the states are taken in batches between two voltage
+    commands, which costs a few microseconds per message.
+    """
 
     def __init__(self, config: RunConfig) -> None:
         self.config = config
-        self.node = rclpy.create_node("bringup", namespace=config.namespace, parameter_overrides=[
-            Parameter("use_sim_time", Parameter.Type.BOOL, config.uses_sim_time)])
-        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        self.node = rclpy.create_node("bringup", namespace=config.namespace)
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.voltage_pub = self.node.create_publisher(Float64, "motor/voltage_cmd", qos)
         self.trace = RunTrace()
-        self.node.create_subscription(MantleState, "mantle/state", self._on_mantle, qos)
-        self.node.create_subscription(MotorState, "motor/state", self._on_motor, qos)
-        self.executor = SingleThreadedExecutor()
-        self.executor.add_node(self.node)
-        self.started_at: float | None = None   # run time origin, on the node's clock (s)
+        self.loop = LoopReport()
+        self._mantle = DirectSubscription(self.node, MantleState, "mantle/state", qos)
+        self._motor = DirectSubscription(self.node, MotorState, "motor/state", qos)
+        self._diagnostics = DirectSubscription(self.node, DiagnosticArray, "/diagnostics", qos)
+        self.started_at: float | None = None   # run time origin, simulated time (s)
+        self._first_command: float | None = None
 
-    def now(self) -> float:
-        return self.node.get_clock().now().nanoseconds * 1e-9
+    def take(self) -> None:
+        """Move every message waiting into the trace and the loop report."""
+        for msg in self._mantle.take_all():
+            self.trace.add_mantle(msg)
+        for msg in self._motor.take_all():
+            self.trace.add_motor(msg)
+        for msg in self._diagnostics.take_all():
+            self.loop.add_diagnostics(msg)
 
-    def _on_mantle(self, msg: MantleState) -> None:
-        self.trace.add_mantle(msg)
+    def sim_time(self) -> float:
+        """The simulator's time: the stamp of the latest mantle state (s)."""
+        return self.trace.mantle["t"][-1] if self.trace.mantle_count else 0.0
 
-    def _on_motor(self, msg: MotorState) -> None:
-        self.trace.add_motor(msg)
+    def _find_origin(self, commanded_at: float) -> None:
+        """The run's origin: the stamp of the drive's first state under the first command, once it is there."""
+        if self.started_at is None:
+            self.started_at = self.trace.command_took_effect(self._first_command, commanded_at)
 
     def wait_until_up(self, group: ProcessGroup) -> None:
-        """Wait for the simulator's and the driver's first messages (and the logger's subscription)."""
+        """Wait for the first mantle and motor states (the loop runs) and the logger's subscription."""
         deadline = time.monotonic() + START_TIMEOUT_S
-        want_subscribers = 2 if self.config.record else 1
+        want_subscribers = 2 if "logger" in {p.name for p in group.processes} else 1
         while time.monotonic() < deadline:
             self._check_alive(group)
-            self.executor.spin_once(timeout_sec=0.1)
+            time.sleep(0.1)
+            self.take()
             if (self.trace.mantle_count and self.trace.motor_count
                     and self.node.count_subscribers("motor/voltage_cmd") >= want_subscribers):
                 return
@@ -98,29 +115,33 @@ class RunMonitor:
 
     def run(self, group: ProcessGroup) -> None:
         """Publish the voltage until the configured duration has passed."""
+        self.take()
+        commanded_at = self.sim_time()
         self.trace.clear()
+        self.loop.clear()
         period = 1.0 / self.config.voltage_rate
+        self._first_command = self.config.voltage.at(0.0)
         wall_start = time.monotonic()
-        self.started_at = self.now()
+        self.loop.start(wall_start, commanded_at)
         next_report = wall_start
-        while True:
+        elapsed = 0.0
+        while elapsed < self.config.duration:
             self._check_alive(group)
-            elapsed = self.now() - self.started_at if self.config.duration_clock == "sim" \
-                else time.monotonic() - wall_start
-            if elapsed >= self.config.duration:
-                break
             self.voltage_pub.publish(Float64(data=self.config.voltage.at(elapsed)))
+            time.sleep(period)
+            self.take()
+            self._find_origin(commanded_at)
+            origin = commanded_at if self.started_at is None else self.started_at
+            elapsed = self.sim_time() - origin if self.config.duration_clock == "sim" \
+                else time.monotonic() - wall_start
             if time.monotonic() >= next_report:
                 print(f"[bringup] t = {elapsed:6.1f} s of {self.config.duration:g} s, "
                       f"V = {self.trace.last_velocity * 100:+.2f} cm/s", flush=True)
                 next_report += 5.0
-            end = time.monotonic() + period
-            while time.monotonic() < end:
-                self.executor.spin_once(timeout_sec=max(0.0, end - time.monotonic()))
+        self.loop.stop(time.monotonic(), self.sim_time())
         self.voltage_pub.publish(Float64(data=0.0))
 
     def close(self) -> None:
-        self.executor.remove_node(self.node)
         self.node.destroy_node()
 
 
@@ -147,7 +168,8 @@ def main(argv: list[str] | None = None) -> int:
     group = ProcessGroup(log_dir=run_dir / "logs")
     code = 0
     try:
-        start_nodes(config, group, bag_dir)
+        for name, argv in node_commands(config, bag_dir).items():
+            group.start(name, argv)
         monitor.wait_until_up(group)
         print(f"[bringup] nodes up; running {config.duration:g} s ({config.duration_clock} time)", flush=True)
         monitor.run(group)
@@ -164,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
     print("[bringup] stopped: " + ", ".join(f"{n} ({c})" for n, c in exit_codes.items()), flush=True)
     if code == 0:
         summary = summarize(monitor.trace, config.settle_time, monitor.started_at, config.vehicle_mass)
-        text = format_summary(summary, config, bag_dir)
+        text = format_summary(summary, monitor.loop, config, bag_dir)
         print(text, flush=True)
         run_dir.mkdir(parents=True, exist_ok=True)
         (run_dir / "summary.txt").write_text(text + "\n")

@@ -102,10 +102,6 @@ class RunConfig:
     output_dir: Path = Path("runs")
     record_topics: tuple[str, ...] = ()    # empty: the logger's default (all of the project's)
 
-    @property
-    def uses_sim_time(self) -> bool:
-        return self.sim_mode != "realtime"
-
 
 def load_run_config(path: Path, overrides: dict[str, Any] | None = None) -> RunConfig:
     """Read and validate a run configuration; ``overrides`` replace top-level keys."""

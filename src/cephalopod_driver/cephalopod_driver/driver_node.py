@@ -1,51 +1,56 @@
-"""ROS 2 node ``motor_driver``: the drive-train model behind a motor driver's interface.
+"""ROS 2 node ``motor_driver``: the drive-train model behind a motor driver's interface, in lockstep.
 
-Subscribes ``motor/voltage_cmd`` (std_msgs/Float64, V) and ``mantle/state``
-(cephalopod_msgs/MantleState: attachment_displacement, attachment_velocity);
-steps the model (model.py) against the node clock (ROS time: it follows
-/clock under use_sim_time) at ``node.publish_rate`` and publishes
-``motor/state`` (MotorState), ``cable/tension`` (CableTension) and
-``joint_states`` (sensor_msgs/JointState, joint ``crank_joint``), plus
-``/diagnostics`` at 2 Hz.
+The node steps its model (model.py) once per coupling step of the simulator,
+on simulated time and never on the wall clock (cephalopod_driver.coupling):
+for each ``mantle/attachment`` message (AttachmentState, the band at t_k) it
+advances the drive over [t_k, t_k + step] under the command in force and
+answers on ``cable/tension`` (CableTension) with the same stamp. It also
+publishes ``motor/state`` (MotorState) and ``joint_states``
+(sensor_msgs/JointState, joint ``crank``) at ``node.state_rate`` of simulated
+time and at each step where the command in force changes (so that a
+recording shows when it took effect), and ``/diagnostics`` at 2 Hz.
+Without a simulator it does not step.
 
-Like a real driver: commands beyond the supply are clamped (throttled
-warning); NaN or infinite commands are refused and the last valid command
-kept (warning); no valid command for ``node.watchdog_timeout`` -> 0 V
-(MotorState.voltage_command then reads 0: the command in force). The
-band state between mantle/state samples comes from the predictor
-(feedback.py, linear extrapolation by default); with no feedback for
-``node.feedback_timeout`` diagnostics warn and the predictor holds the last
-displacement (or coasts on its band stand-in when ``feedback.predictor_mass``
-> 0).
+The command on ``motor/voltage_cmd`` (std_msgs/Float64, V) is taken at each
+step, the newest one only (a flood of commands changes neither the step rate
+nor the physics). Like a real driver: commands beyond the supply are clamped
+(throttled warning); NaN or infinite commands are refused and the last valid
+command kept (warning); no valid command for ``node.watchdog_timeout`` of
+simulated time -> 0 V (MotorState.voltage_command then reads 0: the command
+in force). When the simulator resets (AttachmentState.reset_count changes)
+the drive returns to rest with the crank at dead centre, the cable slack.
 """
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import qos_profile_sensor_data
-from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header
 
-from cephalopod_msgs.msg import CableTension, MantleState, MotorState
+from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
 from . import signals
-from .feedback import BandPredictor, FeedbackParams
+from .coupling import BandState, drive_answer
+from .lockstep import LATEST_QOS, DirectSubscription, stamp_s, to_stamp
 from .model import DriveOutput, DriveParams, DriveTrain
-from .params import DRIVE_SECTIONS, FEEDBACK_SECTION, NODE_SECTION, NodeParams, node_sections_from_yaml
+from .params import DRIVE_SECTIONS, NODE_SECTION, NodeParams, node_section_from_yaml
 from .ros_parameters import declare_section, section_values
 from .validation import ParameterError
 
-MODEL_STEP = 1e-3  # s: fixed model step (the motor's exact step matrices are computed once for it)
-MAX_GAP = 1.0  # s: a longer gap (clock jump) resynchronises without integrating
-DIAGNOSTIC_PERIOD = 0.5  # s
+DIAGNOSTIC_PERIOD = 0.5  # s of wall time
+SERVICE_PERIOD = 0.02    # s of wall time: the executor (parameters, services, timers) is served this often
+MAX_STEP = 0.1           # s: a longer coupling step in an AttachmentState is refused
 HARDWARE_ID = "maxon RE 25 118743 + GP 32 C 51:1 + crank"
+JOINT = "crank"
 
 
 def default_config() -> str:
@@ -61,7 +66,7 @@ def default_config() -> str:
 
 
 class MotorDriver(Node):
-    """Thin ROS wrapper around DriveTrain."""
+    """Thin ROS wrapper around DriveTrain, stepped by the simulator's coupling instants."""
 
     def __init__(self) -> None:
         super().__init__("motor_driver")
@@ -69,22 +74,22 @@ class MotorDriver(Node):
             "config_file", default_config(),
             ParameterDescriptor(description="YAML file with the parameter defaults", read_only=True)).value
         drive = DriveParams.from_yaml(config)
-        node_defaults, feedback_defaults = node_sections_from_yaml(config)
         self._values: dict[str, float] = {}
         sections = {**{name: getattr(drive, name) for name in DRIVE_SECTIONS},
-                    NODE_SECTION: node_defaults, FEEDBACK_SECTION: feedback_defaults}
+                    NODE_SECTION: node_section_from_yaml(config)}
         for name, values in sections.items():
             self._values.update(declare_section(self, name, values))
-        self.drive_params, self.node_params, self.feedback_params = self._build(self._values)
+        self.drive_params, self.node_params = self._build(self._values)
         self.drive = DriveTrain(self.drive_params)
-        self.predictor = BandPredictor(self.feedback_params)
 
         self._command = 0.0
-        self._command_time: float | None = None
+        self._command_time: float | None = None   # simulated time of the last valid command
         self._watchdog_tripped = True
-        self._feedback_time: float | None = None
-        self._last_tick: float | None = None
+        self._time: float | None = None           # the drive's simulated time: the end of its last step
+        self._reset_count: int | None = None
+        self._next_state_t = -math.inf
         self._last_output: DriveOutput | None = None
+        self._steps_since_report = 0
         self._limited_since_report = False
         self._clamped_since_report = 0
         self._refused_since_report = 0
@@ -93,23 +98,17 @@ class MotorDriver(Node):
         self.tension_pub = self.create_publisher(CableTension, "cable/tension", 10)
         self.joint_pub = self.create_publisher(JointState, "joint_states", 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(Float64, "motor/voltage_cmd", self._on_command, 10)
-        self.create_subscription(MantleState, "mantle/state", self._on_mantle, qos_profile_sensor_data)
+        self.band_sub = DirectSubscription(self, AttachmentState, "mantle/attachment")
+        self.command_sub = DirectSubscription(self, Float64, "motor/voltage_cmd", LATEST_QOS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self._timer = self.create_timer(1.0 / self.node_params.publish_rate, self._tick)
         self.create_timer(DIAGNOSTIC_PERIOD, self._publish_diagnostics)
-        self.get_logger().info(
-            f"motor_driver: {HARDWARE_ID}, {self.node_params.publish_rate:g} Hz, config {config}")
+        self.get_logger().info(f"motor_driver: {HARDWARE_ID}, stepped by mantle/attachment, config {config}")
 
     @staticmethod
-    def _build(values: dict[str, float]) -> tuple[DriveParams, NodeParams, FeedbackParams]:
+    def _build(values: dict[str, float]) -> tuple[DriveParams, NodeParams]:
         """Validated parameter objects from the dotted values (raises ParameterError)."""
         drive = DriveParams.from_dict({name: section_values(values, name) for name in DRIVE_SECTIONS})
-        return (drive, NodeParams(**section_values(values, NODE_SECTION)),
-                FeedbackParams(**section_values(values, FEEDBACK_SECTION)))
-
-    def _now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return drive, NodeParams(**section_values(values, NODE_SECTION))
 
     # --- parameters ---------------------------------------------------------
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
@@ -118,23 +117,22 @@ class MotorDriver(Node):
             return SetParametersResult(successful=True)
         candidate = {**self._values, **changes}
         try:
-            drive, node, feedback = self._build(candidate)
+            drive, node = self._build(candidate)
         except (ParameterError, TypeError, ValueError) as exc:
             self.get_logger().warning(f"parameter update rejected: {exc}")
             return SetParametersResult(successful=False, reason=str(exc))
-        rate_changed = node.publish_rate != self.node_params.publish_rate
         self._values = candidate
-        self.drive_params, self.node_params, self.feedback_params = drive, node, feedback
+        self.drive_params, self.node_params = drive, node
         self.drive.set_params(drive)
-        self.predictor.params = feedback
-        if rate_changed:
-            self.destroy_timer(self._timer)
-            self._timer = self.create_timer(1.0 / node.publish_rate, self._tick)
         self.get_logger().info(f"parameters updated: {changes}")
         return SetParametersResult(successful=True)
 
-    # --- inputs -------------------------------------------------------------
-    def _on_command(self, msg: Float64) -> None:
+    # --- the command --------------------------------------------------------
+    def _take_command(self, now: float) -> None:
+        """Take the newest command, if one came; validate it."""
+        msg = self.command_sub.take_latest()
+        if msg is None:
+            return
         value = msg.data
         if not math.isfinite(value):
             self._refused_since_report += 1
@@ -149,20 +147,10 @@ class MotorDriver(Node):
                 f"voltage command {value:g} V beyond the supply limit +-{supply:g} V: clamped",
                 throttle_duration_sec=1.0)
         self._command = value
-        self._command_time = self._now()
+        self._command_time = now
         if self._watchdog_tripped:
             self._watchdog_tripped = False
             self.get_logger().info(f"voltage command {value:g} V received: drive enabled")
-
-    def _on_mantle(self, msg: MantleState) -> None:
-        now = self._now()
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        if not (0.0 <= now - stamp <= self.node_params.feedback_timeout):
-            stamp = now  # unstamped or on another clock: take the arrival time
-        x, v = msg.attachment_displacement, msg.attachment_velocity
-        if math.isfinite(x) and math.isfinite(v):
-            self.predictor.update(stamp, x, v)
-            self._feedback_time = now
 
     def _voltage(self, now: float) -> float:
         """The command in force: the last valid one, or 0 V once the watchdog has tripped."""
@@ -173,78 +161,98 @@ class MotorDriver(Node):
                 f"no valid voltage command for {self.node_params.watchdog_timeout:g} s: watchdog sets 0 V")
         return 0.0 if self._watchdog_tripped else self._command
 
-    def _feedback_missing(self, now: float) -> bool:
-        return self._feedback_time is None or now - self._feedback_time > self.node_params.feedback_timeout
+    # --- one coupling step --------------------------------------------------
+    def _band(self, msg: AttachmentState) -> BandState | None:
+        """The band of the message, or None (with a warning) when a field is out of range."""
+        if not (math.isfinite(msg.displacement) and math.isfinite(msg.velocity)):
+            reason = "displacement and velocity must be finite (m, m/s)"
+        elif not (0.0 < msg.step <= MAX_STEP):
+            reason = f"step must be in (0, {MAX_STEP:g}] s"
+        else:
+            return BandState(stamp_s(msg.header.stamp), msg.displacement, msg.velocity, msg.step)
+        self.get_logger().warning(
+            f"refused mantle/attachment (displacement {msg.displacement}, velocity {msg.velocity}, "
+            f"step {msg.step}): {reason}; no answer", throttle_duration_sec=1.0)
+        return None
 
-    def _band_state(self, time: float, now: float) -> tuple[float, float]:
-        """Predicted band (x, v) at ``time``; while the feedback is missing the predictor coasts."""
-        if self._feedback_missing(now):
-            self.predictor.coast(time)
-        return self.predictor.predict(time)
+    def _restart_if_needed(self, msg: AttachmentState, t: float) -> None:
+        """Back to rest when the simulator reset or restarted (its time went back)."""
+        reset = self._reset_count is not None and msg.reset_count != self._reset_count
+        went_back = self._time is not None and t < self._time - 1e-9
+        if reset or went_back:
+            self.drive.reset()
+            self._next_state_t = -math.inf
+            self.get_logger().info(f"simulator {'reset' if reset else 'restarted'} at t = {t:.3f} s: "
+                                   "drive back to rest, cable slack")
+        self._reset_count = msg.reset_count
 
-    # --- model step and outputs ---------------------------------------------
-    def _tick(self) -> None:
-        """Advance the model in fixed steps up to the node clock, then publish its state."""
-        now = self._now()
-        last = self._last_tick   # the model's time on the node clock
-        if last is None or now < last or now - last > MAX_GAP:
-            if last is not None and now < last:  # time went back: the simulation restarted
-                self.drive.reset()
-                self.predictor.reset()
-            self._last_tick = now
+    def answer(self, msg: AttachmentState) -> None:
+        """Advance the drive over the message's coupling step and answer with the tension."""
+        band = self._band(msg)
+        if band is None:
             return
-        n = math.floor((now - last) / MODEL_STEP + 1e-9)
-        if n == 0:
-            return
-        voltage = self._voltage(now)
-        for k in range(n):
-            x, v = self._band_state(last + k * MODEL_STEP, now)
-            out = self.drive.step(MODEL_STEP, voltage, x, v)
-            self.predictor.record_tension(last + (k + 1) * MODEL_STEP, out.tension)
-            self._limited_since_report |= out.current_limited
-        self._last_tick = last + n * MODEL_STEP
+        self._restart_if_needed(msg, band.t)
+        self._take_command(band.t)
+        voltage = self._voltage(band.t)
+        command_changed = self._last_output is None or voltage != self._last_output.voltage_command
+        out = drive_answer(self.drive, voltage, band)
+        self.tension_pub.publish(CableTension(
+            header=Header(stamp=msg.header.stamp, frame_id=JOINT), tension=out.tension))
+        self._time = band.t + band.step
         self._last_output = out
-        self._publish(out)
+        self._steps_since_report += 1
+        self._limited_since_report |= out.current_limited
+        due = self._time >= self._next_state_t - 1e-9
+        if due:   # the next one period on, or from now after a gap
+            period = 1.0 / self.node_params.state_rate
+            self._next_state_t = max(self._next_state_t + period, self._time + period - 1e-9)
+        if due or command_changed:
+            self._publish_state(out, to_stamp(self._time))
 
-    def _publish(self, out: DriveOutput) -> None:
-        """Publish the state at the model's time (its stamp)."""
-        stamp = Time(nanoseconds=round(self._last_tick * 1e9), clock_type=self.get_clock().clock_type).to_msg()
-        state = MotorState()
+    def _publish_state(self, out: DriveOutput, stamp: Time) -> None:
+        """motor/state and joint_states at the end of the step (their stamp)."""
+        state = MotorState(
+            voltage_command=out.voltage_command, voltage=out.voltage, current=out.current, speed=out.speed,
+            crank_angle=out.crank_angle, crank_speed=out.crank_speed, torque=out.torque,
+            load_torque=out.load_torque, stroke=out.stroke, stroke_rate=out.stroke_rate,
+            current_limited=out.current_limited)
         state.header.stamp, state.header.frame_id = stamp, "motor_shaft"
-        state.voltage_command, state.voltage, state.current = out.voltage_command, out.voltage, out.current
-        state.speed, state.crank_angle, state.crank_speed = out.speed, out.crank_angle, out.crank_speed
-        state.torque, state.load_torque, state.current_limited = out.torque, out.load_torque, out.current_limited
         self.state_pub.publish(state)
-        tension = CableTension()
-        tension.header.stamp, tension.header.frame_id = stamp, "crank"
-        tension.tension, tension.stroke, tension.stroke_rate = out.tension, out.stroke, out.stroke_rate
-        self.tension_pub.publish(tension)
-        joints = JointState()
+        joints = JointState(name=[JOINT], position=[out.crank_angle], velocity=[out.crank_speed],
+                            effort=[out.tension * self.drive_params.crank.lever_arm(out.crank_angle)])
         joints.header.stamp = stamp
-        joints.name = ["crank_joint"]
-        joints.position, joints.velocity = [out.crank_angle], [out.crank_speed]
-        joints.effort = [out.tension * self.drive_params.crank.lever_arm(out.crank_angle)]
         self.joint_pub.publish(joints)
 
+    def run(self, executor: Executor) -> None:
+        """Answer every coupling step; serve parameters, services and timers in between."""
+        next_service = 0.0
+        while self.context.ok():
+            msg = self.band_sub.take(timeout_s=SERVICE_PERIOD)
+            if msg is not None:
+                self.answer(msg)
+            if msg is None or time.monotonic() >= next_service:
+                executor.spin_once(timeout_sec=0.0)
+                next_service = time.monotonic() + SERVICE_PERIOD
+
+    # --- diagnostics ----------------------------------------------------------
     def _publish_diagnostics(self) -> None:
-        now = self._now()
         problems = []
+        if self._time is None or self._steps_since_report == 0:
+            problems.append("no coupling steps from the simulator (mantle/attachment): not stepping")
         if self._limited_since_report:
             problems.append("current limit hit")
         if self._watchdog_tripped:
             problems.append("watchdog tripped (no valid command): 0 V")
-        missing = self._feedback_missing(now)
-        if missing:
-            problems.append("mantle/state feedback missing")
         if self._clamped_since_report:
             problems.append(f"{self._clamped_since_report} command(s) clamped to the supply limit")
         if self._refused_since_report:
             problems.append(f"{self._refused_since_report} non-finite command(s) refused")
         out = self._last_output
         values = {
+            "sim_time_s": f"{self._time:.4f}" if self._time is not None else "none",
+            "steps_since_last_report": self._steps_since_report,
             "current_limit_hit": self._limited_since_report, "watchdog_tripped": self._watchdog_tripped,
-            "feedback_missing": missing, "commands_clamped": self._clamped_since_report,
-            "commands_refused": self._refused_since_report,
+            "commands_clamped": self._clamped_since_report, "commands_refused": self._refused_since_report,
             "voltage_command": self._command, "voltage": out.voltage if out else 0.0,
             "current": out.current if out else 0.0, "crank_speed": out.crank_speed if out else 0.0,
             "tension": out.tension if out else 0.0,
@@ -256,14 +264,15 @@ class MotorDriver(Node):
             values=[KeyValue(key=k, value=str(v).lower() if isinstance(v, bool) else str(v))
                     for k, v in values.items()],
         )
-        header = Header(stamp=self.get_clock().now().to_msg())
+        header = Header(stamp=to_stamp(self._time) if self._time is not None else Time())
         self.diag_pub.publish(DiagnosticArray(header=header, status=[status]))
+        self._steps_since_report = 0
         self._limited_since_report = False
         self._clamped_since_report = self._refused_since_report = 0
 
 
 def main(args: list[str] | None = None) -> None:
-    signals.spin_node("motor_driver: invalid parameter", MotorDriver, (ParameterError, ParameterException), args)
+    signals.run_node("motor_driver: invalid parameter", MotorDriver, (ParameterError, ParameterException), args)
 
 
 if __name__ == "__main__":

@@ -1,9 +1,8 @@
 """All parameters of the drive train, read from YAML and validated.
 
 The YAML file has one mapping per part (``motor``, ``amplifier``,
-``gearhead``, ``crank``, ``cable``) with SI values; the ``node`` and
-``feedback`` sections belong to the ROS wrapper (``NodeParams``,
-``FeedbackParams``). Unknown sections
+``gearhead``, ``crank``, ``cable``) with SI values; the ``node`` section
+belongs to the ROS wrapper (``NodeParams``). Unknown sections
 or keys and out-of-range values raise ParameterError naming the dotted key.
 """
 from __future__ import annotations
@@ -17,7 +16,6 @@ import yaml
 
 from .cable import CableParams
 from .crank import CrankParams
-from .feedback import FeedbackParams
 from .gearhead import GearheadParams
 from .motor import AmplifierParams, MotorParams
 from .validation import ParameterError, spec, validate
@@ -30,7 +28,6 @@ DRIVE_SECTIONS: dict[str, type] = {
     "cable": CableParams,
 }
 NODE_SECTION = "node"
-FEEDBACK_SECTION = "feedback"
 
 
 def read_yaml(path: str | Path) -> dict[str, Any]:
@@ -43,9 +40,9 @@ def read_yaml(path: str | Path) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise ParameterError(str(path), "the parameter file must hold a mapping of sections")
     for name in data:
-        if name not in DRIVE_SECTIONS and name not in (NODE_SECTION, FEEDBACK_SECTION):
+        if name not in DRIVE_SECTIONS and name != NODE_SECTION:
             raise ParameterError(str(name), f"unknown section; expected one of "
-                                 f"{sorted([*DRIVE_SECTIONS, NODE_SECTION, FEEDBACK_SECTION])}")
+                                 f"{sorted([*DRIVE_SECTIONS, NODE_SECTION])}")
     return data
 
 
@@ -80,7 +77,7 @@ class DriveParams:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "DriveParams":
-        """From a YAML parameter file (its ``node`` and ``feedback`` sections are ignored here)."""
+        """From a YAML parameter file (its ``node`` section is ignored here)."""
         return cls.from_dict(read_yaml(path))
 
     def flat(self) -> dict[str, float]:
@@ -91,18 +88,15 @@ class DriveParams:
 
 @dataclass
 class NodeParams:
-    """Parameters of the ROS driver node (section ``node``)."""
+    """Parameters of the ROS driver node (section ``node``); times are simulated time."""
 
-    publish_rate: float = field(default=500.0, metadata=spec(50.0, 2000.0, "Hz", "model step and publication rate"))
+    state_rate: float = field(default=100.0, metadata=spec(1.0, 1000.0, "Hz", "motor/state and joint_states publication rate"))
     watchdog_timeout: float = field(default=0.5, metadata=spec(0.01, 60.0, "s", "0 V after no command for this long"))
-    feedback_timeout: float = field(default=0.1, metadata=spec(0.005, 60.0, "s", "mantle feedback older than this is missing"))
 
     def __post_init__(self) -> None:
         validate(self, NODE_SECTION)
 
 
-def node_sections_from_yaml(path: str | Path) -> tuple[NodeParams, FeedbackParams]:
-    """The ``node`` and ``feedback`` sections of a YAML parameter file."""
-    data = read_yaml(path)
-    return (build_section(NodeParams, NODE_SECTION, data.get(NODE_SECTION)),
-            build_section(FeedbackParams, FEEDBACK_SECTION, data.get(FEEDBACK_SECTION)))
+def node_section_from_yaml(path: str | Path) -> NodeParams:
+    """The ``node`` section of a YAML parameter file."""
+    return build_section(NodeParams, NODE_SECTION, read_yaml(path).get(NODE_SECTION))

@@ -1,29 +1,32 @@
 """ROS 2 node ``tension_player``: a measured-like cable tension trace instead of the motor model.
 
-Publishes ``cable/tension`` (cephalopod_msgs/CableTension; ``stroke`` = 0, a
-tension trace carries no stroke) at ``publish_rate`` from the CSV
-``csv_file`` (time_s, tension_N; see tension_trace.py), against the node
-clock (ROS time; follows /clock under use_sim_time), from the first tick on;
-``loop`` repeats the trace. A malformed CSV stops the start-up with the line
-and column at fault; at run time a bad ``csv_file`` or ``publish_rate`` is
-rejected with that reason and the node keeps playing the old trace.
+Takes the motor driver's place in the lockstep coupling (cephalopod_driver.coupling):
+it answers each ``mantle/attachment`` message (the band at t_k) on
+``cable/tension`` (cephalopod_msgs/CableTension, same stamp) with the tension
+of the CSV ``csv_file`` (time_s, tension_N; see tension_trace.py) at t_k,
+the trace's time counted from the first coupling instant it answers, and
+again from the start after a simulator reset or a new trace; ``loop``
+repeats the trace. A malformed CSV stops the start-up with the line and
+column at fault; at run time a bad ``csv_file`` is rejected with that reason
+and the node keeps playing the old trace.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from std_msgs.msg import Header
 
-from cephalopod_msgs.msg import CableTension
+from cephalopod_msgs.msg import AttachmentState, CableTension
 
 from . import signals
-from .driver_node import default_config
+from .driver_node import SERVICE_PERIOD, default_config
+from .lockstep import DirectSubscription, stamp_s
 from .tension_trace import TensionTrace, TraceError
-
-RATE_RANGE = (1.0, 2000.0)  # Hz
 
 
 def default_trace() -> str:
@@ -40,18 +43,14 @@ class TensionPlayer(Node):
             "csv_file", default_trace(), ParameterDescriptor(description="CSV trace: time_s,tension_N")).value
         self.loop = self.declare_parameter(
             "loop", True, ParameterDescriptor(description="repeat the trace")).value
-        low, high = RATE_RANGE
-        self.rate = self.declare_parameter("publish_rate", 500.0, ParameterDescriptor(
-            description=f"publication rate (Hz), valid [{low:g}, {high:g}] Hz",
-            floating_point_range=[FloatingPointRange(from_value=low, to_value=high, step=0.0)])).value
         self.trace = TensionTrace.from_csv(csv_file)
-        self._start: float | None = None
-        self._last: float | None = None
+        self._start: float | None = None        # simulated time of the trace's start
+        self._reset_count: int | None = None
         self.publisher = self.create_publisher(CableTension, "cable/tension", 10)
-        self._timer = self.create_timer(1.0 / self.rate, self._tick)
+        self.band_sub = DirectSubscription(self, AttachmentState, "mantle/attachment")
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(f"tension_player: {csv_file}, {len(self.trace.times)} samples over "
-                               f"{self.trace.period:g} s, loop {self.loop}, {self.rate:g} Hz")
+                               f"{self.trace.period:g} s, loop {self.loop}, stepped by mantle/attachment")
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         for p in parameters:
@@ -63,25 +62,29 @@ class TensionPlayer(Node):
                 self._start = None  # play the new trace from its beginning
             elif p.name == "loop":
                 self.loop = bool(p.value)
-            elif p.name == "publish_rate":
-                self.rate = p.value
-                self.destroy_timer(self._timer)
-                self._timer = self.create_timer(1.0 / self.rate, self._tick)
         return SetParametersResult(successful=True)
 
-    def _tick(self) -> None:
-        now = self.get_clock().now()
-        t = now.nanoseconds * 1e-9
-        if self._start is None or (self._last is not None and t < self._last):
-            self._start = t  # first tick, new trace, or the clock went back
-        self._last = t
-        msg = CableTension(tension=self.trace.tension(t - self._start, self.loop), stroke=0.0)
-        msg.header.stamp, msg.header.frame_id = now.to_msg(), "crank"
-        self.publisher.publish(msg)
+    def answer(self, msg: AttachmentState) -> None:
+        """The trace's tension at the message's coupling instant, with its stamp."""
+        t = stamp_s(msg.header.stamp)
+        if self._start is None or msg.reset_count != self._reset_count or t < self._start:
+            self._start = t  # first step, new trace, simulator reset or restart
+        self._reset_count = msg.reset_count
+        tension = self.trace.tension(t - self._start, self.loop)
+        self.publisher.publish(CableTension(header=Header(stamp=msg.header.stamp, frame_id="crank"),
+                                            tension=tension))
+
+    def run(self, executor: Executor) -> None:
+        """Answer every coupling step; serve parameters in between."""
+        while self.context.ok():
+            msg = self.band_sub.take(timeout_s=SERVICE_PERIOD)
+            if msg is not None:
+                self.answer(msg)
+            executor.spin_once(timeout_sec=0.0)
 
 
 def main(args: list[str] | None = None) -> None:
-    signals.spin_node("tension_player", TensionPlayer, (TraceError, ParameterException), args)
+    signals.run_node("tension_player", TensionPlayer, (TraceError, ParameterException), args)
 
 
 if __name__ == "__main__":

@@ -1,8 +1,8 @@
 # Drive train of the cephalopod vehicle: motor, amplifier, gearhead, crank,
 # cable bundle, and the ROS driver node. SI units throughout (the data sheet
 # units are given in the comments). Read by
-# cephalopod_driver.params.DriveParams.from_yaml (and NodeParams.from_yaml for
-# the `node` and `feedback` sections); every value is also a ROS parameter of
+# cephalopod_driver.params.DriveParams.from_yaml (and node_section_from_yaml
+# for the `node` section); every value is also a ROS parameter of
 # the motor_driver node, named section.key.
 
 # maxon RE 25, Ø25 mm, graphite brushes, 10 W, order number 118743 (12 V
@@ -46,7 +46,7 @@ gearhead:
 # cable guide (annular pulley) 40 mm from the crank axis; aluminium disc
 # Ø30 mm x 5 mm: J = m r^2 / 2 = 1.1e-6 kg m^2.
 # The prototype's crank dimensions are not published: the stroke is
-# CALIBRATED, coupled to the shell model (cephalopod_study.coupling), for the
+# CALIBRATED, coupled to the shell model (cephalopod_sim.vehicle), for the
 # notes' 130 mL per pulse at 1.12 pps: 20 mm gives 119 mL, 22 mm 131.2 mL,
 # 25 mm 149 mL (docs/MODEL.md, "Vehicle calibration").
 crank:
@@ -59,32 +59,15 @@ crank:
 # in series with the mantle's ~1 kN/m puts ~5/6 of the crank stroke into the
 # band (about 16 mm and 16-20 N at full stroke), and keeps the coupled
 # frequency sqrt((k + k_m)/m) ~ 250 rad/s at omega dt = 0.25 for the 1 ms
-# in-process coupling step (even for a light, ringing mantle). Over ROS see
-# the `feedback` section.
+# coupling step (even for a light, ringing mantle), in process and over ROS.
 cable:
   stiffness: 5000.0              # N/m
   damping: 5.0                   # N s/m
   slack: 0.001                   # m, cable play at the crank's dead centre
 
-# ROS driver node.
+# ROS driver node. It steps the model once per coupling step of the simulator
+# (lockstep on mantle/attachment, docs/CONTRACTS.md "Coupling"), on simulated
+# time; these times and rates are simulated time too.
 node:
-  publish_rate: 500.0            # Hz: model step and motor/state, cable/tension, joint_states
+  state_rate: 100.0              # Hz: motor/state and joint_states
   watchdog_timeout: 0.5          # s without a valid command -> 0 V
-  feedback_timeout: 0.1          # s without mantle/state -> diagnostics warn
-
-# Prediction of the attachment band between mantle/state samples (~200 Hz,
-# a few ms old), see feedback.py. Default: linear extrapolation with the
-# measured velocity (predictor_mass: 0). It is stable while the band's damping
-# exceeds k_cable * feedback age (~25 N s/m here); the shell model's band is
-# much more damped (its step response: k ~ 4 kN/m, m ~ 1.2 kg, c ~ 370 N s/m).
-# For a lightly damped mantle (one that rings near 17 Hz: m ~ 0.09 kg,
-# k ~ 1 kN/m, c ~ 1 N s/m) set predictor_mass > 0: the prediction then adds the
-# acceleration of this stand-in under the published tension, and `lead`
-# (~1.5 ms) covers the tension's transport. While feedback is missing the
-# driver coasts on the stand-in (predictor_mass > 0) or holds the last
-# displacement (predictor_mass = 0: the crank then pulls on a blocked mantle).
-feedback:
-  predictor_mass: 0.0            # kg (0: linear extrapolation)
-  predictor_stiffness: 1000.0    # N/m
-  predictor_damping: 1.0         # N s/m
-  lead: 0.0                      # s

@@ -4,9 +4,13 @@ from __future__ import annotations
 DEFAULT_NAMESPACE = "/cephalopod"
 # Relative names live under the namespace; absolute ones are global.
 DEFAULT_TOPICS = (
-    "motor/voltage_cmd", "motor/state", "cable/tension", "mantle/state", "pose", "velocity",
+    "motor/voltage_cmd", "motor/state", "mantle/state", "pose", "velocity",
     "mantle/marker", "joint_states", "/clock", "/diagnostics",
 )
+# The lockstep exchange, one message each per coupling step (1 kHz): recorded
+# only when named with --topics. mantle/state carries the same band state and
+# tension at its own rate.
+COUPLING_TOPICS = ("mantle/attachment", "cable/tension")
 
 
 def resolve(name: str, namespace: str = DEFAULT_NAMESPACE) -> str:

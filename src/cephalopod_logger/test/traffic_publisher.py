@@ -55,7 +55,7 @@ def fill(msg, t: float, k: int):
     elif isinstance(msg, MotorState):
         msg.current, msg.crank_angle = 0.5 + 0.1 * math.sin(t), (2 * math.pi * t) % (2 * math.pi)
     elif isinstance(msg, CableTension):
-        msg.tension, msg.stroke = 10.0 + k % 7, 0.01 * math.sin(t)
+        msg.tension = 10.0 + k % 7
     elif isinstance(msg, MantleState):
         msg.velocity = 0.05 + 0.03 * math.cos(2 * math.pi * t)
         msg.position = 0.05 * t + 0.03 / (2 * math.pi) * math.sin(2 * math.pi * t)

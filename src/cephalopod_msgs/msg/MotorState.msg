@@ -10,4 +10,6 @@ float64 crank_angle      # crank (gearhead output) angle, wrapped to [0, 2 pi) (
 float64 crank_speed      # crank angular speed (rad/s)
 float64 torque           # electromagnetic motor torque k_t * i (N m)
 float64 load_torque      # cable load torque reflected to the motor shaft (N m)
+float64 stroke           # cable stroke the crank has pulled from its slack position (m)
+float64 stroke_rate      # its rate of change (m/s)
 bool current_limited     # true while the amplifier's current limit is active

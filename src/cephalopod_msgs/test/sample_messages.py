@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from cephalopod_msgs.msg import CableTension, MantleState, MotorState
+from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState, MotorState
 
 
 def _fill_floats(msg, seed: float) -> None:
@@ -16,11 +16,13 @@ def _fill_floats(msg, seed: float) -> None:
             setattr(msg, name, [value * k for k in range(1, 64)])
         elif kind == "boolean":
             setattr(msg, name, index % 2 == 0)
+        elif kind == "uint32":
+            setattr(msg, name, int(seed * 1000) + index)
 
 
 def sample_messages(seed: float) -> list:
     """One message of each type, its header stamped and framed from ``seed``."""
-    messages = [MotorState(), CableTension(), MantleState()]
+    messages = [MotorState(), CableTension(), MantleState(), AttachmentState()]
     for offset, msg in enumerate(messages):
         _fill_floats(msg, seed + offset)
         msg.header.frame_id = f"frame_{offset}"

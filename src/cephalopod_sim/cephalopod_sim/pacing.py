@@ -1,10 +1,11 @@
 """Pacing of the simulation against the wall clock.
 
-Three modes:
-- ``realtime``: one simulated second per wall second; other nodes use wall time.
-- ``scaled``: ``rate_factor`` simulated seconds per wall second; the simulator
-  publishes ``/clock`` and the other nodes run with ``use_sim_time``.
-- ``fast``: as fast as the machine allows, with ``/clock``.
+Simulated time is the loop's clock in every mode (the simulator publishes it
+on ``/clock``); the mode only says how fast it may run against the wall:
+- ``realtime``: at most one simulated second per wall second;
+- ``scaled``: at most ``rate_factor`` simulated seconds per wall second;
+- ``fast``: as fast as the machine allows.
+A loaded machine runs slower than asked: simulated time then lags the wall.
 """
 from __future__ import annotations
 
@@ -33,11 +34,6 @@ class Pacer:
             self.rate_factor = 1.0
         if not (math.isfinite(self.rate_factor) and self.rate_factor > 0.0):
             raise ValueError(f"rate_factor must be a finite number > 0, got {self.rate_factor}")
-
-    @property
-    def publishes_clock(self) -> bool:
-        """Whether simulated time is published on /clock (every mode but realtime)."""
-        return self.mode != "realtime"
 
     def anchor(self, sim_t: float) -> None:
         """Make ``sim_t`` due now (at start, and after a pause or a reset)."""

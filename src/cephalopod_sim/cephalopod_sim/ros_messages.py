@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from cephalopod_msgs.msg import MantleState
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from std_msgs.msg import ColorRGBA, Header
@@ -20,12 +19,6 @@ from visualization_msgs.msg import Marker
 MERIDIANS = 8   # meridian lines of the wireframe
 HOOPS = 6       # hoop circles of the wireframe
 HOOP_SEGMENTS = 24
-
-
-def stamp(seconds: float) -> Time:
-    """A builtin_interfaces/Time for ``seconds`` (>= 0)."""
-    sec = math.floor(seconds)
-    return Time(sec=int(sec), nanosec=min(999_999_999, int(round((seconds - sec) * 1e9))))
 
 
 def mantle_state(out, header: Header) -> MantleState:

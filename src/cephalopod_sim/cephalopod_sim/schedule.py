@@ -1,8 +1,8 @@
-"""Periodic publication schedules in simulated time, with deadline statistics."""
+"""Periodic publication schedules in simulated time."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 
 @dataclass
@@ -28,27 +28,3 @@ class Schedule:
 
     def restart(self, sim_t: float) -> None:
         self.next_t = sim_t
-
-
-@dataclass
-class DeadlineStats:
-    """Lateness of publications against their wall-clock deadlines."""
-
-    period_s: float
-    count: int = 0
-    missed: int = 0
-    max_late_s: float = 0.0
-    _sum_late_s: float = field(default=0.0, repr=False)
-
-    def record(self, late_s: float) -> None:
-        """Record one publication ``late_s`` after its deadline; missed when later than a period."""
-        self.count += 1
-        late_s = max(0.0, late_s)
-        self._sum_late_s += late_s
-        self.max_late_s = max(self.max_late_s, late_s)
-        if late_s > self.period_s:
-            self.missed += 1
-
-    @property
-    def mean_late_s(self) -> float:
-        return self._sum_late_s / self.count if self.count else 0.0

@@ -1,22 +1,25 @@
-"""ROS 2 node ``simulator``: the shell model in real time (or faster, with /clock).
+"""ROS 2 node ``simulator``: the shell model, the time master of the loop, in lockstep with the drive.
 
-A thin wrapper around :mod:`cephalopod_sim.shell`. The actuation comes from
-``cable/tension``: with ``cable_input: stroke`` (the default, for the motor
-driver) the cable is closed here, at every coupling step: its tension is the
-driver's cable law (``cephalopod_driver.cable``, parameters from the driver's
-YAML) between the crank stroke, extrapolated from the last message with its
-rate, and the band's present displacement and velocity. Over ROS the crank's
-state arrives a few ms late, but it is smooth and slow, whereas the band moves
-fast under the stiff cable: closing the cable on the simulator's side keeps
-the ROS loop as faithful as the in-process coupling. With ``cable_input:
-tension`` (a measured tension trace, the paper's input) the message's tension
-is held between messages (zero-order hold). The shell is integrated in fixed
-coupling steps paced by :class:`~cephalopod_sim.pacing.Pacer`,
-and publishes ``mantle/state``, ``pose``, ``velocity``, ``mantle/marker``,
-``/diagnostics`` and, in the scaled and fast modes, ``/clock``.
+A thin wrapper around :mod:`cephalopod_sim.shell` and the coupling rule of
+:mod:`cephalopod_driver.coupling`. Simulated time is the loop's one clock, in
+every mode: the node publishes it on ``/clock`` and stamps every message
+with it. At each coupling instant t_k it publishes the attachment band on
+``mantle/attachment``, takes the drive's answer for t_k from
+``cable/tension`` (the motor driver's or the tension player's), and only then
+integrates [t_k, t_k + step] holding that tension (lockstep). The physics is
+therefore the in-process ``CoupledVehicle``'s whatever the machine's load;
+when the machine cannot keep the requested pace, simulated time runs slower
+and ``/diagnostics`` reports the achieved real-time factor.
 
-One thread does everything: between steps it serves the executor (messages,
-services, parameters), waiting there while it is ahead of the wall clock.
+If no answer comes within ``driver_timeout`` (wall seconds), the node holds
+the last tension, reports it (WARN) and runs on without waiting; the first
+answer that arrives again restores the lockstep.
+
+Pacing (``mode``): ``realtime`` is simulated time paced at 1x the wall clock,
+``scaled`` at ``rate_factor``, ``fast`` as fast as the loop goes. The node
+also publishes ``mantle/state``, ``pose``, ``velocity``, ``mantle/marker``
+and ``/diagnostics``. One thread does everything: it serves the executor
+(parameters, services) between steps, every ``SERVICE_PERIOD`` of wall time.
 """
 from __future__ import annotations
 
@@ -25,14 +28,15 @@ import math
 import time
 from pathlib import Path
 
-import rclpy
-from cephalopod_driver.params import DriveParams
-from cephalopod_msgs.msg import CableTension, MantleState
+from builtin_interfaces.msg import Time
+from cephalopod_driver import signals
+from cephalopod_driver.coupling import advance_shell, band_state
+from cephalopod_driver.lockstep import DirectSubscription, to_stamp
+from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -42,18 +46,14 @@ from visualization_msgs.msg import Marker
 
 from cephalopod_sim import dataclass_params, ros_messages
 from cephalopod_sim.pacing import MODES, Pacer
-from cephalopod_sim.schedule import DeadlineStats, Schedule
+from cephalopod_sim.schedule import Schedule
 from cephalopod_sim.shell import ParameterError, ShellDivergenceError, ShellModel, ShellParams
 
 SHELL_PREFIX = "shell"
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
-
-
-def default_driver_config() -> Path:
-    """cephalopod_driver's config/driver.yaml (its cable section is the cable's)."""
-    from cephalopod_driver.driver_node import default_config
-
-    return Path(default_config())
+SERVICE_PERIOD = 0.02   # s of wall time between two turns of the executor
+MAX_WAIT_SLICE = 0.1    # s: a blocking wait returns at least this often (signals are handled between)
+MAX_CATCH_UP = 0.05     # s of wall time: a loop further behind its pace gives the delay up instead of racing
 
 
 def config_path(config: str) -> Path:
@@ -69,61 +69,72 @@ def config_path(config: str) -> Path:
     return shipped / f"{config}.yaml"
 
 
-def _float_range(low: float, high: float) -> list[FloatingPointRange]:
-    return [FloatingPointRange(from_value=low, to_value=high)]
-
-
 # Node parameters: name -> (default, description, range or choices).
 NODE_PARAMETERS: dict[str, tuple] = {
     "config": ("prototype", "vehicle config: 'prototype', 'modified' or a YAML path (read at start)", None),
     "n_nodes": (0, "grid nodes of the profile; 0 = the config's (applied at reset)", (0, 2000)),
-    "mode": ("realtime", "pacing: realtime, scaled (rate_factor, /clock) or fast (/clock)", MODES),
+    "mode": ("realtime", "pacing of simulated time: realtime (1x), scaled (rate_factor) or fast", MODES),
     "rate_factor": (1.0, "simulated seconds per wall second in scaled mode", (0.01, 1000.0)),
-    "step": (0.001, "coupling step: the tension is held this long (s)", (1e-4, 0.01)),
+    "step": (0.001, "coupling step: one exchange with the drive, the tension held this long (s)", (1e-4, 0.01)),
     "state_rate": (200.0, "mantle/state publication rate, simulated time (Hz)", (0.0, 1000.0)),
     "pose_rate": (100.0, "pose and velocity publication rate, simulated time (Hz)", (0.0, 1000.0)),
     "marker_rate": (10.0, "mantle/marker publication rate, simulated time (Hz)", (0.0, 100.0)),
-    "clock_rate": (1000.0, "/clock publication rate in scaled and fast modes, simulated time (Hz)", (1.0, 10000.0)),
+    "clock_rate": (100.0, "/clock publication rate, simulated time (Hz)", (1.0, 1000.0)),
     "diagnostics_rate": (1.0, "/diagnostics publication rate, wall time (Hz)", (0.1, 10.0)),
-    "cable_input": ("stroke", "stroke: close the cable here from the crank stroke; tension: hold the message's tension",
-                    ("stroke", "tension")),
-    "cable_config": ("", "YAML with the cable section (the driver's); '' = cephalopod_driver's config/driver.yaml", None),
+    "driver_timeout": (0.5, "wall time to wait for the drive's answer before holding the last tension (s)",
+                       (0.01, 60.0)),
     "max_tension": (500.0, "cable tensions above this are refused (N)", (0.0, 1e5)),
-    "tension_timeout": (0.5, "the input is reported missing after this long without a message (s)", (0.01, 60.0)),
     "frame_id": ("odom", "world frame of pose, velocity and marker", None),
 }
-READ_ONLY_AT_RUNTIME = {"config", "mode", "rate_factor", "step", "clock_rate", "cable_input", "cable_config"}
+READ_ONLY_AT_RUNTIME = {"config", "mode", "rate_factor", "step", "clock_rate"}
+
+
+def _descriptor(description: str, default, valid) -> ParameterDescriptor:
+    descriptor = ParameterDescriptor(description=description)
+    if isinstance(valid, tuple) and isinstance(default, float):
+        descriptor.floating_point_range = [FloatingPointRange(from_value=valid[0], to_value=valid[1])]
+    elif isinstance(valid, tuple) and isinstance(default, int):
+        descriptor.integer_range = [IntegerRange(from_value=valid[0], to_value=valid[1], step=1)]
+    if isinstance(valid, tuple) and isinstance(valid[0], str):
+        descriptor.additional_constraints = "one of: " + ", ".join(valid)
+    return descriptor
 
 
 class Simulator(Node):
-    """The shell model as a ROS 2 node."""
+    """The shell model as a ROS 2 node, stepped in lockstep with the drive."""
 
     def __init__(self) -> None:
         super().__init__("simulator")
-        self._declare_node_parameters()
+        for name, (default, description, valid) in NODE_PARAMETERS.items():
+            self.declare_parameter(name, default, _descriptor(description, default, valid))
+        if self._get("mode") not in MODES:
+            raise ValueError(f"parameter 'mode' must be one of {', '.join(MODES)}, got {self._get('mode')!r}")
         self._params = ShellParams.from_yaml(config_path(self._get("config")))
         self._declare_shell_parameters()
         self.pacer = Pacer(self._get("mode"), self._get("rate_factor"))
         self.step = self._get("step")
+        self._warm_up()
         self.model = ShellModel(self._params, self._n_nodes())
+        self._out = self.model.outputs()
         self._time_base = 0.0     # simulated time accumulated before the last reset (s)
-        self.cable = None if self._get("cable_input") == "tension" else DriveParams.from_yaml(
-            self._get("cable_config") or default_driver_config()).cable
-        self._stroke = (0.0, 0.0, 0.0)   # last crank stroke (m), its rate (m/s), its stamp (s)
-        self._tension = 0.0
-        self._last_tension_wall = -math.inf
+        self.reset_count = 0
+        self._tension = 0.0       # N, held over the present step
+        self.lockstep = True      # False while the drive is silent and the last tension is held
+        self.lockstep_losses = 0
+        self._answer_waits: list[float] = []   # wall s waited for each answer since the last report
+        self._last_answer_wall = -math.inf
         self.paused = False
         self.divergence: ShellDivergenceError | None = None
-        self._step_wall_s: list[float] = []
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.pub_attachment = self.create_publisher(AttachmentState, "mantle/attachment", reliable)
         self.pub_state = self.create_publisher(MantleState, "mantle/state", reliable)
         self.pub_pose = self.create_publisher(PoseStamped, "pose", reliable)
         self.pub_velocity = self.create_publisher(TwistStamped, "velocity", reliable)
         self.pub_marker = self.create_publisher(Marker, "mantle/marker", reliable)
         self.pub_diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
-        self.pub_clock = self.create_publisher(Clock, "/clock", reliable) if self.pacer.publishes_clock else None
-        self.create_subscription(CableTension, "cable/tension", self._on_tension, reliable)
+        self.pub_clock = self.create_publisher(Clock, "/clock", reliable)
+        self.answers = DirectSubscription(self, CableTension, "cable/tension")
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(Trigger, "~/pause", self._on_pause)
         self.create_service(Trigger, "~/resume", self._on_resume)
@@ -131,14 +142,13 @@ class Simulator(Node):
 
         self.schedules = {name: Schedule(self._get(f"{name}_rate"))
                           for name in ("state", "pose", "marker", "clock")}
-        self.deadlines = DeadlineStats(self.schedules["state"].period)
         self._diagnostics_period = 1.0 / self._get("diagnostics_rate")
         self._next_diagnostics_wall = 0.0
         self._window = (time.monotonic(), self.sim_time)  # for the achieved real-time factor
         self.real_time_factor = 0.0
         self.get_logger().info(
-            f"simulating {config_path(self._get('config'))} with {len(self.model.outputs().r)} nodes, "
-            f"mode {self.pacer.mode} (x{self.pacer.rate_factor:g}), step {self.step * 1e3:g} ms")
+            f"simulating {config_path(self._get('config'))} with {len(self._out.r)} nodes, "
+            f"mode {self.pacer.mode} (x{self.pacer.rate_factor:g}), lockstep coupling step {self.step * 1e3:g} ms")
 
     # -- parameters -------------------------------------------------------
     def _get(self, name: str):
@@ -146,21 +156,6 @@ class Simulator(Node):
 
     def _n_nodes(self) -> int | None:
         return self._get("n_nodes") or None
-
-    def _declare_node_parameters(self) -> None:
-        for name, (default, description, valid) in NODE_PARAMETERS.items():
-            descriptor = ParameterDescriptor(description=description, read_only=False)
-            if isinstance(valid, tuple) and isinstance(default, float):
-                descriptor.floating_point_range = _float_range(*valid)
-            elif isinstance(valid, tuple) and isinstance(default, int):
-                descriptor.integer_range = [IntegerRange(from_value=valid[0], to_value=valid[1], step=1)]
-            if isinstance(valid, tuple) and isinstance(valid[0], str):
-                descriptor.additional_constraints = "one of: " + ", ".join(valid)
-            self.declare_parameter(name, default, descriptor)
-        for name in ("mode", "cable_input"):
-            valid = NODE_PARAMETERS[name][2]
-            if self._get(name) not in valid:
-                raise ValueError(f"parameter '{name}' must be one of {', '.join(valid)}, got {self._get(name)!r}")
 
     def _declare_shell_parameters(self) -> None:
         for name, value in dataclass_params.flatten(self._params, SHELL_PREFIX).items():
@@ -190,41 +185,15 @@ class Simulator(Node):
                 self._diagnostics_period = 1.0 / p.value
         return SetParametersResult(successful=True)
 
-    # -- inputs and services ---------------------------------------------
-    def _on_tension(self, msg: CableTension) -> None:
-        if self.cable is not None:
-            self._on_stroke(msg)
-            return
-        limit = self._get("max_tension")
-        if not (math.isfinite(msg.tension) and 0.0 <= msg.tension <= limit):
-            self.get_logger().warning(
-                f"refused cable/tension.tension = {msg.tension}: valid range is [0, {limit}] N "
-                f"(parameter max_tension); holding {self._tension:g} N", throttle_duration_sec=1.0)
-            return
-        self._tension = msg.tension
-        self._last_tension_wall = time.monotonic()
+    def _warm_up(self) -> None:
+        """Compile (or load from numba's cache) every kernel before the first state is published."""
+        start = time.monotonic()
+        model = ShellModel(self._params, self._n_nodes())
+        model.advance(self.step)
+        model.outputs()
+        self.get_logger().info(f"kernels ready in {time.monotonic() - start:.2f} s")
 
-    def _on_stroke(self, msg: CableTension) -> None:
-        if not (math.isfinite(msg.stroke) and math.isfinite(msg.stroke_rate) and msg.stroke >= 0.0):
-            self.get_logger().warning(
-                f"refused cable/tension.stroke = {msg.stroke}, stroke_rate = {msg.stroke_rate}: the stroke must be "
-                "finite and >= 0 m, its rate finite (m/s)", throttle_duration_sec=1.0)
-            return
-        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-        self._stroke = (msg.stroke, msg.stroke_rate, stamp)
-        self._last_tension_wall = time.monotonic()
-
-    def _cable_tension(self) -> float:
-        """The tension to hold over the next step: the message's, or the cable's between stroke and band."""
-        if self.cable is None:
-            return self._tension
-        stroke, rate, stamp = self._stroke
-        ahead = min(max(0.0, self._ros_time() - stamp), 0.05)   # extrapolate at most 50 ms
-        out = self.model.outputs()
-        self._tension = self.cable.tension(max(0.0, stroke + rate * ahead), rate,
-                                           out.attachment_displacement, out.attachment_velocity)
-        return self._tension
-
+    # -- services ---------------------------------------------------------
     def _on_reset(self, _request, response):
         self.reset()
         response.success, response.message = True, "shell reset to the unstrained state at rest"
@@ -245,58 +214,103 @@ class Simulator(Node):
         return response
 
     def reset(self) -> None:
-        """Rebuild the shell at rest with the current parameters; simulated time keeps running."""
+        """Rebuild the shell at rest with the current parameters; simulated time keeps running.
+
+        The next coupling message carries a new reset count: the drive returns to rest, cable slack.
+        """
         self._time_base = self.sim_time
         self.model = ShellModel(self._params, self._n_nodes())
+        self._out = self.model.outputs()
+        self._tension = 0.0
+        self.reset_count += 1
         self.divergence = None
+        while self.answers.take(0.0) is not None:
+            pass   # answers to steps before the reset
         self.pacer.anchor(self.model.t)
         for schedule in self.schedules.values():
             schedule.restart(self.model.t)
         self.get_logger().info(f"reset at t = {self.sim_time:.3f} s")
 
-    # -- the loop ----------------------------------------------------------
+    # -- one coupling step --------------------------------------------------
     @property
     def sim_time(self) -> float:
         """Simulated time since the node started, across resets (s)."""
         return self._time_base + self.model.t
 
-    def _ros_time(self) -> float:
-        """The model's present state on the ROS clock (s): simulated time, or the wall time it was due."""
-        if self.pacer.publishes_clock:
-            return self.sim_time
-        wall_due = self.pacer.due_wall(self.model.t) - time.monotonic()  # <= 0 when late
-        return self.get_clock().now().nanoseconds * 1e-9 + min(0.0, wall_due)
+    def _await_answer(self, stamp: Time) -> None:
+        """Hold the drive's answer for ``stamp``, or keep the last tension when the drive is silent."""
+        if not self.lockstep:
+            if self.answers.take_latest() is not None:
+                self.lockstep = True   # from the next step on
+                self._last_answer_wall = time.monotonic()
+                self.get_logger().info(f"the drive answers again at t = {self.sim_time:.3f} s: lockstep restored")
+            return
+        start = time.monotonic()
+        deadline = start + self._get("driver_timeout")
+        while (remaining := deadline - time.monotonic()) > 0.0:
+            msg = self.answers.take(min(remaining, MAX_WAIT_SLICE))
+            if msg is not None and msg.header.stamp == stamp:
+                self._answer_waits.append(time.monotonic() - start)
+                self._last_answer_wall = time.monotonic()
+                self._accept(msg.tension)
+                return
+        self.lockstep = False
+        self.lockstep_losses += 1
+        self.get_logger().warning(
+            f"no answer on cable/tension for t = {self.sim_time:.3f} s within driver_timeout = "
+            f"{self._get('driver_timeout'):g} s: holding {self._tension:g} N and running on")
 
-    def _header(self) -> Header:
-        return Header(stamp=ros_messages.stamp(self._ros_time()), frame_id=self._get("frame_id"))
+    def _accept(self, tension: float) -> None:
+        limit = self._get("max_tension")
+        if math.isfinite(tension) and 0.0 <= tension <= limit:
+            self._tension = tension
+            return
+        self.get_logger().warning(
+            f"refused cable/tension.tension = {tension}: valid range is [0, {limit}] N "
+            f"(parameter max_tension); holding {self._tension:g} N", throttle_duration_sec=1.0)
 
-    def _advance_one_step(self) -> None:
-        self.model.set_cable_tension(self._cable_tension())
-        start = time.perf_counter()
+    def _coupling_step(self) -> None:
+        """Publish the band at t_k (and what is due), wait for the drive's answer, integrate [t_k, t_k + step]."""
+        stamp = to_stamp(self.sim_time)
+        band = band_state(self._out, self.step)
+        self.pub_attachment.publish(AttachmentState(
+            header=Header(stamp=stamp), displacement=band.displacement, velocity=band.velocity,
+            step=band.step, reset_count=self.reset_count))
+        self._publish_due(stamp)   # while the drive computes its answer
+        self._await_answer(stamp)
         try:
-            self.model.advance(self.step)
+            advance_shell(self.model, self._tension, self.step)
         except ShellDivergenceError as error:
             self.divergence = error
             self.get_logger().error(f"{error}; integration stopped, call ~/reset to restart")
-        self._step_wall_s.append(time.perf_counter() - start)
+        self._out = self.model.outputs()
 
-    def _publish_due(self) -> None:
+    def _publish_due(self, stamp: Time) -> None:
         t = self.model.t
         due = {name: schedule.due(t) for name, schedule in self.schedules.items()}
-        if not any(due.values()):
-            return
-        out = self.model.outputs()
-        header = self._header()
+        header = Header(stamp=stamp, frame_id=self._get("frame_id"))
         if due["state"]:
-            self.deadlines.record(self.pacer.lateness(t))
-            self.pub_state.publish(ros_messages.mantle_state(out, header))
+            self.pub_state.publish(ros_messages.mantle_state(self._out, header))
         if due["pose"]:
-            self.pub_pose.publish(ros_messages.pose(out, header))
-            self.pub_velocity.publish(ros_messages.velocity(out, header))
+            self.pub_pose.publish(ros_messages.pose(self._out, header))
+            self.pub_velocity.publish(ros_messages.velocity(self._out, header))
         if due["marker"]:
-            self.pub_marker.publish(ros_messages.mantle_marker(out, header, self.get_namespace()))
-        if due["clock"] and self.pub_clock is not None:
-            self.pub_clock.publish(Clock(clock=ros_messages.stamp(self.sim_time)))
+            self.pub_marker.publish(ros_messages.mantle_marker(self._out, header, self.get_namespace()))
+        if due["clock"]:
+            self.pub_clock.publish(Clock(clock=stamp))
+
+    # -- diagnostics ----------------------------------------------------------
+    def _status(self) -> tuple[bytes, str]:
+        if self.divergence is not None:
+            return DiagnosticStatus.ERROR, f"diverged: {self.divergence}"
+        if self.paused:
+            return DiagnosticStatus.OK, "paused"
+        if not self.lockstep:
+            return DiagnosticStatus.WARN, "no answer from the drive on cable/tension: holding the last tension"
+        if self.pacer.mode != "fast" and self.real_time_factor < 0.95 * self.pacer.rate_factor:
+            return DiagnosticStatus.WARN, ("slower than the requested rate: simulated time runs slower, "
+                                           "the physics is unchanged")
+        return DiagnosticStatus.OK, "running in lockstep"
 
     def _publish_diagnostics(self) -> None:
         now = time.monotonic()
@@ -307,81 +321,57 @@ class Simulator(Node):
         if now > wall0:
             self.real_time_factor = (self.sim_time - sim0) / (now - wall0)
         self._window = (now, self.sim_time)
-        steps = self._step_wall_s
-        self._step_wall_s = []
-        tension_age = now - self._last_tension_wall
-        status = DiagnosticStatus(name="cephalopod simulator", hardware_id="cephalopod_sim")
-        if self.divergence is not None:
-            status.level, status.message = DiagnosticStatus.ERROR, f"diverged: {self.divergence}"
-        elif self.paused:
-            status.level, status.message = DiagnosticStatus.OK, "paused"
-        elif self.pacer.mode != "fast" and self.real_time_factor < 0.95 * self.pacer.rate_factor:
-            status.level, status.message = DiagnosticStatus.WARN, "falling behind the requested rate"
-        elif tension_age > self._get("tension_timeout"):
-            status.level, status.message = DiagnosticStatus.WARN, "no cable/tension input (holding the last value)"
-        else:
-            status.level, status.message = DiagnosticStatus.OK, "running"
+        waits, self._answer_waits = self._answer_waits, []
+        answer_age = now - self._last_answer_wall
+        level, message = self._status()
         values = {
             "sim_time_s": f"{self.sim_time:.4f}",
             "real_time_factor": f"{self.real_time_factor:.3f}",
             "requested_rate_factor": "inf" if self.pacer.mode == "fast" else f"{self.pacer.rate_factor:g}",
-            "steps_in_window": str(len(steps)),
-            "step_wall_mean_us": f"{1e6 * sum(steps) / len(steps):.1f}" if steps else "nan",
-            "step_wall_max_us": f"{1e6 * max(steps):.1f}" if steps else "nan",
-            "state_publications": str(self.deadlines.count),
-            "state_max_late_ms": f"{1e3 * self.deadlines.max_late_s:.2f}",
-            "state_missed_deadlines": str(self.deadlines.missed),
+            "lockstep": "held" if self.lockstep else "lost (holding the last tension)",
+            "lockstep_losses": str(self.lockstep_losses),
+            "answers_in_window": str(len(waits)),
+            "answer_wait_mean_us": f"{1e6 * sum(waits) / len(waits):.1f}" if waits else "nan",
+            "answer_wait_max_us": f"{1e6 * max(waits):.1f}" if waits else "nan",
+            "last_answer_age_s": f"{answer_age:.3f}" if math.isfinite(answer_age) else "never",
+            "reset_count": str(self.reset_count),
             "cable_tension_N": f"{self._tension:.3f}",
-            "tension_input_age_s": f"{tension_age:.3f}" if math.isfinite(tension_age) else "never",
-            "volume_mL": f"{self.model.outputs().volume * 1e6:.2f}",
+            "volume_mL": f"{self._out.volume * 1e6:.2f}",
         }
-        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        status = DiagnosticStatus(level=level, message=message, name="cephalopod simulator",
+                                  hardware_id="cephalopod_sim",
+                                  values=[KeyValue(key=k, value=v) for k, v in values.items()])
         msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg() if not self.pacer.publishes_clock \
-            else ros_messages.stamp(self.sim_time)
+        msg.header.stamp = to_stamp(self.sim_time)
         self.pub_diagnostics.publish(msg)
 
-    def run(self, executor: SingleThreadedExecutor) -> None:
-        """Integrate and publish until the context shuts down."""
+    # -- the loop ----------------------------------------------------------
+    def run(self, executor: Executor) -> None:
+        """Step, pace and serve the executor until the context shuts down."""
         gc.collect()
-        gc.freeze()   # start-up objects leave the collector's scans: shorter pauses in the paced loop
+        gc.freeze()   # start-up objects leave the collector's scans: shorter pauses in the loop
         self.pacer.anchor(self.model.t)
-        poll_every = max(self.step, 0.002)   # serve the executor at least this often (simulated s)
-        last_poll_t = -math.inf
-        while rclpy.ok(context=self.context):
-            self._publish_diagnostics()
+        next_service = 0.0
+        while self.context.ok():
+            if time.monotonic() >= next_service:
+                executor.spin_once(timeout_sec=0.0)
+                self._publish_diagnostics()
+                next_service = time.monotonic() + SERVICE_PERIOD
             if self.paused or self.divergence is not None:
                 executor.spin_once(timeout_sec=0.02)
+                self.pacer.anchor(self.model.t)
                 continue
+            if self.pacer.lateness(self.model.t) > MAX_CATCH_UP:
+                self.pacer.anchor(self.model.t)   # simulated time runs slower; it never races to catch up
             wait = self.pacer.wait_before(self.model.t + self.step)
-            if wait > 0.0 or self.model.t - last_poll_t >= poll_every:
-                executor.spin_once(timeout_sec=min(wait, 0.02))
-                last_poll_t = self.model.t
-                if self.pacer.wait_before(self.model.t + self.step) > 0.0:
-                    continue
-            if self.paused:
+            if wait > 0.0:
+                time.sleep(min(wait, SERVICE_PERIOD))
                 continue
-            self._advance_one_step()
-            self._publish_due()
+            self._coupling_step()
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    executor = SingleThreadedExecutor()
-    try:
-        node = Simulator()
-    except (ParameterError, ValueError, FileNotFoundError) as error:
-        print(f"simulator: {error}", flush=True)
-        rclpy.try_shutdown()
-        raise SystemExit(2)
-    executor.add_node(node)
-    try:
-        node.run(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    signals.run_node("simulator", Simulator, (ParameterError, ValueError, FileNotFoundError), args)
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ import pytest
 
 from cephalopod_sim import dataclass_params
 from cephalopod_sim.pacing import Pacer
-from cephalopod_sim.schedule import DeadlineStats, Schedule
+from cephalopod_sim.schedule import Schedule
 
 
 class FakeClock:
@@ -29,7 +29,6 @@ def test_realtime_pacer_waits_for_the_wall_clock():
     clock.now += 0.7
     assert pacer.wait_before(2.5) == 0.0
     assert pacer.lateness(2.5) == pytest.approx(0.2)
-    assert not pacer.publishes_clock
 
 
 def test_scaled_pacer_runs_rate_factor_times_faster():
@@ -37,7 +36,6 @@ def test_scaled_pacer_runs_rate_factor_times_faster():
     pacer = Pacer("scaled", rate_factor=4.0, clock=clock)
     pacer.anchor(0.0)
     assert pacer.wait_before(2.0) == pytest.approx(0.5)
-    assert pacer.publishes_clock
 
 
 def test_fast_pacer_never_waits():
@@ -73,15 +71,6 @@ def test_schedule_keeps_its_rate_over_long_runs():
         t += 1e-3
         fired += schedule.due(t)
     assert fired == pytest.approx(100.0 * 200.0, abs=1)
-
-
-def test_deadline_stats_count_publications_later_than_a_period():
-    stats = DeadlineStats(period_s=0.005)
-    for late in (0.0, 0.001, 0.006, -0.001, 0.02):
-        stats.record(late)
-    assert (stats.count, stats.missed) == (5, 2)
-    assert stats.max_late_s == pytest.approx(0.02)
-    assert stats.mean_late_s == pytest.approx(0.027 / 5)
 
 
 @dataclass

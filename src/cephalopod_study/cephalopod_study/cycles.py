@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .coupling import Trace
+from cephalopod_sim.vehicle import Trace
 
 
 class NoSteadyPulses(ValueError):

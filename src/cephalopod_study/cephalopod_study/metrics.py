@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from cephalopod_sim.shell.efficiency import cycle_summary, pulsation_efficiency
 
-from .coupling import Trace
+from cephalopod_sim.vehicle import Trace
 from .cycles import pulse_boundaries
 
 G = 9.80665  # m/s^2, standard gravity

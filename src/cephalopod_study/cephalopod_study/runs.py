@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellDivergenceError, ShellParams
 
-from .coupling import CoupledVehicle, Trace
+from cephalopod_sim.vehicle import CoupledVehicle, Trace
 from .cycles import NoSteadyPulses, pulse_boundaries
 from .metrics import Metrics, steady_metrics
 from .overrides import Value, apply_overrides

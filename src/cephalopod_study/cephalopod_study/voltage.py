@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 from cephalopod_sim.shell import ShellDivergenceError
 
-from .coupling import CoupledVehicle, Trace
+from cephalopod_sim.vehicle import CoupledVehicle, Trace
 from .cycles import NoSteadyPulses, pulse_boundaries
 
 

@@ -9,7 +9,7 @@ from cephalopod_driver.model import DriveParams
 from cephalopod_driver.tension_trace import pulse_starts
 from cephalopod_sim.shell import ShellParams
 
-from cephalopod_study.coupling import CoupledVehicle, Trace
+from cephalopod_sim.vehicle import CoupledVehicle, Trace
 
 SRC = Path(__file__).resolve().parents[2]
 VOLTAGE = 8.5  # V, about 1.1 pps

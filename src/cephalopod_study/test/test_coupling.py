@@ -6,7 +6,7 @@ import pytest
 from cephalopod_driver.model import DriveTrain
 from cephalopod_sim.shell import ShellModel
 
-from cephalopod_study.coupling import CoupledVehicle
+from cephalopod_sim.vehicle import CoupledVehicle
 
 
 def test_run_is_the_documented_coupling_loop(stiff):

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from cephalopod_study.coupling import Trace
+from cephalopod_sim.vehicle import Trace
 from cephalopod_study.cycles import NoSteadyPulses, pulse_boundaries
 from cephalopod_study.metrics import G, steady_metrics
 

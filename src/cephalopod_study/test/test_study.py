@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from cephalopod_study import report
-from cephalopod_study.coupling import CoupledVehicle
+from cephalopod_sim.vehicle import CoupledVehicle
 from cephalopod_study.cycles import pulse_boundaries
 from cephalopod_study.executors import DaskExecutor, PoolExecutor, SerialExecutor
 from cephalopod_study.metrics import steady_metrics

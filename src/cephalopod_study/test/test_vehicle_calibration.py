@@ -13,7 +13,7 @@ import pytest
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 
-from cephalopod_study.coupling import CoupledVehicle
+from cephalopod_sim.vehicle import CoupledVehicle
 from cephalopod_study.metrics import steady_metrics
 
 SRC = Path(__file__).resolve().parents[2]

@@ -1,15 +1,16 @@
 """The coupled vehicle in one process: drive train (motor, gearhead, crank, cables) and shell (mantle, fluid).
 
-    from cephalopod_study.coupling import CoupledVehicle
+    from cephalopod_sim.vehicle import CoupledVehicle
     vehicle = CoupledVehicle(shell_params, drive_params)
     trace = vehicle.run(duration=10.0, voltage=6.0)      # or voltage=lambda t: ...
     trace.velocity, trace.elastic_power, ...              # numpy arrays, one sample per coupling step
 
-One coupling step of length dt (docs/CONTRACTS.md, "Coupling"): the drive
-advances [t, t + dt] against the shell's attachment displacement and
-velocity at t and returns the bundle tension, the shell holds that tension
-while it advances [t, t + dt]. No ROS: over ROS the same loop closes through
-``cable/tension`` and ``mantle/state``.
+One coupling step of length dt is the rule of :mod:`cephalopod_driver.coupling`
+(docs/CONTRACTS.md, "Coupling"): the drive advances [t, t + dt] against the
+shell's attachment band at t and returns the bundle tension, the shell holds
+that tension while it advances [t, t + dt]. No ROS: over ROS the simulator and
+the motor driver run the same rule in lockstep through ``mantle/attachment``
+and ``cable/tension``.
 """
 from __future__ import annotations
 
@@ -18,8 +19,10 @@ from dataclasses import dataclass, fields
 from typing import Callable
 
 import numpy as np
+from cephalopod_driver.coupling import advance_shell, band_state, drive_answer
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
-from cephalopod_sim.shell import ShellModel, ShellOutputs, ShellParams
+
+from .shell import ShellModel, ShellOutputs, ShellParams
 
 Voltage = float | Callable[[float], float]
 
@@ -88,11 +91,8 @@ class CoupledVehicle:
 
     def step(self, voltage_command: float) -> tuple[DriveOutput, ShellOutputs]:
         """One coupling step under ``voltage_command`` (V); may raise ShellDivergenceError."""
-        dt = self.coupling_step
-        drive = self.drive.step(dt, voltage_command, self._out.attachment_displacement,
-                                self._out.attachment_velocity)
-        self.shell.set_cable_tension(drive.tension)
-        self.shell.advance(dt)
+        drive = drive_answer(self.drive, voltage_command, band_state(self._out, self.coupling_step))
+        advance_shell(self.shell, drive.tension, self.coupling_step)
         self._out = self.shell.outputs()
         return drive, self._out
 

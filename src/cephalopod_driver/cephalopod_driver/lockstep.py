@@ -1,0 +1,95 @@
+"""Messages of the lockstep coupling taken without the executor: the exchange's hot path.
+
+The simulator and the drive exchange two messages per coupling step, a
+thousand per simulated second. Through rclpy's SingleThreadedExecutor each
+message received costs about 330 us of CPU on a 2-core machine of this
+project (the executor rebuilds its wait set from every entity of the node on
+every spin); taken from a wait set that holds only its subscription, a
+round trip costs about 120 us per side (measured with two processes
+exchanging 3000 messages, ``time.process_time`` per round), and a message
+that is already there is taken without waiting at all. A
+:class:`DirectSubscription` lives in a callback group that no executor runs,
+so its messages are only ever taken here; the node's other entities
+(parameters, services, timers) stay with the executor, which the node spins
+between steps. It uses rclpy's implementation module, as
+``rclpy.wait_for_message`` does.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+from builtin_interfaces.msg import Time
+from rclpy.callback_groups import CallbackGroup
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+# Reliable, in order, and deep enough that a burst after a stall loses nothing.
+LOCKSTEP_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+# Only the newest command matters: a flood of commands neither queues nor slows the loop.
+LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def stamp_s(stamp: Time) -> float:
+    """A header stamp in seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def to_stamp(t: float) -> Time:
+    """Seconds (>= 0) as a header stamp, rounded to the nanosecond."""
+    ns = round(t * 1e9)
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+class _TakenDirectly(CallbackGroup):
+    """A callback group whose entities no executor waits on or runs."""
+
+    def can_execute(self, entity: Any) -> bool:
+        return False
+
+    def beginning_execution(self, entity: Any) -> bool:
+        return False
+
+    def ending_execution(self, entity: Any) -> None:
+        pass
+
+
+class DirectSubscription:
+    """A subscription whose messages the node takes itself, blocking with a timeout or not at all."""
+
+    def __init__(self, node: Node, msg_type: type, topic: str, qos: QoSProfile = LOCKSTEP_QOS) -> None:
+        self.subscription = node.create_subscription(
+            msg_type, topic, lambda _msg: None, qos, callback_group=_TakenDirectly())
+        self._wait_set = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
+
+    def _take_now(self) -> Any | None:
+        taken = self.subscription.handle.take_message(self.subscription.msg_type, False)
+        return None if taken is None else taken[0]
+
+    def take(self, timeout_s: float) -> Any | None:
+        """The next message, waiting up to ``timeout_s`` (0: only if one is there); None if none came.
+
+        A message already there is taken at once (about 1 us); only an empty queue
+        costs a wait (rcl_wait costs about 30 us even with a zero timeout).
+        """
+        msg = self._take_now()
+        if msg is not None or timeout_s <= 0.0:
+            return msg
+        self._wait_set.clear_entities()
+        self._wait_set.add_subscription(self.subscription.handle)
+        self._wait_set.wait(int(timeout_s * 1e9))
+        return self._take_now()
+
+    def take_all(self) -> list[Any]:
+        """Every message waiting now, oldest first."""
+        taken = []
+        while (msg := self._take_now()) is not None:
+            taken.append(msg)
+        return taken
+
+    def take_latest(self) -> Any | None:
+        """The newest of the messages waiting now, the older ones dropped; None if none."""
+        latest = None
+        while (msg := self._take_now()) is not None:
+            latest = msg
+        return latest
