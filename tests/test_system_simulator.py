@@ -1,14 +1,22 @@
-"""System tests: the simulator and the driver as real processes, talking over DDS."""
+"""System tests: the simulator and the drive as real processes, talking over DDS in lockstep.
+
+The physics is checked against the in-process ``CoupledVehicle``: in lockstep
+the ROS loop computes the same coupling steps, so every published state
+equals the in-process one at the same instant, whatever the machine's load.
+No test here asserts a wall-clock time, rate or ratio.
+"""
 from __future__ import annotations
 
 import math
-import time
+import signal
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from cephalopod_msgs.msg import CableTension, MantleState, MotorState
-from diagnostic_msgs.msg import DiagnosticArray
+from cephalopod_driver.lockstep import stamp_s
+from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState, MotorState
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -22,7 +30,9 @@ from conftest import spin_until
 
 NS = "/cephalopod"
 DEMO_CONFIG = Path(__file__).resolve().parents[1] / "src" / "cephalopod_bringup" / "config" / "demo.yaml"
-QOS = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
+QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+STEP = 1e-3   # s, the simulator's default coupling step
+HOG = [sys.executable, "-c", "while True: pass"]
 
 
 def _args(**parameters) -> list[str]:
@@ -30,10 +40,6 @@ def _args(**parameters) -> list[str]:
     for name, value in parameters.items():
         args += ["-p", f"{name}:={value}"]
     return args
-
-
-def _stamp(msg) -> float:
-    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
 
 
 def _call(node, srv_type, name: str, request, timeout_s: float = 10.0):
@@ -50,46 +56,13 @@ def _collect(node, msg_type, topic: str) -> list:
     return received
 
 
-def _simulator_status(diagnostics: list[DiagnosticArray]):
+def _simulator_values(diagnostics: list[DiagnosticArray]) -> dict[str, str] | None:
     for array in reversed(diagnostics):
         for status in array.status:
             if status.name == "cephalopod simulator":
-                return status
+                return {kv.key: kv.value for kv in status.values} | {"_level": status.level,
+                                                                     "_message": status.message}
     return None
-
-
-def test_a_voltage_makes_the_vehicle_swim_at_the_cranks_pulse_rate(node_processes, rclpy_node):
-    """Driver + simulator: the volume oscillates once per crank turn and the mean speed is forward."""
-    node_processes.start("simulator", ["simulator", *_args(mode="scaled", rate_factor=1.0)])
-    node_processes.start("driver", ["motor_driver", *_args(use_sim_time="true")])
-    states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
-    motor = _collect(rclpy_node, MotorState, f"{NS}/motor/state")
-    voltage = rclpy_node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", QOS)
-    assert spin_until(rclpy_node, lambda: states and motor, 30.0), "no mantle/state or motor/state"
-
-    run_s = 7.0
-    t_start = _stamp(states[-1])
-    deadline = time.monotonic() + 40.0
-    while time.monotonic() < deadline and _stamp(states[-1]) - t_start < run_s:
-        voltage.publish(Float64(data=demo_voltage()))
-        spin_until(rclpy_node, lambda: False, 0.05)
-    t = np.array([_stamp(m) for m in states])
-    keep = t >= t_start + 2.0   # leave out the first pulses
-    assert t[-1] - t_start >= run_s, "the simulation did not advance in time"
-    t, volume = t[keep], np.array([m.volume for m in states])[keep]
-    velocity = np.array([m.velocity for m in states])[keep]
-    crank_hz = np.mean([m.crank_speed for m in motor if _stamp(m) >= t_start + 2.0]) / (2 * math.pi)
-
-    # Dominant frequency of the volume signal against the crank's turning rate.
-    uniform_t = np.linspace(t[0], t[-1], 4096)
-    signal = np.interp(uniform_t, t, volume) - volume.mean()
-    spectrum = np.abs(np.fft.rfft(signal * np.hanning(signal.size)))
-    freqs = np.fft.rfftfreq(signal.size, uniform_t[1] - uniform_t[0])
-    volume_hz = freqs[1:][np.argmax(spectrum[1:])]
-    assert crank_hz > 0.3
-    assert volume_hz == pytest.approx(crank_hz, rel=0.15)
-    assert volume.max() - volume.min() > 20e-6, "the mantle hardly contracts (< 20 mL)"
-    assert velocity.mean() > 0.0, "the vehicle does not swim forward (apex first)"
 
 
 def demo_voltage() -> float:
@@ -97,30 +70,103 @@ def demo_voltage() -> float:
     return load_run_config(DEMO_CONFIG).voltage.at(0.0)
 
 
-def test_clock_mode_runs_faster_than_the_wall(node_processes, rclpy_node):
-    node_processes.start("simulator", ["simulator", *_args(mode="scaled", rate_factor=2.0)])
+def _run_under_voltage(node, voltage: float, seconds: float, states: list, motor: list) -> float:
+    """Command ``voltage`` until ``seconds`` of simulated time have passed since it took effect; its origin."""
+    command = node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", QOS)
+    origin: list[float] = []
+
+    def done() -> bool:
+        command.publish(Float64(data=voltage))
+        if not origin:
+            origin.extend(stamp_s(m.header.stamp) for m in motor if m.voltage_command == voltage)
+        return bool(origin) and bool(states) and stamp_s(states[-1].header.stamp) >= origin[0] + seconds
+
+    assert spin_until(node, done, 120.0), "the loop did not run the requested simulated time"
+    return origin[0]
+
+
+def _in_process_states(idle_steps: int, steps: int, voltage: float):
+    """CoupledVehicle: ``idle_steps`` at 0 V (the ROS loop before the command), then ``voltage``."""
+    from cephalopod_driver.driver_node import default_config
+    from cephalopod_driver.model import DriveParams
+    from cephalopod_sim.shell import ShellParams
+    from cephalopod_sim.simulator_node import config_path
+    from cephalopod_sim.vehicle import CoupledVehicle
+
+    vehicle = CoupledVehicle(ShellParams.from_yaml(config_path("prototype")),
+                             DriveParams.from_yaml(default_config()), coupling_step=STEP)
+    if idle_steps:
+        vehicle.run(idle_steps * STEP, 0.0)
+    return vehicle.run(steps * STEP, voltage)
+
+
+@pytest.mark.parametrize("load", ["quiet", "cpu hog", "command flood"])
+def test_the_ros_loop_computes_the_in_process_model_state_for_state(load, node_processes, rclpy_node):
+    """Every mantle/state of the ROS loop equals CoupledVehicle's state at its instant, under any load."""
+    voltage = demo_voltage()
+    if load == "cpu hog":
+        node_processes.start("hog", HOG)
+    # A generous driver_timeout: however loaded the machine, the simulator waits for every answer.
+    # The test commands every few wall ms at best: a watchdog that never trips within the run.
+    node_processes.start("simulator", ["simulator", *_args(mode="fast", driver_timeout=20.0)])
+    node_processes.start("driver", ["motor_driver", *_args(**{"node.watchdog_timeout": 60.0})])
+    states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
+    motor = _collect(rclpy_node, MotorState, f"{NS}/motor/state")
+    diagnostics = _collect(rclpy_node, DiagnosticArray, "/diagnostics")
+    assert spin_until(rclpy_node, lambda: states and motor, 60.0), "no mantle/state or motor/state"
+    if load == "command flood":   # once the loop runs: the flood's first command is the run's start
+        node_processes.start("flood", ["voltage_cmd", str(voltage), "--rate", "5000", "--namespace", NS])
+    origin = _run_under_voltage(rclpy_node, voltage, 2.0, states, motor)
+
+    # The command took effect in the step ending at `origin` (the driver's first state under it).
+    idle = round(origin / STEP) - 1
+    last = max(round(stamp_s(m.header.stamp) / STEP) for m in states)
+    reference = _in_process_states(idle, last - idle, voltage)
+    compared = 0
+    for msg in states:
+        k = round(stamp_s(msg.header.stamp) / STEP) - idle - 1   # index of the in-process sample at the stamp
+        if k < 0:
+            assert msg.volume == pytest.approx(states[0].volume, rel=1e-12), "the mantle moved before the command"
+            continue
+        at = f"t = {k * STEP:.3f} s after the command"
+        assert msg.volume == pytest.approx(reference.volume[k], rel=1e-12, abs=1e-15), at
+        assert msg.velocity == pytest.approx(reference.velocity[k], rel=1e-9, abs=1e-12), at
+        assert msg.cable_tension == pytest.approx(reference.tension[k], rel=1e-9, abs=1e-12), at
+        compared += 1
+    assert compared > 300 and np.ptp(reference.volume) > 50e-6, "too little of a pulse was compared"
+    assert spin_until(rclpy_node, lambda: _simulator_values(diagnostics) is not None, 5.0)
+    assert _simulator_values(diagnostics)["lockstep_losses"] == "0"
+
+
+def test_clock_and_every_stamp_are_simulated_time_in_realtime_mode(node_processes, rclpy_node):
+    node_processes.start("simulator", ["simulator", *_args(mode="realtime")])
     clocks = _collect(rclpy_node, Clock, "/clock")
-    assert spin_until(rclpy_node, lambda: clocks, 30.0), "no /clock"
-    sim0, wall0 = clocks[-1].clock.sec + 1e-9 * clocks[-1].clock.nanosec, time.monotonic()
-    spin_until(rclpy_node, lambda: False, 3.0)
-    sim1, wall1 = clocks[-1].clock.sec + 1e-9 * clocks[-1].clock.nanosec, time.monotonic()
-    ratio = (sim1 - sim0) / (wall1 - wall0)
-    assert 1.5 < ratio < 2.2, f"simulated/wall time ratio {ratio:.2f}, asked for 2"
+    states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
+    assert spin_until(rclpy_node, lambda: len(clocks) > 20 and len(states) > 20, 30.0), "no /clock in realtime"
+    clock_t = {stamp_s(c.clock) for c in clocks}
+    state_t = [stamp_s(m.header.stamp) for m in states]
+    assert min(state_t) < 1.0, "the stamps are not simulated time from 0"
+    assert np.all(np.diff(state_t) > 0)
+    assert clock_t & set(state_t), "/clock and the states do not share simulated instants"
+
+
+def _answer_with(node, tension: list[float]):
+    """Play the drive from the test: answer each coupling step with ``tension[0]`` N."""
+    pub = node.create_publisher(CableTension, f"{NS}/cable/tension", QOS)
+    node.create_subscription(AttachmentState, f"{NS}/mantle/attachment",
+                             lambda m: pub.publish(CableTension(header=m.header, tension=tension[0])), QOS)
 
 
 def test_pause_resume_and_reset(node_processes, rclpy_node):
-    node_processes.start("simulator", ["simulator", *_args(mode="realtime", cable_input="tension")])
+    node_processes.start("simulator", ["simulator", *_args(mode="realtime")])
     states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
-    tension = rclpy_node.create_publisher(CableTension, f"{NS}/cable/tension", QOS)
+    tension = [0.0]
+    _answer_with(rclpy_node, tension)
     assert spin_until(rclpy_node, lambda: len(states) > 10, 30.0)
     rest_volume = states[-1].volume
 
-    # Pull the cables: the mantle contracts.
-    deadline = time.monotonic() + 1.0
-    while time.monotonic() < deadline:
-        tension.publish(CableTension(tension=5.0))
-        spin_until(rclpy_node, lambda: False, 0.02)
-    assert states[-1].volume < rest_volume - 5e-6
+    tension[0] = 5.0   # pull the cables: the mantle contracts
+    assert spin_until(rclpy_node, lambda: states[-1].volume < rest_volume - 5e-6, 10.0)
 
     assert _call(rclpy_node, Trigger, f"{NS}/simulator/pause", Trigger.Request()).success
     spin_until(rclpy_node, lambda: False, 0.3)
@@ -129,15 +175,81 @@ def test_pause_resume_and_reset(node_processes, rclpy_node):
     assert len(states) == count_paused, "mantle/state kept coming while paused"
 
     assert _call(rclpy_node, Trigger, f"{NS}/simulator/resume", Trigger.Request()).success
-    assert spin_until(rclpy_node, lambda: len(states) > count_paused + 20, 5.0), "no states after resume"
+    assert spin_until(rclpy_node, lambda: len(states) > count_paused + 20, 10.0), "no states after resume"
 
-    tension.publish(CableTension(tension=0.0))
+    tension[0] = 0.0
     assert _call(rclpy_node, Trigger, f"{NS}/simulator/reset", Trigger.Request()).success
     count_reset = len(states)
-    assert spin_until(rclpy_node, lambda: len(states) > count_reset + 5, 5.0)
+    assert spin_until(rclpy_node, lambda: len(states) > count_reset + 5, 10.0)
     after = states[-1]
     assert after.volume == pytest.approx(rest_volume, rel=1e-3)
     assert abs(after.position) < 1e-4
+    assert stamp_s(after.header.stamp) > stamp_s(states[count_reset - 1].header.stamp), "time went back"
+
+
+def test_a_start_and_a_reset_without_a_jolt(node_processes, rclpy_node):
+    """The crank starts at the slack stroke: no tension until the voltage turns it, again after a reset."""
+    node_processes.start("simulator", ["simulator", *_args(mode="fast")])
+    node_processes.start("driver", ["motor_driver", *_args()])
+    answers = _collect(rclpy_node, CableTension, f"{NS}/cable/tension")
+    states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
+    motor = _collect(rclpy_node, MotorState, f"{NS}/motor/state")
+    assert spin_until(rclpy_node, lambda: len(answers) > 200 and states, 60.0), "the drive does not answer"
+    assert all(a.tension == 0.0 for a in answers), "tension before any voltage"
+    rest_volume = states[0].volume
+    origin = _run_under_voltage(rclpy_node, demo_voltage(), 1.0, states, motor)
+    pulled = [a for a in answers if stamp_s(a.header.stamp) >= origin - STEP]
+    first = next(i for i, a in enumerate(pulled) if a.tension > 0.0)
+    assert first > 20, "the cable pulled within 20 ms of the voltage: the crank did not start slack"
+    assert pulled[first].tension < 2.0, f"the first tension is a jolt: {pulled[first].tension:.1f} N"
+    assert max(a.tension for a in pulled) > 5.0, "the crank never pulled"
+
+    assert _call(rclpy_node, Trigger, f"{NS}/simulator/reset", Trigger.Request()).success
+    count = len(answers)
+    assert spin_until(rclpy_node, lambda: len(answers) > count + 20, 10.0)
+    reset_stamp = stamp_s(answers[count].header.stamp)
+    assert all(a.tension == 0.0 for a in answers[count:count + 20]), "tension right after the reset: the crank was not slack"
+    later = [m for m in states if stamp_s(m.header.stamp) >= reset_stamp]
+    assert later and later[0].volume == pytest.approx(rest_volume, rel=1e-9)
+
+
+def test_the_drive_killed_and_restarted(node_processes, rclpy_node):
+    """The simulator holds the last tension (WARN) while the drive is gone, and resynchronises."""
+    node_processes.start("simulator", ["simulator", *_args(mode="realtime", driver_timeout=0.2)])
+    driver = node_processes.start("driver", ["motor_driver", *_args()])
+    diagnostics = _collect(rclpy_node, DiagnosticArray, "/diagnostics")
+    states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
+    answers = _collect(rclpy_node, CableTension, f"{NS}/cable/tension")
+    command = rclpy_node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", QOS)
+
+    def commanding(condition):
+        def check() -> bool:
+            command.publish(Float64(data=demo_voltage()))
+            return condition()
+        return check
+
+    def simulator(key: str, value: str):
+        return lambda: (_simulator_values(diagnostics) or {}).get(key) == value
+
+    assert spin_until(rclpy_node, commanding(lambda: answers and max(a.tension for a in answers) > 5.0), 60.0)
+    assert spin_until(rclpy_node, simulator("lockstep", "held"), 10.0)
+    losses = int(_simulator_values(diagnostics)["lockstep_losses"])
+
+    driver.popen.send_signal(signal.SIGKILL)
+    driver.popen.wait(timeout=10.0)
+    assert spin_until(rclpy_node, simulator("lockstep", "lost (holding the last tension)"), 10.0)
+    values = _simulator_values(diagnostics)
+    assert values["_level"] == DiagnosticStatus.WARN
+    assert int(values["lockstep_losses"]) == losses + 1
+    count = len(states)
+    assert spin_until(rclpy_node, lambda: len(states) > count + 50, 10.0), "the simulator stopped with the drive"
+
+    node_processes.start("driver2", ["motor_driver", *_args()])
+    restarted = len(answers)
+    assert spin_until(rclpy_node, commanding(simulator("lockstep", "held")), 60.0), "no resynchronisation"
+    assert answers[restarted].tension == 0.0, "the restarted drive did not start slack"
+    assert spin_until(rclpy_node, commanding(lambda: max(a.tension for a in answers[restarted:]) > 5.0), 30.0)
+    assert all(math.isfinite(m.volume) for m in states)
 
 
 def test_divergence_is_reported_and_a_reset_recovers(node_processes, rclpy_node):
@@ -146,21 +258,19 @@ def test_divergence_is_reported_and_a_reset_recovers(node_processes, rclpy_node)
     from cephalopod_sim.simulator_node import config_path
 
     young = _young_modulus_parameter(ShellParams.from_yaml(config_path("prototype")))
-    node_processes.start("simulator", ["simulator", *_args(cable_input="tension", **{young[0]: young[1] / 100.0})])
+    node_processes.start("simulator", ["simulator", *_args(**{young[0]: young[1] / 100.0})])
     diagnostics = _collect(rclpy_node, DiagnosticArray, "/diagnostics")
     states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
-    tension = rclpy_node.create_publisher(CableTension, f"{NS}/cable/tension", QOS)
+    tension = [60.0]
+    _answer_with(rclpy_node, tension)
     assert spin_until(rclpy_node, lambda: states, 30.0)
 
     def diverged() -> bool:
-        tension.publish(CableTension(tension=60.0))
-        status = _simulator_status(diagnostics)
-        return status is not None and status.level == status.ERROR
+        values = _simulator_values(diagnostics)
+        return values is not None and values["_message"].startswith("diverged")
 
-    assert spin_until(rclpy_node, diverged, 20.0), "no ERROR diagnostic after forcing a collapse"
-    tension.publish(CableTension(tension=0.0))
-    spin_until(rclpy_node, lambda: False, 0.5)
-
+    assert spin_until(rclpy_node, diverged, 30.0), "no ERROR diagnostic after forcing a collapse"
+    tension[0] = 0.0
     request = SetParameters.Request(parameters=[ParameterMsg(
         name=young[0], value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=young[1]))])
     result = _call(rclpy_node, SetParameters, f"{NS}/simulator/set_parameters", request)
@@ -169,9 +279,8 @@ def test_divergence_is_reported_and_a_reset_recovers(node_processes, rclpy_node)
     count = len(states)
     assert spin_until(rclpy_node, lambda: len(states) > count + 20, 10.0), "no states after reset"
     diagnostics.clear()
-    assert spin_until(rclpy_node, lambda: _simulator_status(diagnostics) is not None, 5.0)
-    status = _simulator_status(diagnostics)
-    assert status.level != status.ERROR, status.message
+    assert spin_until(rclpy_node, lambda: _simulator_values(diagnostics) is not None, 5.0)
+    assert not _simulator_values(diagnostics)["_message"].startswith("diverged")
 
 
 def _young_modulus_parameter(params) -> tuple[str, float]:
@@ -185,15 +294,13 @@ def _young_modulus_parameter(params) -> tuple[str, float]:
 
 
 def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rclpy_node):
-    """A NaN stroke and an out-of-range parameter are refused with the valid range; states keep coming."""
+    """A NaN tension and an out-of-range parameter are refused with the valid range; states keep coming."""
     sim = node_processes.start("simulator", ["simulator", *_args(mode="realtime")])
     states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
-    cable = rclpy_node.create_publisher(CableTension, f"{NS}/cable/tension", QOS)
+    tension = [math.nan]
+    _answer_with(rclpy_node, tension)
     assert spin_until(rclpy_node, lambda: len(states) > 5, 30.0)
-
-    for _ in range(5):
-        cable.publish(CableTension(stroke=math.nan, stroke_rate=0.0))
-        spin_until(rclpy_node, lambda: False, 0.05)
+    spin_until(rclpy_node, lambda: False, 0.3)
     request = SetParameters.Request(parameters=[ParameterMsg(
         name="shell.material.half_thickness",
         value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=-1.0))])
@@ -204,5 +311,5 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
     count = len(states)
     assert spin_until(rclpy_node, lambda: len(states) > count + 20, 5.0), "no states after the bad input"
     assert sim.running()
-    assert all(math.isfinite(m.volume) for m in states)
-    assert "refused cable/tension.stroke = nan" in sim.output()
+    assert all(math.isfinite(m.volume) and m.cable_tension == 0.0 for m in states)
+    assert "refused cable/tension.tension = nan: valid range is [0, 500" in sim.output()

@@ -1,138 +1,319 @@
-"""Benchmark of the running system: real-time behaviour of the simulator node.
+"""Benchmark of the running system: the ROS loop against the in-process model, under load.
 
-Runs simulator and driver as processes (default config, a constant voltage)
-and prints, for a real-time run: the achieved real-time factor, the
-distribution of ``mantle/state`` publication intervals as received (p50,
-p99, max), deadlines missed by more than one period, and the CPU use of each
-node; then, in fast mode, the most the system runs faster than real time.
+Runs the whole bring-up (``bringup``: simulator, driver, logger and the
+bring-up's own node, as processes) on the demo's configuration, once per
+case: a quiet machine, one core busy with a CPU hog, both cores busy, and a
+5 kHz flood of voltage commands. The hogs and the flood are started and
+stopped here. For each case it prints the run's summary figures beside the
+in-process ``CoupledVehicle`` at the same voltage and duration with the
+relative difference of each, the CPU of each process (share of one core,
+over the run), the achieved real-time factor, and the lag of the
+``mantle/state`` stamps behind the wall clock as a probe here receives them.
 
-    python -m cephalopod_bringup.bench_system [--duration 60] [--voltage V]
+``--soak`` runs the whole system for an hour (``--soak-duration``) with the
+recording split by size, and reports each process's memory at the start and
+at the end, the lockstep losses, and whether the bag holds every
+``mantle/state`` of the run (its stamps lie on a fixed grid of simulated time).
+
+    python -m cephalopod_bringup.bench_system [--duration 25] [--cases quiet,hog1,hog2,flood]
+    python -m cephalopod_bringup.bench_system --soak [--soak-duration 3600]
 """
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
+import re
+import subprocess
+import sys
+import tempfile
 import time
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import psutil
-import rclpy
-from cephalopod_msgs.msg import MantleState
-from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64
+import yaml
 
-from cephalopod_bringup.bringup import ros_args
-from cephalopod_bringup.config import load_run_config, shipped_config
+from cephalopod_bringup.config import RunConfig, load_run_config, shipped_config
 from cephalopod_bringup.processes import ProcessGroup
 
-NS = "/cephalopod"
+CASES = {  # name -> (busy cores, command flood)
+    "quiet": (0, False),
+    "hog1": (1, False),
+    "hog2": (2, False),
+    "flood": (0, True),
+}
+CASE_TITLES = {"quiet": "quiet machine", "hog1": "one core busy (CPU hog)",
+               "hog2": "both cores busy (two CPU hogs)", "flood": "5 kHz flood of motor/voltage_cmd"}
+FLOOD_RATE = 5000.0  # Hz
+FIGURES = (  # Metrics field, label, scale, unit
+    ("pulse_rate", "pulse rate", 1.0, "pps"),
+    ("mean_speed", "mean speed", 100.0, "cm/s"),
+    ("contraction_volume", "contraction", 1e6, "mL"),
+    ("electrical_power", "electric power", 1.0, "W"),
+    ("eta_energy", "eta_E", 1.0, ""),
+    ("eta", "eta (eq. 23)", 1.0, ""),
+)
+PROCESS_NAMES = ("bringup", "logger", "simulator", "motor_driver")
+HOG = [sys.executable, "-c", "while True: pass"]
 
 
-def _spin_for(node, seconds: float, every=None) -> None:
-    end = time.monotonic() + seconds
-    next_call = 0.0
-    while time.monotonic() < end:
-        if every is not None and time.monotonic() >= next_call:
-            every()
-            next_call = time.monotonic() + 0.05
-        rclpy.spin_once(node, timeout_sec=0.01)
+def in_process_reference(config: RunConfig) -> dict:
+    """The in-process CoupledVehicle's steady metrics at the run's voltage and duration."""
+    from cephalopod_driver.driver_node import default_config
+    from cephalopod_driver.model import DriveParams
+    from cephalopod_sim.shell import ShellParams
+    from cephalopod_sim.simulator_node import config_path
+    from cephalopod_sim.vehicle import CoupledVehicle
+    from cephalopod_study.metrics import steady_metrics
+
+    vehicle = CoupledVehicle(ShellParams.from_yaml(config_path(config.sim_config)),
+                             DriveParams.from_yaml(default_config()))
+    trace = vehicle.run(config.duration, lambda t: config.voltage.at(t))
+    metrics = steady_metrics(trace, config.settle_time, config.vehicle_mass)
+    return {f.name: getattr(metrics, f.name) for f in metrics.__dataclass_fields__.values()}
 
 
-def _start(group: ProcessGroup, mode: str) -> dict[str, psutil.Process]:
-    group.start("simulator", ["simulator", *ros_args(NS, {"mode": mode}, False)])
-    group.start("motor_driver", ["motor_driver", *ros_args(NS, {}, mode != "realtime")])
-    return {p.name: psutil.Process(p.popen.pid) for p in group.processes}
+@dataclass
+class ProcessWatch:
+    """CPU and memory of the bring-up's process tree, sampled while it runs."""
+
+    root: psutil.Process
+    cpu_at_start: dict[str, float] = field(default_factory=dict)
+    cpu_last: dict[str, float] = field(default_factory=dict)
+    rss_at_start: dict[str, int] = field(default_factory=dict)
+    rss_last: dict[str, int] = field(default_factory=dict)
+    wall: list[float] = field(default_factory=lambda: [math.nan, math.nan])
+
+    def _tree(self) -> dict[str, psutil.Process]:
+        tree = {"bringup": self.root}
+        for child in self.root.children(recursive=True):
+            try:
+                command = " ".join(child.cmdline())
+            except psutil.Error:
+                continue
+            for name in PROCESS_NAMES[1:]:
+                if f"/{name} " in command or command.endswith(f"/{name}"):
+                    tree[name] = child
+        return tree
+
+    def sample(self, start: bool = False) -> None:
+        for name, process in self._tree().items():
+            try:
+                cpu = sum(process.cpu_times()[:2])
+                rss = process.memory_info().rss
+            except psutil.Error:
+                continue
+            if start:
+                self.cpu_at_start[name], self.rss_at_start[name] = cpu, rss
+            self.cpu_last[name], self.rss_last[name] = cpu, rss
+        self.wall[0 if start else 1] = time.monotonic()
+
+    def cpu_shares(self) -> dict[str, float]:
+        """CPU of each process over the run, in shares of one core."""
+        span = self.wall[1] - self.wall[0]
+        return {name: (self.cpu_last[name] - self.cpu_at_start[name]) / span
+                for name in PROCESS_NAMES if name in self.cpu_at_start and name in self.cpu_last}
 
 
-def realtime_run(node, voltage: float, duration: float, state_rate: float) -> None:
-    arrivals: list[float] = []
-    stamps: list[float] = []
+class StampProbe:
+    """Receives mantle/state in this process and records arrival (wall) against stamp (simulated)."""
 
-    def on_state(msg: MantleState) -> None:
-        arrivals.append(time.time())  # the ROS system clock, which stamps real-time messages
-        stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+    def __init__(self, namespace: str) -> None:
+        import rclpy
+        from cephalopod_driver.lockstep import DirectSubscription
+        from cephalopod_msgs.msg import MantleState
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-    simulator_status: dict[str, str] = {}
+        rclpy.init()
+        self.node = rclpy.create_node("bench_system_probe")
+        self.sub = DirectSubscription(self.node, MantleState, f"{namespace}/mantle/state",
+                                      QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE))
+        self.arrivals: list[tuple[float, float]] = []
 
-    def on_diagnostics(msg: DiagnosticArray) -> None:
-        for status in msg.status:
-            if status.name == "cephalopod simulator":
-                simulator_status.update({kv.key: kv.value for kv in status.values})
+    def poll(self) -> None:
+        from cephalopod_driver.lockstep import stamp_s
 
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-    sub = node.create_subscription(MantleState, f"{NS}/mantle/state", on_state, qos)
-    diag = node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, qos)
-    pub = node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", qos)
-    with ProcessGroup() as group:
-        procs = _start(group, "realtime")
-        _spin_for(node, 8.0, lambda: pub.publish(Float64(data=voltage)))   # start-up, JIT warm-up
-        arrivals.clear()
-        stamps.clear()
-        missed0 = int(simulator_status.get("state_missed_deadlines", 0))
-        cpu0 = {n: p.cpu_times() for n, p in procs.items()}
-        wall0 = time.monotonic()
-        _spin_for(node, duration, lambda: pub.publish(Float64(data=voltage)))
-        wall = time.monotonic() - wall0
-        cpu = {n: (sum(p.cpu_times()[:2]) - sum(cpu0[n][:2])) / wall for n, p in procs.items()}
-        missed_at_node = int(simulator_status.get("state_missed_deadlines", 0)) - missed0
-    node.destroy_subscription(sub)
-    node.destroy_subscription(diag)
-    node.destroy_publisher(pub)
-    intervals = np.diff(arrivals) * 1e3
-    period_ms = 1e3 / state_rate
-    lag_ms = (np.asarray(arrivals) - np.asarray(stamps)) * 1e3   # arrival after the state's due time
-    print(f"real-time run, {duration:g} s wall, mantle/state at {state_rate:g} Hz:")
-    print(f"  achieved real-time factor       {(stamps[-1] - stamps[0]) / (arrivals[-1] - arrivals[0]):.4f}")
-    print(f"  messages received               {len(arrivals)} ({len(set(stamps))} distinct stamps; "
-          f"expected {duration * state_rate:.0f})")
-    print(f"  interval p50 / p99 / max        {np.percentile(intervals, 50):.2f} / "
-          f"{np.percentile(intervals, 99):.2f} / {intervals.max():.2f} ms (period {period_ms:.2f} ms)")
-    print(f"  arrival after due time p50/p99/max {np.percentile(lag_ms, 50):.2f} / "
-          f"{np.percentile(lag_ms, 99):.2f} / {lag_ms.max():.2f} ms")
-    print(f"  missed deadlines, at the probe  {int(np.sum(lag_ms > period_ms))} of {lag_ms.size} "
-          f"arrived more than one period ({period_ms:.2f} ms) after their due time")
-    print(f"  missed deadlines, at the node   {missed_at_node} published more than one period late "
-          f"(the simulator's /diagnostics)")
-    for name, share in cpu.items():
-        print(f"  CPU use {name:<23} {share * 100:.1f} % of one core")
+        now = time.monotonic()
+        self.arrivals += [(now, stamp_s(m.header.stamp)) for m in self.sub.take_all()]
+
+    def lag_ms(self) -> np.ndarray:
+        """Lag of each stamp behind the wall clock, from the best-placed one (ms; grows when RTF < 1)."""
+        if not self.arrivals:
+            return np.array([math.nan])
+        wall, sim = np.array(self.arrivals).T
+        offset = wall - sim
+        return 1e3 * (offset - offset.min())
+
+    def close(self) -> None:
+        import rclpy
+
+        self.node.destroy_node()
+        rclpy.try_shutdown()
 
 
-def fast_run(node, voltage: float, duration: float) -> None:
-    clocks: list[tuple[float, float]] = []
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-    sub = node.create_subscription(
-        Clock, "/clock", lambda m: clocks.append((time.monotonic(), m.clock.sec + 1e-9 * m.clock.nanosec)), qos)
-    pub = node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", qos)
-    with ProcessGroup() as group:
-        _start(group, "fast")
-        _spin_for(node, 8.0, lambda: pub.publish(Float64(data=voltage)))
-        clocks.clear()
-        _spin_for(node, duration, lambda: pub.publish(Float64(data=voltage)))
-    node.destroy_subscription(sub)
-    (w0, s0), (w1, s1) = clocks[0], clocks[-1]
-    print(f"fast mode (as fast as possible, /clock), {duration:g} s wall:")
-    print(f"  achieved real-time factor       {(s1 - s0) / (w1 - w0):.2f}")
+@dataclass
+class CaseResult:
+    name: str
+    summary: dict
+    cpu: dict[str, float]
+    rss_start: dict[str, int]
+    rss_end: dict[str, int]
+    lag_ms: np.ndarray
+    wall_s: float
+    bag_dir: Path
+
+
+def run_case(name: str, config_file: Path, config: RunConfig, out_dir: Path, busy: int, flood: bool) -> CaseResult:
+    """One bring-up run with ``busy`` CPU hogs and optionally the command flood."""
+    run_root = out_dir / name
+    load = ProcessGroup(log_dir=out_dir / f"{name}_load")
+    for k in range(busy):
+        load.start(f"hog{k}", HOG)
+    if flood:
+        load.start("flood", ["voltage_cmd", f"{config.voltage.at(0.0)}", "--rate", f"{FLOOD_RATE:g}",
+                             "--namespace", config.namespace])
+    probe = StampProbe(config.namespace)
+    started = time.monotonic()
+    bringup = subprocess.Popen(["bringup", "--config", str(config_file), "--output-dir", str(run_root)],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
+    watch = ProcessWatch(psutil.Process(bringup.pid))
+    output: list[str] = []
+    os.set_blocking(bringup.stdout.fileno(), False)
+    running = False
+    try:
+        while bringup.poll() is None:
+            for line in iter(bringup.stdout.readline, ""):
+                output.append(line)
+                if "nodes up; running" in line:
+                    running = True
+                    probe.sub.take_all()
+                    watch.sample(start=True)
+                if line.startswith("[bringup] stopped"):
+                    running = False
+            if running:
+                watch.sample()
+                probe.poll()
+            time.sleep(0.2)
+        output.append(bringup.stdout.read() or "")
+    finally:
+        load.stop_all()
+        probe.close()
+    text = "".join(output)
+    run_dir = Path(re.search(r"run directory (\S+);", text).group(1))
+    summary_file = run_dir / "summary.json"
+    if not summary_file.exists():
+        raise RuntimeError(f"case {name}: the bring-up failed:\n{text[-3000:]}")
+    return CaseResult(name, json.loads(summary_file.read_text()), watch.cpu_shares(), watch.rss_at_start,
+                      watch.rss_last, probe.lag_ms(), time.monotonic() - started, run_dir / "bag")
+
+
+def print_case(result: CaseResult, reference: dict) -> None:
+    print(f"\n--- {CASE_TITLES.get(result.name, result.name)} ---")
+    summary = result.summary
+    losses = summary["lockstep_losses"]
+    print(f"achieved real-time factor {summary['real_time_factor']:.3f}; lockstep losses {losses}; "
+          f"wall time {result.wall_s:.0f} s")
+    metrics = summary["metrics"]
+    if metrics is None:
+        print(f"NO FIGURES: {summary['problem']}")
+    else:
+        print(f"  {'figure':<16}{'ROS loop':>12}{'in process':>12}{'rel. diff':>11}")
+        for key, label, scale, unit in FIGURES:
+            ros, ref = metrics[key] * scale, reference[key] * scale
+            diff = (metrics[key] - reference[key]) / abs(reference[key]) if reference[key] else math.nan
+            print(f"  {label:<16}{ros:>12.5g}{ref:>12.5g}{diff:>+10.3%}  {unit}")
+        print(f"  {'pulses':<16}{metrics['pulses']:>12d}{reference['pulses']:>12d}")
+    total = sum(result.cpu.values())
+    shares = ", ".join(f"{name} {share * 100:.1f} %" for name, share in result.cpu.items())
+    print(f"CPU (share of one core over the run): {shares}; total {total:.2f} cores")
+    lag = result.lag_ms
+    print(f"stamp lag behind the wall clock (mantle/state at a probe, from the best-placed stamp): "
+          f"p50 {np.percentile(lag, 50):.1f} / p99 {np.percentile(lag, 99):.1f} / max {lag.max():.1f} ms "
+          f"over {lag.size} messages")
+
+
+def write_config(base: Path, out_dir: Path, changes: dict) -> Path:
+    """The base run configuration with ``changes`` merged in, written beside the runs."""
+    data = yaml.safe_load(base.read_text())
+    for key, value in changes.items():
+        if isinstance(value, dict):
+            data.setdefault(key, {}).update(value)
+        else:
+            data[key] = value
+    path = out_dir / "run_config.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def bag_completeness(bag_dir: Path, period: float) -> str:
+    """Whether the bag holds every mantle/state of the run: stamps on their simulated-time grid."""
+    from cephalopod_driver.lockstep import stamp_s
+    from cephalopod_logger.bag_reader import Bag
+
+    stamps = np.array([stamp_s(m.decode().header.stamp)
+                       for m in Bag(bag_dir).messages(topics=["/cephalopod/mantle/state"])])
+    files = sorted(p.name for p in bag_dir.glob("*.mcap"))
+    if stamps.size < 2:
+        return f"{stamps.size} mantle/state messages in {len(files)} file(s)"
+    gaps = int(np.sum(np.diff(stamps) > 1.5 * period))
+    expected = int(round((stamps[-1] - stamps[0]) / period)) + 1
+    return (f"{stamps.size} mantle/state messages of {expected} on the {period * 1e3:g} ms grid between the first "
+            f"and the last ({gaps} gaps), in {len(files)} file(s): {', '.join(files[:6])}"
+            f"{' ...' if len(files) > 6 else ''}")
+
+
+def soak(base: Path, out_dir: Path, duration: float, max_bag_size: int) -> None:
+    config_file = write_config(base, out_dir, {"duration": duration, "settle_time": 10.0,
+                                               "logger": {"max_bag_size": max_bag_size}})
+    config = load_run_config(config_file)
+    print(f"soak: {duration:g} s of simulated time at real time, recording split every {max_bag_size} bytes")
+    result = run_case("soak", config_file, config, out_dir, 0, False)
+    print(f"achieved real-time factor {result.summary['real_time_factor']:.3f}; "
+          f"lockstep losses {result.summary['lockstep_losses']}; wall time {result.wall_s:.0f} s")
+    for name in PROCESS_NAMES:
+        if name in result.rss_start and name in result.rss_end:
+            start, end = result.rss_start[name] / 2**20, result.rss_end[name] / 2**20
+            print(f"  memory {name:<13} {start:7.1f} MiB at the start, {end:7.1f} MiB at the end "
+                  f"({end - start:+.1f} MiB, {(end - start) / (result.wall_s / 3600):+.1f} MiB/h)")
+    print(f"  CPU: " + ", ".join(f"{n} {s * 100:.1f} %" for n, s in result.cpu.items()))
+    print(f"  bag: {bag_completeness(result.bag_dir, 1.0 / 200.0)}")
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--duration", type=float, default=60.0, help="measured wall time per run (s)")
-    parser.add_argument("--voltage", type=float, default=None, help="motor voltage (V); default: the demo's")
-    parser.add_argument("--state-rate", type=float, default=200.0, help="the simulator's state_rate (Hz)")
+    parser.add_argument("--config", type=Path, default=None, help="run configuration (default: the demo's)")
+    parser.add_argument("--duration", type=float, default=None, help="simulated seconds per case")
+    parser.add_argument("--cases", default=",".join(CASES), help=f"comma-separated, of {', '.join(CASES)}")
+    parser.add_argument("--soak", action="store_true", help="the one-hour soak instead of the cases")
+    parser.add_argument("--soak-duration", type=float, default=3600.0, help="simulated seconds of the soak")
+    parser.add_argument("--max-bag-size", type=int, default=100_000_000, help="soak: bytes per bag file")
+    parser.add_argument("--output-dir", type=Path, default=None, help="where the runs go (default: a temp dir)")
     args = parser.parse_args(argv)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    voltage = args.voltage if args.voltage is not None else load_run_config(shipped_config("demo.yaml")).voltage.at(0.0)
-    print(f"{os.cpu_count()} CPU(s); load average {os.getloadavg()[0]:.2f}; motor voltage {voltage:g} V")
-    rclpy.init()
-    node = rclpy.create_node("bench_system")
-    try:
-        realtime_run(node, voltage, args.duration, args.state_rate)
-        fast_run(node, voltage, min(args.duration, 20.0))
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    base = args.config or shipped_config("demo.yaml")
+    out_dir = args.output_dir or Path(tempfile.mkdtemp(prefix="bench_system_"))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    print(f"{os.cpu_count()} CPU(s); load average {os.getloadavg()[0]:.2f}; runs in {out_dir}")
+    if args.soak:
+        soak(base, out_dir, args.soak_duration, args.max_bag_size)
+        return
+    changes = {"duration": args.duration} if args.duration else {}
+    config_file = write_config(base, out_dir, changes)
+    config = load_run_config(config_file)
+    cases = [c.strip() for c in args.cases.split(",") if c.strip()]
+    unknown = [c for c in cases if c not in CASES]
+    if unknown:
+        parser.error(f"--cases: unknown {unknown}; valid: {', '.join(CASES)}")
+    cpu0 = time.process_time()
+    reference = in_process_reference(config)
+    print(f"in-process CoupledVehicle: {config.sim_config}, {config.voltage.at(0.0):g} V, {config.duration:g} s, "
+          f"window after {config.settle_time:g} s ({time.process_time() - cpu0:.1f} s of CPU)")
+    for name in cases:
+        busy, flood = CASES[name]
+        print_case(run_case(name, config_file, config, out_dir, busy, flood), reference)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ achieved real-time factor and whether the lockstep held.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -27,7 +28,7 @@ from std_msgs.msg import Float64
 
 from cephalopod_bringup.config import ConfigError, RunConfig, load_run_config
 from cephalopod_bringup.processes import ProcessGroup
-from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize
+from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize, summary_record
 
 START_TIMEOUT_S = 60.0
 
@@ -46,7 +47,8 @@ def node_commands(config: RunConfig, bag_dir: Path | None) -> dict[str, list[str
     commands = {}
     if bag_dir is not None:
         topics = ["--topics", *config.record_topics] if config.record_topics else []
-        commands["logger"] = ["logger", "-o", str(bag_dir), "--namespace", config.namespace, *topics,
+        split = ["--max-bag-size", str(config.max_bag_size)] if config.max_bag_size else []
+        commands["logger"] = ["logger", "-o", str(bag_dir), "--namespace", config.namespace, *topics, *split,
                               *ros_args(config.namespace, {})]
     sim_params = {"config": config.sim_config, "mode": config.sim_mode,
                   "rate_factor": config.rate_factor, **config.sim_parameters}
@@ -190,6 +192,7 @@ def main(argv: list[str] | None = None) -> int:
         print(text, flush=True)
         run_dir.mkdir(parents=True, exist_ok=True)
         (run_dir / "summary.txt").write_text(text + "\n")
+        (run_dir / "summary.json").write_text(json.dumps(summary_record(summary, monitor.loop), indent=1) + "\n")
         if isinstance(summary, str):
             code = 1
     return code

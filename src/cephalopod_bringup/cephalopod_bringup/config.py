@@ -101,6 +101,7 @@ class RunConfig:
     record: bool = True
     output_dir: Path = Path("runs")
     record_topics: tuple[str, ...] = ()    # empty: the logger's default (all of the project's)
+    max_bag_size: int = 0                  # bytes per bag file before the logger splits; 0: no split
 
 
 def load_run_config(path: Path, overrides: dict[str, Any] | None = None) -> RunConfig:
@@ -141,4 +142,5 @@ def load_run_config(path: Path, overrides: dict[str, Any] | None = None) -> RunC
         record=bool(logger.get("enabled", True)),
         output_dir=Path(str(logger.get("output_dir", "runs"))),
         record_topics=tuple(logger.get("topics", []) or []),
+        max_bag_size=int(_number(logger, "max_bag_size", "logger", 0, 1e12, 0)),
     )

@@ -9,6 +9,7 @@ the achieved real-time factor and the simulator's lockstep losses.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -152,6 +153,13 @@ def _loop_lines(loop: LoopReport) -> list[str]:
                     "this run does not reproduce the model")
     return [f"real-time factor {loop.real_time_factor:.3f} achieved (simulated s per wall s)",
             f"lockstep         {lockstep}"]
+
+
+def summary_record(summary: Metrics | str, loop: LoopReport) -> dict:
+    """The summary as plain data (the run directory's summary.json)."""
+    return {"metrics": None if isinstance(summary, str) else dataclasses.asdict(summary),
+            "problem": summary if isinstance(summary, str) else None,
+            "real_time_factor": loop.real_time_factor, "lockstep_losses": loop.losses_during_run}
 
 
 def format_summary(summary: Metrics | str, loop: LoopReport, config: RunConfig, bag_dir: Path | None) -> str:

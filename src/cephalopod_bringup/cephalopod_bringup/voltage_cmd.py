@@ -29,8 +29,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rate", type=float, default=20.0, help="publication rate (Hz), default 20")
     parser.add_argument("--duration", type=float, default=0.0, help="stop after this long (s); 0: until Ctrl-C")
     args = parser.parse_args(argv)
-    if not 0.1 <= args.rate <= 1000.0:
-        parser.error(f"--rate {args.rate}: must be in [0.1, 1000] Hz")
+    if not 0.1 <= args.rate <= 10000.0:
+        parser.error(f"--rate {args.rate}: must be in [0.1, 10000] Hz")
     try:
         schedule = VoltageSchedule.from_csv(args.schedule) if args.schedule else VoltageSchedule.constant(args.volts)
     except ConfigError as error:
@@ -41,13 +41,15 @@ def main(argv: list[str] | None = None) -> int:
     publisher = node.create_publisher(Float64, "motor/voltage_cmd",
                                       QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
     start = time.monotonic()
+    sent = 0
     try:
         while rclpy.ok():
             elapsed = time.monotonic() - start
             if args.duration and elapsed >= args.duration:
                 break
             publisher.publish(Float64(data=schedule.at(elapsed)))
-            rclpy.spin_once(node, timeout_sec=1.0 / args.rate)
+            sent += 1
+            time.sleep(max(0.0, start + sent / args.rate - time.monotonic()))  # no subscriptions: nothing to spin
         publisher.publish(Float64(data=0.0))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -11,7 +11,9 @@ time and at each step where the command in force changes (so that a
 recording shows when it took effect), and ``/diagnostics`` at 2 Hz.
 Without a simulator it does not step.
 
-The command on ``motor/voltage_cmd`` (std_msgs/Float64, V) is taken at each
+Of several waiting coupling requests only the newest is answered (a drive
+that fell behind does not integrate instants the mantle has passed). The
+command on ``motor/voltage_cmd`` (std_msgs/Float64, V) is taken at each
 step, the newest one only (a flood of commands changes neither the step rate
 nor the physics). Like a real driver: commands beyond the supply are clamped
 (throttled warning); NaN or infinite commands are refused and the last valid
@@ -87,6 +89,7 @@ class MotorDriver(Node):
         self._watchdog_tripped = True
         self._time: float | None = None           # the drive's simulated time: the end of its last step
         self._reset_count: int | None = None
+        self._last_answer: tuple[AttachmentState, CableTension] | None = None
         self._next_state_t = -math.inf
         self._last_output: DriveOutput | None = None
         self._steps_since_report = 0
@@ -130,7 +133,7 @@ class MotorDriver(Node):
     # --- the command --------------------------------------------------------
     def _take_command(self, now: float) -> None:
         """Take the newest command, if one came; validate it."""
-        msg = self.command_sub.take_latest()
+        msg = self.command_sub.take(0.0)
         if msg is None:
             return
         value = msg.data
@@ -187,7 +190,13 @@ class MotorDriver(Node):
         self._reset_count = msg.reset_count
 
     def answer(self, msg: AttachmentState) -> None:
-        """Advance the drive over the message's coupling step and answer with the tension."""
+        """Advance the drive over the message's coupling step and answer with the tension.
+
+        A request repeated by the simulator (it had no answer yet) gets the same answer again, without a step.
+        """
+        if self._last_answer is not None and self._last_answer[0] == msg:
+            self.tension_pub.publish(self._last_answer[1])
+            return
         band = self._band(msg)
         if band is None:
             return
@@ -196,8 +205,9 @@ class MotorDriver(Node):
         voltage = self._voltage(band.t)
         command_changed = self._last_output is None or voltage != self._last_output.voltage_command
         out = drive_answer(self.drive, voltage, band)
-        self.tension_pub.publish(CableTension(
-            header=Header(stamp=msg.header.stamp, frame_id=JOINT), tension=out.tension))
+        answer = CableTension(header=Header(stamp=msg.header.stamp, frame_id=JOINT), tension=out.tension)
+        self.tension_pub.publish(answer)
+        self._last_answer = (msg, answer)
         self._time = band.t + band.step
         self._last_output = out
         self._steps_since_report += 1

@@ -67,18 +67,20 @@ class DirectSubscription:
         return None if taken is None else taken[0]
 
     def take(self, timeout_s: float) -> Any | None:
-        """The next message, waiting up to ``timeout_s`` (0: only if one is there); None if none came.
+        """The newest message, older ones dropped, waiting up to ``timeout_s`` for one (0: no wait); or None.
 
-        A message already there is taken at once (about 1 us); only an empty queue
-        costs a wait (rcl_wait costs about 30 us even with a zero timeout).
+        In lockstep at most one message is in flight, so this is the next one; a
+        peer that fell behind answers only the newest request. A message already
+        there is taken at once (about 1 us); only an empty queue costs a wait
+        (rcl_wait costs about 30 us even with a zero timeout).
         """
-        msg = self._take_now()
+        msg = self._take_newest()
         if msg is not None or timeout_s <= 0.0:
             return msg
         self._wait_set.clear_entities()
         self._wait_set.add_subscription(self.subscription.handle)
         self._wait_set.wait(int(timeout_s * 1e9))
-        return self._take_now()
+        return self._take_newest()
 
     def take_all(self) -> list[Any]:
         """Every message waiting now, oldest first."""
@@ -87,9 +89,12 @@ class DirectSubscription:
             taken.append(msg)
         return taken
 
-    def take_latest(self) -> Any | None:
-        """The newest of the messages waiting now, the older ones dropped; None if none."""
-        latest = None
+    def _take_now(self) -> Any | None:
+        taken = self.subscription.handle.take_message(self.subscription.msg_type, False)
+        return None if taken is None else taken[0]
+
+    def _take_newest(self) -> Any | None:
+        newest = None
         while (msg := self._take_now()) is not None:
-            latest = msg
-        return latest
+            newest = msg
+        return newest

@@ -66,7 +66,7 @@ class TensionPlayer(Node):
 
     def answer(self, msg: AttachmentState) -> None:
         """The trace's tension at the message's coupling instant, with its stamp."""
-        t = stamp_s(msg.header.stamp)
+        t = stamp_s(msg.header.stamp)   # a repeated request gets the same answer: the trace is a function of t
         if self._start is None or msg.reset_count != self._reset_count or t < self._start:
             self._start = t  # first step, new trace, simulator reset or restart
         self._reset_count = msg.reset_count

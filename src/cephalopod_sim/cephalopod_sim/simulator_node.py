@@ -52,8 +52,8 @@ from cephalopod_sim.shell import ParameterError, ShellDivergenceError, ShellMode
 SHELL_PREFIX = "shell"
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
 SERVICE_PERIOD = 0.02   # s of wall time between two turns of the executor
-MAX_WAIT_SLICE = 0.1    # s: a blocking wait returns at least this often (signals are handled between)
-MAX_CATCH_UP = 0.05     # s of wall time: a loop further behind its pace gives the delay up instead of racing
+RESEND_PERIOD = 0.05    # s of wall time: an unanswered coupling request is sent again this often
+MAX_CATCH_UP = 0.25     # s of wall time: a loop further behind its pace gives the delay up instead of racing
 
 
 def config_path(config: str) -> Path:
@@ -224,8 +224,7 @@ class Simulator(Node):
         self._tension = 0.0
         self.reset_count += 1
         self.divergence = None
-        while self.answers.take(0.0) is not None:
-            pass   # answers to steps before the reset
+        self.answers.take(0.0)   # drops answers to steps before the reset
         self.pacer.anchor(self.model.t)
         for schedule in self.schedules.values():
             schedule.restart(self.model.t)
@@ -237,10 +236,17 @@ class Simulator(Node):
         """Simulated time since the node started, across resets (s)."""
         return self._time_base + self.model.t
 
-    def _await_answer(self, stamp: Time) -> None:
-        """Hold the drive's answer for ``stamp``, or keep the last tension when the drive is silent."""
+    def _await_answer(self, request: AttachmentState) -> None:
+        """Hold the drive's answer to ``request``, or keep the last tension when the drive is silent.
+
+        An unanswered request is sent again every RESEND_PERIOD: a drive that
+        joined after it was published (DDS delivers nothing sent before a
+        subscriber matched) answers the copy; the drive answers a repeated
+        instant without stepping again.
+        """
+        stamp = request.header.stamp
         if not self.lockstep:
-            if self.answers.take_latest() is not None:
+            if self.answers.take(0.0) is not None:
                 self.lockstep = True   # from the next step on
                 self._last_answer_wall = time.monotonic()
                 self.get_logger().info(f"the drive answers again at t = {self.sim_time:.3f} s: lockstep restored")
@@ -248,8 +254,10 @@ class Simulator(Node):
         start = time.monotonic()
         deadline = start + self._get("driver_timeout")
         while (remaining := deadline - time.monotonic()) > 0.0:
-            msg = self.answers.take(min(remaining, MAX_WAIT_SLICE))
-            if msg is not None and msg.header.stamp == stamp:
+            msg = self.answers.take(min(remaining, RESEND_PERIOD))
+            if msg is None:
+                self.pub_attachment.publish(request)
+            elif msg.header.stamp == stamp:
                 self._answer_waits.append(time.monotonic() - start)
                 self._last_answer_wall = time.monotonic()
                 self._accept(msg.tension)
@@ -273,11 +281,11 @@ class Simulator(Node):
         """Publish the band at t_k (and what is due), wait for the drive's answer, integrate [t_k, t_k + step]."""
         stamp = to_stamp(self.sim_time)
         band = band_state(self._out, self.step)
-        self.pub_attachment.publish(AttachmentState(
-            header=Header(stamp=stamp), displacement=band.displacement, velocity=band.velocity,
-            step=band.step, reset_count=self.reset_count))
+        request = AttachmentState(header=Header(stamp=stamp), displacement=band.displacement,
+                                  velocity=band.velocity, step=band.step, reset_count=self.reset_count)
+        self.pub_attachment.publish(request)
         self._publish_due(stamp)   # while the drive computes its answer
-        self._await_answer(stamp)
+        self._await_answer(request)
         try:
             advance_shell(self.model, self._tension, self.step)
         except ShellDivergenceError as error:
