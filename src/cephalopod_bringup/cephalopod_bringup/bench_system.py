@@ -191,8 +191,8 @@ def run_case(name: str, config_file: Path, config: RunConfig, out_dir: Path, bus
                     running = True
                     probe.sub.take_all()
                     watch.sample(start=True)
-                if line.startswith("[bringup] stopped"):
-                    running = False
+                if line.startswith("[bringup] run complete"):
+                    running = False   # the last samples are those of the running system
             if running:
                 watch.sample()
                 probe.poll()

@@ -175,6 +175,7 @@ def main(argv: list[str] | None = None) -> int:
         monitor.wait_until_up(group)
         print(f"[bringup] nodes up; running {config.duration:g} s ({config.duration_clock} time)", flush=True)
         monitor.run(group)
+        print("[bringup] run complete: stopping the nodes", flush=True)
     except (KeyboardInterrupt, ExternalShutdownException):
         print("[bringup] interrupted: stopping the nodes", flush=True)
         code = 130
