@@ -20,8 +20,8 @@ bench: bench-shell bench-system
 bench-shell: setup
 	@$(IN_WS) python -m cephalopod_sim.bench
 
-bench-system: setup
-	@$(IN_WS) python -m cephalopod_bringup.bench_system
+bench-system: setup   # BENCH_ARGS=--soak for the one-hour soak
+	@$(IN_WS) python -m cephalopod_bringup.bench_system $(BENCH_ARGS)
 
 study: setup
 	@$(IN_WS) study --config src/cephalopod_study/config/paper_study.yaml

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import time
@@ -21,6 +22,7 @@ from pathlib import Path
 import rclpy
 from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_msgs.msg import MantleState, MotorState
+from cephalopod_sim.simulator_node import NODE_PARAMETERS
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -76,6 +78,7 @@ class RunMonitor:
         self._diagnostics = DirectSubscription(self.node, DiagnosticArray, "/diagnostics", qos)
         self.started_at: float | None = None   # run time origin, simulated time (s)
         self._first_command: float | None = None
+        self._step = float(config.sim_parameters.get("step", NODE_PARAMETERS["step"][0]))   # s, coupling step
 
     def take(self) -> None:
         """Move every message waiting into the trace and the loop report."""
@@ -91,9 +94,14 @@ class RunMonitor:
         return self.trace.mantle["t"][-1] if self.trace.mantle_count else 0.0
 
     def _find_origin(self, commanded_at: float) -> None:
-        """The run's origin: the stamp of the drive's first state under the first command, once it is there."""
+        """The run's origin, once it is known: the start of the first coupling step under the first command.
+
+        The drive's first state under it is stamped at the end of that step.
+        """
         if self.started_at is None:
-            self.started_at = self.trace.command_took_effect(self._first_command, commanded_at)
+            took_effect = self.trace.command_took_effect(self._first_command, commanded_at)
+            if took_effect is not None:
+                self.started_at = took_effect - self._step
 
     def wait_until_up(self, group: ProcessGroup) -> None:
         """Wait for the first mantle and motor states (the loop runs) and the logger's subscription."""
@@ -188,7 +196,8 @@ def main(argv: list[str] | None = None) -> int:
         rclpy.try_shutdown()
     print("[bringup] stopped: " + ", ".join(f"{n} ({c})" for n, c in exit_codes.items()), flush=True)
     if code == 0:
-        summary = summarize(monitor.trace, config.settle_time, monitor.started_at, config.vehicle_mass)
+        summary = summarize(monitor.trace, config.settle_time, monitor.started_at, config.vehicle_mass,
+                            config.duration if config.duration_clock == "sim" else math.inf)
         text = format_summary(summary, monitor.loop, config, bag_dir)
         print(text, flush=True)
         run_dir.mkdir(parents=True, exist_ok=True)

@@ -128,16 +128,18 @@ class RunTrace:
 
 
 def summarize(trace: RunTrace, settle_time: float, start_time: float | None,
-              vehicle_mass: float) -> Metrics | str:
-    """The steady-state metrics of the run, or why there are none."""
+              vehicle_mass: float, duration: float = math.inf) -> Metrics | str:
+    """The steady-state metrics of the run's first ``duration`` seconds after ``start_time``, or why there are none."""
     if start_time is None or trace.mantle_count < 2 or trace.motor_count < 2:
         return "no data: the run did not start"
     end = trace.mantle["t"][-1] - start_time
     if end <= settle_time:
         return (f"no steady window: the run ended at t = {end:.3f} s, before the settle time "
                 f"{settle_time:g} s (make the duration longer than settle_time plus a few pulses)")
+    run = trace.to_trace(start_time)
+    run = run.window(0, int(np.searchsorted(run.t, duration + 1e-9, side="right")))
     try:
-        return steady_metrics(trace.to_trace(start_time), settle_time, vehicle_mass)
+        return steady_metrics(run, settle_time, vehicle_mass)
     except NoSteadyPulses as error:
         return f"no steady pulses to summarise: {error}"
 

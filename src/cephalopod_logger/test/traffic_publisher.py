@@ -17,7 +17,7 @@ import time
 
 import rclpy
 from builtin_interfaces.msg import Time
-from cephalopod_msgs.msg import CableTension, MantleState, MotorState
+from cephalopod_msgs.msg import MantleState, MotorState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -29,14 +29,14 @@ from visualization_msgs.msg import Marker
 N_PROFILE = 63
 TYPES = {
     "/cephalopod/motor/voltage_cmd": Float64, "/cephalopod/motor/state": MotorState,
-    "/cephalopod/cable/tension": CableTension, "/cephalopod/mantle/state": MantleState,
+    "/cephalopod/mantle/state": MantleState,
     "/cephalopod/pose": PoseStamped, "/cephalopod/velocity": TwistStamped,
     "/cephalopod/mantle/marker": Marker, "/cephalopod/joint_states": JointState,
     "/clock": Clock, "/diagnostics": DiagnosticArray,
 }
 DEMO_RATES = {  # Hz
-    "/cephalopod/motor/voltage_cmd": 100.0, "/cephalopod/motor/state": 500.0,
-    "/cephalopod/cable/tension": 500.0, "/cephalopod/mantle/state": 200.0,
+    "/cephalopod/motor/voltage_cmd": 100.0, "/cephalopod/motor/state": 100.0,
+    "/cephalopod/mantle/state": 200.0,
     "/cephalopod/pose": 50.0, "/cephalopod/velocity": 50.0, "/cephalopod/mantle/marker": 20.0,
     "/cephalopod/joint_states": 50.0, "/clock": 100.0, "/diagnostics": 1.0,
 }
@@ -54,8 +54,6 @@ def fill(msg, t: float, k: int):
         msg.data = 6.0 * math.sin(2 * math.pi * t)
     elif isinstance(msg, MotorState):
         msg.current, msg.crank_angle = 0.5 + 0.1 * math.sin(t), (2 * math.pi * t) % (2 * math.pi)
-    elif isinstance(msg, CableTension):
-        msg.tension = 10.0 + k % 7
     elif isinstance(msg, MantleState):
         msg.velocity = 0.05 + 0.03 * math.cos(2 * math.pi * t)
         msg.position = 0.05 * t + 0.03 / (2 * math.pi) * math.sin(2 * math.pi * t)

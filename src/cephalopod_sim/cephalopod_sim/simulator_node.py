@@ -48,6 +48,7 @@ from cephalopod_sim import dataclass_params, ros_messages
 from cephalopod_sim.pacing import MODES, Pacer
 from cephalopod_sim.schedule import Schedule
 from cephalopod_sim.shell import ParameterError, ShellDivergenceError, ShellModel, ShellParams
+from cephalopod_sim.shell.model import compile_kernels
 
 SHELL_PREFIX = "shell"
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
@@ -187,11 +188,8 @@ class Simulator(Node):
 
     def _warm_up(self) -> None:
         """Compile (or load from numba's cache) every kernel before the first state is published."""
-        start = time.monotonic()
-        model = ShellModel(self._params, self._n_nodes())
-        model.advance(self.step)
-        model.outputs()
-        self.get_logger().info(f"kernels ready in {time.monotonic() - start:.2f} s")
+        seconds = compile_kernels(self._params, self._n_nodes())
+        self.get_logger().info(f"kernels ready in {seconds:.2f} s")
 
     # -- services ---------------------------------------------------------
     def _on_reset(self, _request, response):

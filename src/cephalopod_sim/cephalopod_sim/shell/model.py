@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -212,3 +213,12 @@ class ShellModel:
         self._q, self._v = np.array(q, dtype=float), np.array(v, dtype=float)
         self._state[4] = 1.0
         self._state[11] = -1.0
+
+
+def compile_kernels(params: ShellParams | None = None, n_nodes: int | None = None) -> float:
+    """Compile every kernel a ShellModel runs, or load it from numba's on-disk cache; the wall seconds it took."""
+    start = time.monotonic()
+    model = ShellModel(params or ShellParams(), n_nodes)
+    model.advance(1e-3)
+    model.outputs()
+    return time.monotonic() - start

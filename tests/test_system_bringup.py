@@ -1,0 +1,40 @@
+"""System test: the whole bring-up (simulator, driver, logger as processes) against the in-process model."""
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+DEMO_CONFIG = ROOT / "src" / "cephalopod_bringup" / "config" / "demo.yaml"
+FIGURES = ("pulse_rate", "mean_speed", "contraction_volume", "electrical_power", "eta_energy")
+
+
+def test_the_bringup_summary_is_the_in_process_models(tmp_path):
+    """A short demo run in fast mode: its summary figures equal CoupledVehicle's within 0.1 %, lockstep held."""
+    from cephalopod_bringup.bench_system import in_process_reference
+    from cephalopod_bringup.config import load_run_config
+
+    config = yaml.safe_load(DEMO_CONFIG.read_text())
+    config.update(duration=7.0, settle_time=3.0)
+    config["simulator"]["mode"] = "fast"
+    config_file = tmp_path / "run.yaml"
+    config_file.write_text(yaml.safe_dump(config))
+
+    run = subprocess.run(["bringup", "--config", str(config_file), "--output-dir", str(tmp_path / "runs")],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    (run_dir,) = (tmp_path / "runs").iterdir()
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["lockstep_losses"] == 0, run.stdout
+    assert summary["real_time_factor"] > 0.0
+    reference = in_process_reference(load_run_config(config_file))
+    ros = summary["metrics"]
+    assert ros["pulses"] == reference["pulses"] >= 3
+    for name in FIGURES:
+        assert ros[name] == pytest.approx(reference[name], rel=1e-3), name
+    assert "lockstep         held throughout" in run.stdout
+    assert (run_dir / "bag" / "metadata.yaml").exists()
