@@ -25,6 +25,9 @@ from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 from .shell import ShellModel, ShellOutputs, ShellParams
 
 Voltage = float | Callable[[float], float]
+# Trace fields taken from the drive's output and from the shell's, by the same name.
+DRIVE_FIELDS = ("voltage", "current", "crank_angle", "crank_speed", "tension")
+SHELL_FIELDS = ("t", "volume", "volume_rate", "velocity", "position", "thrust_power", "elastic_power")
 
 
 @dataclass
@@ -109,16 +112,8 @@ class CoupledVehicle:
         data = {f.name: np.empty(n) for f in fields(Trace)}
         for k in range(n):
             drive, out = self.step(command(self.t))
-            data["t"][k] = out.t
-            data["voltage"][k] = drive.voltage
-            data["current"][k] = drive.current
-            data["crank_angle"][k] = drive.crank_angle
-            data["crank_speed"][k] = drive.crank_speed
-            data["tension"][k] = drive.tension
-            data["volume"][k] = out.volume
-            data["volume_rate"][k] = out.volume_rate
-            data["velocity"][k] = out.velocity
-            data["position"][k] = out.position
-            data["thrust_power"][k] = out.thrust_power
-            data["elastic_power"][k] = out.elastic_power
+            for name in DRIVE_FIELDS:
+                data[name][k] = getattr(drive, name)
+            for name in SHELL_FIELDS:
+                data[name][k] = getattr(out, name)
         return Trace(**data)
