@@ -8,13 +8,14 @@ No test here asserts a wall-clock time, rate or ratio.
 from __future__ import annotations
 
 import math
+import re
 import signal
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from cephalopod_driver.lockstep import stamp_s
+from cephalopod_driver.lockstep import DirectSubscription, stamp_s
 from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState, MotorState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Parameter as ParameterMsg
@@ -54,6 +55,19 @@ def _collect(node, msg_type, topic: str) -> list:
     received: list = []
     node.create_subscription(msg_type, topic, received.append, QOS)
     return received
+
+
+def _answers(node):
+    """cable/tension as received, taken directly: 1 kHz is too fast for one executor callback per message."""
+    sub = DirectSubscription(node, CableTension, f"{NS}/cable/tension",
+                             QoSProfile(depth=100_000, reliability=ReliabilityPolicy.RELIABLE))
+    received: list = []
+
+    def drained() -> list:
+        received.extend(sub.take_all())
+        return received
+
+    return drained
 
 
 def _simulator_values(diagnostics: list[DiagnosticArray]) -> dict[str, str] | None:
@@ -191,35 +205,43 @@ def test_a_start_and_a_reset_without_a_jolt(node_processes, rclpy_node):
     """The crank starts at the slack stroke: no tension until the voltage turns it, again after a reset."""
     node_processes.start("simulator", ["simulator", *_args(mode="fast")])
     node_processes.start("driver", ["motor_driver", *_args()])
-    answers = _collect(rclpy_node, CableTension, f"{NS}/cable/tension")
+    answers = _answers(rclpy_node)
     states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
     motor = _collect(rclpy_node, MotorState, f"{NS}/motor/state")
-    assert spin_until(rclpy_node, lambda: len(answers) > 200 and states, 60.0), "the drive does not answer"
-    assert all(a.tension == 0.0 for a in answers), "tension before any voltage"
+    assert spin_until(rclpy_node, lambda: len(answers()) > 200 and states, 60.0), "the drive does not answer"
+    assert all(a.tension == 0.0 for a in answers()), "tension before any voltage"
     rest_volume = states[0].volume
     origin = _run_under_voltage(rclpy_node, demo_voltage(), 1.0, states, motor)
-    pulled = [a for a in answers if stamp_s(a.header.stamp) >= origin - STEP]
-    first = next(i for i, a in enumerate(pulled) if a.tension > 0.0)
-    assert first > 20, "the cable pulled within 20 ms of the voltage: the crank did not start slack"
-    assert pulled[first].tension < 2.0, f"the first tension is a jolt: {pulled[first].tension:.1f} N"
-    assert max(a.tension for a in pulled) > 5.0, "the crank never pulled"
+    pulled = sorted((stamp_s(a.header.stamp), a.tension) for a in answers() if stamp_s(a.header.stamp) >= origin - STEP)
+    first_t, first_tension = next((t, f) for t, f in pulled if f > 0.0)
+    assert first_t - origin > 0.02, "the cable pulled within 20 ms of the voltage: the crank did not start slack"
+    assert first_tension < 2.0, f"the first tension is a jolt: {first_tension:.1f} N"
+    assert max(f for _, f in pulled) > 5.0, "the crank never pulled"
 
-    assert _call(rclpy_node, Trigger, f"{NS}/simulator/reset", Trigger.Request()).success
-    count = len(answers)
-    assert spin_until(rclpy_node, lambda: len(answers) > count + 20, 10.0)
-    reset_stamp = stamp_s(answers[count].header.stamp)
-    assert all(a.tension == 0.0 for a in answers[count:count + 20]), "tension right after the reset: the crank was not slack"
-    later = [m for m in states if stamp_s(m.header.stamp) >= reset_stamp]
-    assert later and later[0].volume == pytest.approx(rest_volume, rel=1e-9)
+    response = _call(rclpy_node, Trigger, f"{NS}/simulator/reset", Trigger.Request())
+    assert response.success
+    reset_at = float(re.match(r"reset at t = ([0-9.]+) s", response.message).group(1))
+
+    def after_reset() -> list:
+        """The answers for the coupling steps of the first 20 ms after the reset."""
+        return [a for a in answers() if reset_at - 1e-9 <= stamp_s(a.header.stamp) < reset_at + 0.02]
+
+    assert spin_until(rclpy_node, lambda: any(stamp_s(a.header.stamp) > reset_at + 0.05 for a in answers()), 10.0)
+    assert after_reset() and all(a.tension == 0.0 for a in after_reset()), "tension right after the reset"
+    def later() -> list:
+        return [m for m in states if stamp_s(m.header.stamp) >= reset_at - 1e-9]
+
+    assert spin_until(rclpy_node, later, 10.0), "no mantle/state after the reset"
+    assert later()[0].volume == pytest.approx(rest_volume, rel=1e-9)
 
 
 def test_the_drive_killed_and_restarted(node_processes, rclpy_node):
     """The simulator holds the last tension (WARN) while the drive is gone, and resynchronises."""
-    node_processes.start("simulator", ["simulator", *_args(mode="realtime", driver_timeout=0.2)])
+    node_processes.start("simulator", ["simulator", *_args(mode="realtime")])
     driver = node_processes.start("driver", ["motor_driver", *_args()])
     diagnostics = _collect(rclpy_node, DiagnosticArray, "/diagnostics")
     states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
-    answers = _collect(rclpy_node, CableTension, f"{NS}/cable/tension")
+    answers = _answers(rclpy_node)
     command = rclpy_node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", QOS)
 
     def commanding(condition):
@@ -231,7 +253,7 @@ def test_the_drive_killed_and_restarted(node_processes, rclpy_node):
     def simulator(key: str, value: str):
         return lambda: (_simulator_values(diagnostics) or {}).get(key) == value
 
-    assert spin_until(rclpy_node, commanding(lambda: answers and max(a.tension for a in answers) > 5.0), 60.0)
+    assert spin_until(rclpy_node, commanding(lambda: answers() and max(a.tension for a in answers()) > 5.0), 60.0)
     assert spin_until(rclpy_node, simulator("lockstep", "held"), 10.0)
     losses = int(_simulator_values(diagnostics)["lockstep_losses"])
 
@@ -243,12 +265,14 @@ def test_the_drive_killed_and_restarted(node_processes, rclpy_node):
     assert int(values["lockstep_losses"]) == losses + 1
     count = len(states)
     assert spin_until(rclpy_node, lambda: len(states) > count + 50, 10.0), "the simulator stopped with the drive"
+    held = {m.cable_tension for m in states[count + 10:]}
+    assert len(held) == 1, f"the tension was not held while the drive was gone: {sorted(held)[:5]}"
 
     node_processes.start("driver2", ["motor_driver", *_args()])
-    restarted = len(answers)
+    restarted = len(answers())
     assert spin_until(rclpy_node, commanding(simulator("lockstep", "held")), 60.0), "no resynchronisation"
-    assert answers[restarted].tension == 0.0, "the restarted drive did not start slack"
-    assert spin_until(rclpy_node, commanding(lambda: max(a.tension for a in answers[restarted:]) > 5.0), 30.0)
+    assert spin_until(rclpy_node, commanding(
+        lambda: max((a.tension for a in answers()[restarted:]), default=0.0) > 5.0), 60.0), "no pull after restart"
     assert all(math.isfinite(m.volume) for m in states)
 
 

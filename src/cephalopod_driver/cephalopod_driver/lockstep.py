@@ -24,10 +24,15 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-# Reliable, in order, and deep enough that a burst after a stall loses nothing.
-LOCKSTEP_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-# Only the newest command matters: a flood of commands neither queues nor slows the loop.
-LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE)
+# The lockstep's readers are best effort: a reliable reader holds every later sample back
+# until a lost one is repaired, which Fast DDS does at its next heartbeat (up to seconds
+# under load, when a starved process's shared-memory queue overflows). The lockstep repairs
+# a loss itself: the simulator sends an unanswered request again (RESEND_PERIOD) and the
+# drive answers a repeated request with the same answer, so nothing is ever integrated twice.
+LOCKSTEP_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
+# Only the newest command matters: a flood of commands neither queues nor slows the loop,
+# and a lost command is replaced by the next one.
+LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
 def stamp_s(stamp: Time) -> float:

@@ -53,7 +53,7 @@ from cephalopod_sim.shell.model import compile_kernels
 SHELL_PREFIX = "shell"
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
 SERVICE_PERIOD = 0.02   # s of wall time between two turns of the executor
-RESEND_PERIOD = 0.05    # s of wall time: an unanswered coupling request is sent again this often
+RESEND_PERIOD = 0.02    # s of wall time: an unanswered coupling request is sent again this often
 MAX_CATCH_UP = 0.25     # s of wall time: a loop further behind its pace gives the delay up instead of racing
 
 
@@ -194,7 +194,8 @@ class Simulator(Node):
     # -- services ---------------------------------------------------------
     def _on_reset(self, _request, response):
         self.reset()
-        response.success, response.message = True, "shell reset to the unstrained state at rest"
+        response.success = True
+        response.message = f"reset at t = {self.sim_time:.6f} s: the shell unstrained at rest, the drive slack"
         return response
 
     def _on_pause(self, _request, response):
@@ -237,10 +238,10 @@ class Simulator(Node):
     def _await_answer(self, request: AttachmentState) -> None:
         """Hold the drive's answer to ``request``, or keep the last tension when the drive is silent.
 
-        An unanswered request is sent again every RESEND_PERIOD: a drive that
-        joined after it was published (DDS delivers nothing sent before a
-        subscriber matched) answers the copy; the drive answers a repeated
-        instant without stepping again.
+        An unanswered request is sent again every RESEND_PERIOD: a request or
+        an answer lost on the way (the lockstep's readers are best effort), or
+        a drive that joined after the request was published, gets the copy;
+        the drive answers a repeated instant without stepping again.
         """
         stamp = request.header.stamp
         if not self.lockstep:
