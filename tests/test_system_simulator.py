@@ -159,7 +159,7 @@ def test_clock_and_every_stamp_are_simulated_time_in_realtime_mode(node_processe
     assert spin_until(rclpy_node, lambda: len(clocks) > 20 and len(states) > 20, 30.0), "no /clock in realtime"
     clock_t = {stamp_s(c.clock) for c in clocks}
     state_t = [stamp_s(m.header.stamp) for m in states]
-    assert min(state_t) < 1.0, "the stamps are not simulated time from 0"
+    assert max(state_t) < 600.0, "the stamps are not simulated time from 0 (the wall clock is ~1.8e9 s)"
     assert np.all(np.diff(state_t) > 0)
     assert clock_t & set(state_t), "/clock and the states do not share simulated instants"
 

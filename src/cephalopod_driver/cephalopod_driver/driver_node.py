@@ -32,6 +32,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -104,7 +105,8 @@ class MotorDriver(Node):
         self.band_sub = DirectSubscription(self, AttachmentState, "mantle/attachment")
         self.command_sub = DirectSubscription(self, Float64, "motor/voltage_cmd", LATEST_QOS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.create_timer(DIAGNOSTIC_PERIOD, self._publish_diagnostics)
+        # Wall time: the diagnostics also come when no simulator (and no /clock) is there.
+        self.create_timer(DIAGNOSTIC_PERIOD, self._publish_diagnostics, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"motor_driver: {HARDWARE_ID}, stepped by mantle/attachment, config {config}")
 
     @staticmethod
@@ -127,6 +129,8 @@ class MotorDriver(Node):
         self._values = candidate
         self.drive_params, self.node_params = drive, node
         self.drive.set_params(drive)
+        if self._time is not None:
+            self._next_state_t = self._time   # the new state rate from the next step on
         self.get_logger().info(f"parameters updated: {changes}")
         return SetParametersResult(successful=True)
 
@@ -187,6 +191,8 @@ class MotorDriver(Node):
             self._next_state_t = -math.inf
             self.get_logger().info(f"simulator {'reset' if reset else 'restarted'} at t = {t:.3f} s: "
                                    "drive back to rest, cable slack")
+        if went_back and self._command_time is not None:
+            self._command_time = t   # the command stays in force; the watchdog counts on the new time
         self._reset_count = msg.reset_count
 
     def answer(self, msg: AttachmentState) -> None:
@@ -263,7 +269,7 @@ class MotorDriver(Node):
             "steps_since_last_report": self._steps_since_report,
             "current_limit_hit": self._limited_since_report, "watchdog_tripped": self._watchdog_tripped,
             "commands_clamped": self._clamped_since_report, "commands_refused": self._refused_since_report,
-            "voltage_command": self._command, "voltage": out.voltage if out else 0.0,
+            "voltage_command": out.voltage_command if out else 0.0, "voltage": out.voltage if out else 0.0,
             "current": out.current if out else 0.0, "crank_speed": out.crank_speed if out else 0.0,
             "tension": out.tension if out else 0.0,
         }

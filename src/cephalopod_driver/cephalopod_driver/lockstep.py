@@ -75,31 +75,29 @@ class DirectSubscription:
         """The newest message, older ones dropped, waiting up to ``timeout_s`` for one (0: no wait); or None.
 
         In lockstep at most one message is in flight, so this is the next one; a
-        peer that fell behind answers only the newest request. A message already
-        there is taken at once (about 1 us); only an empty queue costs a wait
-        (rcl_wait costs about 30 us even with a zero timeout).
+        peer that fell behind answers only the newest request.
         """
-        msg = self._take_newest()
-        if msg is not None or timeout_s <= 0.0:
-            return msg
+        waiting = self.wait_all(timeout_s)
+        return waiting[-1] if waiting else None
+
+    def wait_all(self, timeout_s: float) -> list[Any]:
+        """Every message waiting, oldest first, waiting up to ``timeout_s`` for the first (0: no wait).
+
+        Messages already there are taken at once (about 1 us each); only an empty
+        queue costs a wait (rcl_wait costs about 30 us even with a zero timeout).
+        """
+        taken = self.take_all()
+        if taken or timeout_s <= 0.0:
+            return taken
         self._wait_set.clear_entities()
         self._wait_set.add_subscription(self.subscription.handle)
         self._wait_set.wait(int(timeout_s * 1e9))
-        return self._take_newest()
+        return self.take_all()
 
     def take_all(self) -> list[Any]:
         """Every message waiting now, oldest first."""
         taken = []
-        while (msg := self._take_now()) is not None:
-            taken.append(msg)
+        handle, msg_type = self.subscription.handle, self.subscription.msg_type
+        while (msg := handle.take_message(msg_type, False)) is not None:
+            taken.append(msg[0])
         return taken
-
-    def _take_now(self) -> Any | None:
-        taken = self.subscription.handle.take_message(self.subscription.msg_type, False)
-        return None if taken is None else taken[0]
-
-    def _take_newest(self) -> Any | None:
-        newest = None
-        while (msg := self._take_now()) is not None:
-            newest = msg
-        return newest

@@ -1,183 +1,342 @@
-"""The motor_driver node in its own process, probed over DDS (no mocks)."""
+"""The motor_driver node in its own process, stepped in lockstep over DDS (no mocks).
+
+The test process plays the simulator (:class:`LockstepSim`): it publishes the
+band on ``mantle/attachment`` at t_k = t_0 + k * 1 ms and waits for the
+driver's answer on ``cable/tension`` with the same stamp before it sends the
+next step (sending the same request again while it waits, as the simulator
+does; every copy must get the same answer), the band being a
+:class:`BandStandIn` driven by the answered tension. Everything asserted is physics and behaviour in SIMULATED time (the
+stamps); no wall-clock duration or rate is asserted, only bounded waits for
+messages.
+
+The drive's determinism is checked against :class:`DriveTrain` stepped in the
+test process with the same inputs (:func:`replay`): the voltage in force at
+each step is read back from motor/state, which the driver publishes at every
+step where it changes (besides its schedule), so the comparison does not
+depend on when a command arrived.
+"""
 from __future__ import annotations
 
 import math
+import re
+import sys
 import time
+from dataclasses import dataclass
 
-import numpy as np
 import pytest
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from rosgraph_msgs.msg import Clock
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Header
 
-from cephalopod_msgs.msg import CableTension, MantleState, MotorState
+from cephalopod_driver.driver_node import default_config
+from cephalopod_driver.lockstep import DirectSubscription
+from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
+from cephalopod_driver.standin import BandStandIn
+from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 from conftest import spin_until
 
 NS = "/cephalopod"
-DISCOVERY_S = 10.0
+DISCOVERY_S = 15.0
+ANSWER_S = 20.0                # s of wall time: the longest wait for one answer (a stalled machine)
+RESEND_S = 0.05                # s of wall time: an unanswered request is sent again this often, as the simulator does
+STEP_NS = 1_000_000            # the coupling step: 1 ms
+STEP = STEP_NS * 1e-9
+T0_NS = 1_000_000_000          # the first coupling instant: 1.0 s of simulated time
+STATE_PERIOD_NS = 10_000_000   # node.state_rate 100 Hz of simulated time
+QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
 
-class Probe:
-    """Publishers and subscribers of the test process around one driver."""
+def ns(stamp: Time) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
 
-    def __init__(self, node) -> None:
+
+def to_time(t_ns: int) -> Time:
+    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+
+
+class LockstepSim:
+    """The simulator's side of the coupling, in the test process, and the driver's other outputs.
+
+    The coupling messages are taken without an executor (``DirectSubscription``), as the
+    simulator does; ``spin_until`` (parameter services) ignores them.
+    """
+
+    def __init__(self, node, band: BandStandIn | None = None, t0_ns: int = T0_NS,
+                 resend_s: float | None = RESEND_S, answer_s: float = ANSWER_S) -> None:
         self.node = node
+        self.band = band
+        self.t_ns = t0_ns
+        # An unanswered request is sent again (the same message) every resend_s, as the simulator
+        # does: DDS may hold a sample up for seconds on a loaded machine. The node answers a copy
+        # with the same answer, without a step; None: one request, one answer, strictly.
+        self.resend_s = resend_s
+        self.answer_s = answer_s
+        self.resends: list[tuple[int, int, float]] = []   # (t_k in ns, copies sent, s of wall time waited)
+        self._answered: dict[int, float] = {}             # t_k in ns -> its tension
+        self.reset_count = 0
+        self.attachment = node.create_publisher(AttachmentState, f"{NS}/mantle/attachment", QOS)
+        self.command_pub = node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", QOS)
+        self._answers = DirectSubscription(node, CableTension, f"{NS}/cable/tension", QOS)
+        self._states = DirectSubscription(node, MotorState, f"{NS}/motor/state", QOS)
+        self._joints = DirectSubscription(node, JointState, f"{NS}/joint_states", QOS)
+        self._diagnostics = DirectSubscription(node, DiagnosticArray, "/diagnostics", QOS)
+        self.sent: list[AttachmentState] = []        # every request the driver received, in order
+        self.answers: list[CableTension] = []        # the answers, one per request from connect() on
         self.states: list[MotorState] = []
-        self.tensions: list[CableTension] = []
         self.joints: list[JointState] = []
         self.diagnostics: list[DiagnosticArray] = []
-        self.state_sub = node.create_subscription(MotorState, f"{NS}/motor/state", self.states.append, 100)
-        node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
-        self.command = node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", 10)
-        self.mantle = node.create_publisher(MantleState, f"{NS}/mantle/state", 10)
 
-    def spin_commanding(self, voltage: float, condition, timeout: float) -> bool:
-        """Publish ``voltage`` every 20 ms while spinning until ``condition()`` or ``timeout``."""
-        executor = rclpy.executors.SingleThreadedExecutor(context=self.node.context)
-        executor.add_node(self.node)
-        deadline = time.monotonic() + timeout
-        next_command = 0.0
-        try:
-            while time.monotonic() < deadline:
-                if time.monotonic() >= next_command:
-                    self.command.publish(Float64(data=voltage))
-                    next_command = time.monotonic() + 0.02
-                if condition():
-                    return True
-                executor.spin_once(timeout_sec=0.005)
-            return condition()
-        finally:
-            executor.remove_node(self.node)
+    # --- the exchange ---------------------------------------------------------
+    def message(self, displacement: float | None = None, velocity: float | None = None,
+                step: float = STEP) -> AttachmentState:
+        """The request for the present instant: the stand-in band's state unless given."""
+        if displacement is None:
+            displacement = self.band.displacement if self.band else 0.0
+        if velocity is None:
+            velocity = self.band.velocity if self.band else 0.0
+        return AttachmentState(header=Header(stamp=to_time(self.t_ns)), displacement=displacement,
+                               velocity=velocity, step=step, reset_count=self.reset_count)
 
-    def wait_for_driver(self) -> None:
-        assert spin_until(self.node, lambda: len(self.states) > 5, DISCOVERY_S), "no motor/state"
+    def step(self, **band) -> CableTension:
+        """One lockstep coupling step: send the band at t_k, hold the answer for t_k, advance."""
+        msg = self.message(**band)
+        self.attachment.publish(msg)
+        self.sent.append(msg)
+        start = time.monotonic()
+        deadline, copies = start + self.answer_s, 1
+        while True:
+            remaining = deadline - time.monotonic()
+            assert remaining > 0.0, f"no answer for t = {self.t_ns * 1e-9:.3f} s ({copies} copies sent)"
+            answers = self._late_copies_dropped(self._answers.wait_all(min(remaining, self.resend_s or remaining)))
+            if answers or self.resend_s is None:
+                break
+            self.attachment.publish(msg)
+            copies += 1
+        assert answers, f"no answer for t = {self.t_ns * 1e-9:.3f} s"
+        assert {ns(a.header.stamp) for a in answers} == {self.t_ns} and len(answers) <= copies, (
+            f"answers stamped {[ns(a.header.stamp) for a in answers]} ns to the request {self.t_ns} ns")
+        assert len({a.tension for a in answers}) == 1   # copies of a request: the same answer
+        if copies > 1:
+            self.resends.append((self.t_ns, copies, time.monotonic() - start))
+        answer = answers[0]
+        self.answers.append(answer)
+        self._answered[self.t_ns] = answer.tension
+        self._advance(answer.tension)
+        self.collect()
+        return answer
 
-    def diagnostic_values(self) -> dict[str, str]:
-        status = self.diagnostics[-1].status[0]
-        return {kv.key: kv.value for kv in status.values} | {"_message": status.message}
+    def run(self, n: int, every: int = 0, action=None) -> None:
+        """``n`` steps; ``action(k)`` before step k when ``every`` divides k."""
+        for k in range(n):
+            if every and action is not None and k % every == 0:
+                action(k)
+            self.step()
+
+    def _advance(self, tension: float) -> None:
+        if self.band is not None:
+            self.band.advance(STEP, tension)
+        self.t_ns += STEP_NS
+
+    def send_unanswered(self, msg: AttachmentState, wait_s: float = 0.3) -> list[CableTension]:
+        """Send ``msg`` (not counted as a step) and return whatever answers come within ``wait_s``."""
+        self.attachment.publish(msg)
+        deadline = time.monotonic() + wait_s
+        extra = []
+        while (remaining := deadline - time.monotonic()) > 0.0:
+            extra += self._late_copies_dropped(self._answers.wait_all(remaining))
+        return extra
+
+    def connect(self, driver: bool = True) -> None:
+        """Wait for discovery, then send the first request until it is answered; step until motor/state comes.
+
+        DDS delivers nothing to a reader that is not matched yet, so the first
+        request is sent again (same message) until its answer arrives. A node
+        that answers a repeated request without stepping, or one that takes it
+        for a restart, is at rest either way: no command was sent before this
+        point (0 V) and the band is at rest, so the drive does not move.
+        """
+        subs = [self.attachment] + ([self.command_pub] if driver else [])
+        topics = [self._answers] + ([self._states, self._joints] if driver else [])
+        deadline = time.monotonic() + DISCOVERY_S
+        while not (all(p.get_subscription_count() > 0 for p in subs)
+                   and all(s.subscription.get_publisher_count() > 0 for s in topics)):
+            assert time.monotonic() < deadline, "the node's topics were not discovered"
+            time.sleep(0.05)
+        msg = self.message()
+        self.sent.append(msg)
+        answers, sends = [], 0
+        while not answers:
+            assert time.monotonic() < deadline, "no answer on cable/tension"
+            self.attachment.publish(msg)
+            sends += 1
+            answers = self._answers.wait_all(0.25)
+            assert all(a.header.stamp == msg.header.stamp for a in answers)
+        if sends > 1:   # answers to the copies may follow
+            drain_until = time.monotonic() + 0.3
+            while (remaining := drain_until - time.monotonic()) > 0.0:
+                assert all(a.header.stamp == msg.header.stamp for a in self._answers.wait_all(remaining))
+        self.answers = [answers[0]]
+        self._answered[ns(msg.header.stamp)] = answers[0].tension
+        self._advance(answers[0].tension)
+        self.collect()
+        while driver and not (self.states and self.joints):
+            self.step()
+            assert time.monotonic() < deadline, "no motor/state or joint_states"
+
+    def collect(self) -> None:
+        self.states += self._states.take_all()
+        self.joints += self._joints.take_all()
+        self.diagnostics += self._diagnostics.take_all()
+
+    def _late_copies_dropped(self, answers: list[CableTension]) -> list[CableTension]:
+        """Without the answers to copies of requests already answered (each the same as the first)."""
+        fresh = []
+        for a in answers:
+            t = ns(a.header.stamp)
+            if t in self._answered and t != self.t_ns:
+                assert a.tension == self._answered[t], f"a copy of the request {t} ns answered differently"
+            else:
+                fresh.append(a)
+        return fresh
+
+    def drain(self, wait_s: float) -> None:
+        """Collect for ``wait_s`` of wall time, checking that no answer comes unasked."""
+        deadline = time.monotonic() + wait_s
+        while (remaining := deadline - time.monotonic()) > 0.0:
+            extra = self._late_copies_dropped(self._answers.wait_all(min(remaining, 0.05)))
+            assert not extra, f"answers nobody asked for: {[ns(a.header.stamp) for a in extra]} ns"
+            self.collect()
+
+    # --- the command and the diagnostics ---------------------------------------
+    def command(self, voltage: float, settle_s: float = 0.2) -> None:
+        """Publish one command and give DDS time to deliver it (it is taken at a later step)."""
+        self.command_pub.publish(Float64(data=voltage))
+        time.sleep(settle_s)
+
+    def step_until(self, condition, max_steps: int = 3000) -> int:
+        """Step until ``condition()`` holds; return how many steps that took."""
+        for k in range(max_steps):
+            if condition():
+                return k
+            self.step()
+        assert condition(), f"not reached within {max_steps} steps"
+        return max_steps
+
+    def wait_for_diagnostics(self, condition, timeout_s: float = 5.0, since: int = 0) -> dict[str, str]:
+        """The values (and "_level", "_message") of the first driver report from ``diagnostics[since]``
+        on that meets ``condition``, waiting for new ones up to ``timeout_s``."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            self.collect()
+            for array in self.diagnostics[since:]:
+                values = report(array)
+                if values is not None and condition(values):
+                    return values
+            since = len(self.diagnostics)
+            assert time.monotonic() < deadline, "no such diagnostics report"
+            time.sleep(0.05)
+
+    def state_at(self, index: int, since: int = 0, timeout_s: float = 2.0) -> MotorState | None:
+        """The motor/state (from ``states[since]`` on) published at the end of request ``sent[index]``.
+
+        It follows the answer: wait for it up to ``timeout_s``; None if none came.
+        """
+        end = ns(self.sent[index].header.stamp) + round(self.sent[index].step * 1e9)
+        deadline = time.monotonic() + timeout_s
+        while True:
+            self.collect()
+            found = [s for s in self.states[since:] if ns(s.header.stamp) == end]
+            if found or time.monotonic() > deadline:
+                return found[-1] if found else None
+            time.sleep(0.01)
 
 
-# No simulator runs in these tests: the driver coasts on its band stand-in (feedback.py)
-# instead of pulling on a blocked mantle.
-COAST = "feedback.predictor_mass:=0.09"
+def report(array: DiagnosticArray) -> dict[str, str] | None:
+    for status in array.status:
+        if status.name == "motor_driver: drive":
+            return ({kv.key: kv.value for kv in status.values}
+                    | {"_level": status.level, "_message": status.message})
+    return None
 
 
+# --- the reference: DriveTrain in the test process with the same inputs --------------
+def drive_params() -> DriveParams:
+    return DriveParams.from_yaml(default_config())
+
+
+def voltages_in_force(sim: LockstepSim) -> list[float]:
+    """The command in force at each request in ``sim.sent``, read back from motor/state.
+
+    The driver publishes motor/state at every step where the command in force
+    changes, stamped with the end of that step; 0 V before the first state (no
+    command sent before ``connect``).
+    """
+    by_end = {ns(s.header.stamp): s.voltage_command for s in sim.states}
+    voltage, result = 0.0, []
+    for msg in sim.sent:
+        end = ns(msg.header.stamp) + round(msg.step * 1e9)
+        voltage = by_end.get(end, voltage)
+        result.append(voltage)
+    return result
+
+
+@dataclass
+class Replay:
+    outputs: list[DriveOutput]   # one per request in ``sim.sent``
+    voltages: list[float]
+
+
+def replay(sim: LockstepSim, params: DriveParams | None = None, changes: dict[int, DriveParams] | None = None,
+           resets: set[int] = frozenset()) -> Replay:
+    """DriveTrain stepped with every request the driver received and the voltage in force at each.
+
+    ``changes``: new parameters in force from request index k on; ``resets``: indices where
+    the drive returns to rest (a reset_count change or time going back).
+    """
+    drive = DriveTrain(params or drive_params())
+    voltages = voltages_in_force(sim)
+    outputs = []
+    for k, (msg, voltage) in enumerate(zip(sim.sent, voltages)):
+        if changes and k in changes:
+            drive.set_params(changes[k])
+        if k in resets:
+            drive.reset()
+        outputs.append(drive.step(msg.step, voltage, msg.displacement, msg.velocity))
+    return Replay(outputs, voltages)
+
+
+def assert_matches_replay(sim: LockstepSim, ref: Replay) -> None:
+    """Every answer and every motor/state equals the reference's output, bit for bit."""
+    expected = [out.tension for out in ref.outputs]
+    assert len(sim.answers) == len(sim.sent)
+    mismatches = [(k, a.tension, e) for k, (a, e) in enumerate(zip(sim.answers, expected)) if a.tension != e]
+    assert not mismatches, f"{len(mismatches)} answers differ from DriveTrain, first {mismatches[0]}"
+    index = {ns(m.header.stamp) + round(m.step * 1e9): k for k, m in enumerate(sim.sent)}
+    for state in sim.states:
+        out = ref.outputs[index[ns(state.header.stamp)]]
+        for name in ("voltage_command", "voltage", "current", "speed", "crank_angle", "crank_speed",
+                     "torque", "load_torque", "stroke", "stroke_rate", "current_limited"):
+            assert getattr(state, name) == getattr(out, name), (name, state.header.stamp)
+
+
+# --- the node and its parameters -------------------------------------------------------
 def start_driver(node_processes, *params: str):
     argv = ["motor_driver", "--ros-args", "-r", f"__ns:={NS}"]
-    for p in (COAST, *params):
+    for p in params:
         argv += ["-p", p]
     return node_processes.start("motor_driver", argv)
-
-
-def test_publishes_state_tension_and_joints_and_turns_the_crank(node_processes, rclpy_node) -> None:
-    start_driver(node_processes)
-    probe = Probe(rclpy_node)
-    probe.wait_for_driver()
-    assert probe.spin_commanding(8.0, lambda: probe.states[-1].crank_speed > 6.0, 5.0)
-    rclpy_node.create_subscription(CableTension, f"{NS}/cable/tension", probe.tensions.append, 100)
-    rclpy_node.create_subscription(JointState, f"{NS}/joint_states", probe.joints.append, 100)
-    assert probe.spin_commanding(8.0, lambda: len(probe.joints) > 10 and len(probe.tensions) > 500, 5.0)
-    state, tension, joints = probe.states[-1], probe.tensions[-1], probe.joints[-1]
-    assert state.header.frame_id == "motor_shaft" and tension.header.frame_id == "crank"
-    assert state.voltage_command == 8.0 and state.voltage == 8.0
-    assert 0.0 <= state.crank_angle < 2 * math.pi
-    assert state.speed == pytest.approx(51.0 * state.crank_speed)
-    assert all(t.tension >= 0.0 for t in probe.tensions) and max(t.tension for t in probe.tensions) > 5.0
-    assert joints.name == ["crank_joint"] and joints.velocity[0] == pytest.approx(state.crank_speed, rel=0.2)
-
-
-def test_command_beyond_the_supply_is_clamped_with_a_warning(node_processes, rclpy_node) -> None:
-    driver = start_driver(node_processes)
-    probe = Probe(rclpy_node)
-    probe.wait_for_driver()
-    assert probe.spin_commanding(30.0, lambda: probe.states[-1].voltage_command == 30.0
-                                 and probe.states[-1].voltage == 12.0, 5.0)
-    assert max(s.voltage for s in probe.states) <= 12.0
-    assert spin_until(rclpy_node, lambda: "clamped" in probe.diagnostic_values()["_message"]
-                      if probe.diagnostics else False, 2.0)
-    assert "beyond the supply limit +-12 V: clamped" in driver.output()
-
-
-def test_non_finite_commands_are_refused_and_the_last_valid_one_kept(node_processes, rclpy_node) -> None:
-    driver = start_driver(node_processes, "node.watchdog_timeout:=5.0")
-    probe = Probe(rclpy_node)
-    probe.wait_for_driver()
-    assert probe.spin_commanding(6.0, lambda: probe.states[-1].voltage_command == 6.0, 5.0)
-    for bad in (math.nan, math.inf, -math.inf):
-        probe.spin_commanding(bad, lambda: False, 0.3)
-    assert probe.states[-1].voltage_command == 6.0 and probe.states[-1].voltage == 6.0
-    assert spin_until(rclpy_node, lambda: probe.diagnostics and
-                      "refused" in probe.diagnostic_values()["_message"], 2.0)
-    assert "refused non-finite voltage command nan; keeping the last valid command 6 V" in driver.output()
-    assert driver.running()
-
-
-def test_watchdog_sets_zero_volts_when_commands_stop(node_processes, rclpy_node) -> None:
-    driver = start_driver(node_processes, "node.watchdog_timeout:=0.3")
-    probe = Probe(rclpy_node)
-    probe.wait_for_driver()
-    assert probe.spin_commanding(6.0, lambda: probe.states[-1].voltage == 6.0, 5.0)
-    stopped = time.monotonic()
-    assert spin_until(rclpy_node, lambda: probe.states[-1].voltage == 0.0, 2.0)
-    assert time.monotonic() - stopped >= 0.25
-    assert spin_until(rclpy_node, lambda: probe.diagnostics and
-                      probe.diagnostic_values()["watchdog_tripped"] == "true", 2.0)
-    assert "watchdog sets 0 V" in driver.output()
-
-
-def test_diagnostics_report_current_limit_and_missing_feedback(node_processes, rclpy_node) -> None:
-    start_driver(node_processes)
-    probe = Probe(rclpy_node)
-    probe.wait_for_driver()
-    assert probe.spin_commanding(12.0, lambda: any(s.current_limited for s in probe.states), 5.0)
-    assert max(abs(s.current) for s in probe.states) <= 2.0 + 1e-9
-    assert probe.spin_commanding(12.0, lambda: any(
-        {kv.key: kv.value for kv in d.status[0].values}.get("current_limit_hit") == "true"
-        for d in probe.diagnostics), 3.0)
-    values = probe.diagnostic_values()
-    assert values["feedback_missing"] == "true"
-    assert probe.diagnostics[-1].status[0].level == DiagnosticStatus.WARN
-
-    def feedback_ok() -> bool:
-        msg = MantleState(attachment_displacement=0.002, attachment_velocity=0.0)
-        msg.header.stamp = rclpy_node.get_clock().now().to_msg()
-        probe.mantle.publish(msg)
-        probe.command.publish(Float64(data=12.0))
-        return bool(probe.diagnostics) and probe.diagnostic_values()["feedback_missing"] == "false"
-
-    assert spin_until(rclpy_node, feedback_ok, 5.0)
-
-
-def median_interval(messages) -> float:
-    """Median of the header stamp intervals (s): robust to the odd late tick or lost message."""
-    stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in messages])
-    return float(np.median(np.diff(stamps)))
-
-
-def test_publication_rate_follows_its_parameter(node_processes, rclpy_node) -> None:
-    """The publication period follows its parameter at run time (500 Hz itself: rate_probe)."""
-    start_driver(node_processes, "node.publish_rate:=50.0")
-    probe = Probe(rclpy_node)
-    probe.wait_for_driver()
-    probe.spin_commanding(6.0, lambda: False, 1.0)
-    assert median_interval(probe.states[-40:]) == pytest.approx(0.020, rel=0.1)
-    assert set_parameter(rclpy_node, "node.publish_rate", double(100.0)).successful
-    probe.spin_commanding(6.0, lambda: False, 0.5)  # drain what was queued at 50 Hz
-    probe.states.clear()
-    probe.spin_commanding(6.0, lambda: False, 1.0)
-    assert median_interval(probe.states) == pytest.approx(0.010, rel=0.1)
 
 
 def set_parameter(node, name: str, value: ParameterValue):
     client = node.create_client(SetParameters, f"{NS}/motor_driver/set_parameters")
     assert client.wait_for_service(timeout_sec=DISCOVERY_S)
     future = client.call_async(SetParameters.Request(parameters=[Parameter(name=name, value=value)]))
-    assert spin_until(node, future.done, 5.0)
+    assert spin_until(node, future.done, 10.0)
+    node.destroy_client(client)
     return future.result().results[0]
 
 
@@ -185,47 +344,348 @@ def double(value: float) -> ParameterValue:
     return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
 
 
-def test_bad_runtime_parameters_are_rejected_and_the_node_keeps_running(node_processes, rclpy_node) -> None:
-    driver = start_driver(node_processes)
-    probe = Probe(rclpy_node)
-    probe.wait_for_driver()
-    result = set_parameter(rclpy_node, "motor.terminal_resistance", double(-1.0))
-    assert not result.successful and "motor.terminal_resistance" in result.reason and "Min" in result.reason
-    result = set_parameter(rclpy_node, "crank.guide_distance", double(0.005))
-    assert not result.successful and "crank.guide_distance" in result.reason and "must exceed" in result.reason
-    result = set_parameter(rclpy_node, "node.publish_rate",
-                           ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="fast"))
-    assert not result.successful
-    assert set_parameter(rclpy_node, "cable.stiffness", double(4000.0)).successful
-    count = len(probe.states)
-    assert spin_until(rclpy_node, lambda: len(probe.states) > count + 50, 3.0)
+def wait_for_output(process, text: str, timeout_s: float = 5.0) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if text in process.output():
+            return True
+        time.sleep(0.05)
+    return text in process.output()
+
+
+# --- the tests -------------------------------------------------------------------------------
+def test_answers_every_step_with_its_stamp_and_publishes_state_on_the_simulated_schedule(
+        node_processes, rclpy_node) -> None:
+    """One answer per request with its exact stamp; motor/state and joint_states every 10 ms of simulated time."""
+    start_driver(node_processes)
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.command(8.0)
+    sim.run(1500, every=100, action=lambda k: sim.command_pub.publish(Float64(data=8.0)))
+    sim.drain(0.3)
+
+    # one answer per request, stamped exactly with the request's coupling instant
+    assert [a.header.stamp for a in sim.answers] == [m.header.stamp for m in sim.sent]
+    assert all(a.header.frame_id == "crank" for a in sim.answers)
+    tensions = [a.tension for a in sim.answers]
+    assert all(math.isfinite(f) and f >= 0.0 for f in tensions)
+    assert tensions[0] == 0.0 and max(tensions) > 5.0   # slack at rest, then the crank pulls
+
+    # motor/state at the end of a step, every 10 ms of simulated time, and where the command changed
+    ends = {ns(m.header.stamp) + STEP_NS for m in sim.sent}
+    stamps = [ns(s.header.stamp) for s in sim.states]
+    assert set(stamps) <= ends and stamps == sorted(stamps)
+    assert all(s.header.frame_id == "motor_shaft" for s in sim.states)
+    scheduled = [t for t in stamps if (t - stamps[0]) % STATE_PERIOD_NS == 0]
+    assert all(b - a == STATE_PERIOD_NS for a, b in zip(scheduled, scheduled[1:]))
+    assert scheduled[-1] > max(ends) - STATE_PERIOD_NS            # none left out up to the last step
+    changed = [s for s in sim.states if (ns(s.header.stamp) - stamps[0]) % STATE_PERIOD_NS]
+    assert [s.voltage_command for s in changed] in ([8.0], [])    # the extra state where 8 V took effect
+    assert [s.voltage_command for s in sim.states][0] == 0.0 and sim.states[-1].voltage_command == 8.0
+
+    last = sim.states[-1]
+    assert last.voltage == 8.0 and not last.current_limited
+    assert 0.0 <= last.crank_angle < 2 * math.pi and last.crank_speed > 5.0
+    for s in sim.states:
+        assert s.speed == pytest.approx(51.0 * s.crank_speed, rel=1e-12, abs=1e-12)
+        assert 0.0 <= s.crank_angle < 2 * math.pi
+    assert max(s.stroke for s in sim.states) > 0.015
+    assert any(s.current_limited for s in sim.states)   # the start from rest at 8 V: 3.7 A > 2 A
+
+    # joint_states: the crank, at the same instants as motor/state
+    assert all(j.name == ["crank"] for j in sim.joints)
+    by_stamp = {ns(s.header.stamp): s for s in sim.states}
+    for joint in sim.joints:
+        state = by_stamp[ns(joint.header.stamp)]
+        assert joint.position[0] == state.crank_angle and joint.velocity[0] == state.crank_speed
+    assert [ns(j.header.stamp) for j in sim.joints] == stamps
+
+
+def test_does_not_step_without_the_simulator(node_processes, rclpy_node) -> None:
+    """No mantle/attachment, no step: nothing is published but /diagnostics, which says so."""
+    start_driver(node_processes)
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    values = sim.wait_for_diagnostics(lambda v: True, DISCOVERY_S)   # before any coupling step
+    assert values["sim_time_s"] == "none" and values["steps_since_last_report"] == "0"
+    assert values["_level"] == DiagnosticStatus.WARN
+    assert "no coupling steps from the simulator" in values["_message"]
+
+    sim.connect()
+    sim.command(6.0)
+    start = len(sim.diagnostics)
+    deadline = time.monotonic() + 20.0
+    while not any(report(d) and int(report(d)["steps_since_last_report"]) > 0 for d in sim.diagnostics[start:]):
+        assert time.monotonic() < deadline, "no diagnostics report while stepping"
+        sim.run(50, every=25, action=lambda k: sim.command_pub.publish(Float64(data=6.0)))
+    sim.drain(0.3)
+    states, joints, answers = len(sim.states), len(sim.joints), len(sim.answers)
+    assert states > 5
+    last_end = (ns(sim.sent[-1].header.stamp) + STEP_NS) * 1e-9
+
+    sim.drain(1.0)   # the probe sends nothing: the drive must not move, whatever the wall clock does
+    assert (len(sim.states), len(sim.joints), len(sim.answers)) == (states, joints, answers)
+    values = sim.wait_for_diagnostics(lambda v: v["steps_since_last_report"] == "0", since=start)
+    assert values["_level"] == DiagnosticStatus.WARN
+    assert "no coupling steps from the simulator (mantle/attachment): not stepping" in values["_message"]
+    assert values["sim_time_s"] == f"{last_end:.4f}"   # simulated time stands still
+    assert len(sim.states) == states
+
+
+def test_the_lockstep_is_deterministic_it_equals_the_drive_model(node_processes, rclpy_node) -> None:
+    """The same band states and commands give the same answers as DriveTrain in this process."""
+    start_driver(node_processes, "node.watchdog_timeout:=10.0")
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.command(8.0)
+    sim.run(700)
+    sim.command(12.0)   # taken at whatever step it arrives: motor/state says which
+    sim.run(500)
+    sim.drain(0.3)
+
+    ref = replay(sim)
+    changes = [(k, v) for k, v in enumerate(ref.voltages) if k and v != ref.voltages[k - 1]]
+    assert [v for _, v in changes] == [8.0, 12.0] and ref.voltages[0] == 0.0
+    assert changes[0][0] > 0   # 8 V took effect after the handshake, under lockstep
+    assert_matches_replay(sim, ref)
+    assert max(a.tension for a in sim.answers) > 5.0 and any(s.current_limited for s in sim.states)
+
+
+def test_commands_beyond_the_supply_are_clamped_with_a_warning(node_processes, rclpy_node) -> None:
+    """30 V is clamped to the 12 V supply (the current limit at the start), warned and reported."""
+    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.command(30.0)
+    sim.step_until(lambda: sim.states[-1].voltage_command == 30.0)
+    sim.step_until(lambda: sim.states[-1].voltage == 12.0)   # once the start-up current limit lets go
+    sim.run(300)
+    sim.drain(0.3)
+    commanded = [s for s in sim.states if s.voltage_command == 30.0]
+    assert max(s.voltage for s in commanded) == 12.0 and commanded[-1].voltage == 12.0
+    assert max(abs(s.current) for s in sim.states) <= 2.0   # the amplifier's current limit
+    assert any(s.current_limited for s in commanded)
+    assert_matches_replay(sim, replay(sim))   # DriveTrain clamps the same way
+    assert wait_for_output(driver, "voltage command 30 V beyond the supply limit +-12 V: clamped")
+    values = sim.wait_for_diagnostics(lambda v: v["commands_clamped"] != "0")
+    assert values["commands_clamped"] == "1"   # one command taken, clamped
+    assert "1 command(s) clamped to the supply limit" in values["_message"]
+    values = sim.wait_for_diagnostics(lambda v: v["current_limit_hit"] == "true")
+    assert "current limit hit" in values["_message"] and values["_level"] == DiagnosticStatus.WARN
+
+
+def test_non_finite_commands_are_refused_and_the_last_valid_one_kept(node_processes, rclpy_node) -> None:
+    """NaN and +-inf are refused with a warning; 6 V stays in force and the physics is unchanged."""
+    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.command(6.0)
+    sim.step_until(lambda: sim.states[-1].voltage_command == 6.0)
+    before = len(sim.states)
+    for bad in (math.nan, math.inf, -math.inf):
+        sim.command(bad)
+        sim.run(30)
+    sim.drain(0.3)
+    assert all(s.voltage_command == 6.0 for s in sim.states[before:])
+    assert sim.states[-1].voltage == 6.0
+    assert_matches_replay(sim, replay(sim))
+    assert wait_for_output(driver, "refused non-finite voltage command nan; keeping the last valid command 6 V")
+    values = sim.wait_for_diagnostics(lambda v: v["commands_refused"] != "0")
+    assert "non-finite command(s) refused" in values["_message"]
     assert driver.running()
 
 
-def test_bad_start_up_parameter_exits_with_a_clear_message(node_processes) -> None:
-    driver = start_driver(node_processes, "gearhead.efficiency:=1.5")
-    driver.popen.wait(timeout=15.0)
+def test_watchdog_sets_zero_volts_after_its_timeout_of_simulated_time(node_processes, rclpy_node) -> None:
+    """0 V once no valid command came for node.watchdog_timeout of simulated time; refused ones do not count."""
+    driver = start_driver(node_processes, "node.watchdog_timeout:=0.3")
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.command(6.0)
+    sim.step_until(lambda: sim.states[-1].voltage_command == 6.0)
+    taken = ns(next(s for s in sim.states if s.voltage_command == 6.0).header.stamp) - STEP_NS
+    # taken: the instant t_j of the step that took 6 V
+    sim.run(450, every=100, action=lambda k: sim.command_pub.publish(Float64(data=math.nan)))
+    sim.drain(0.3)
+    tripped = [s for s in sim.states if s.voltage_command == 0.0 and ns(s.header.stamp) > taken]
+    assert tripped, "the watchdog did not trip"
+    first = ns(tripped[0].header.stamp) - STEP_NS   # the instant of the first step at 0 V
+    assert first - taken in (300 * STEP_NS, 301 * STEP_NS)   # the first t_k with t_k - t_j > 0.3 s
+    assert all(s.voltage_command == 6.0 for s in sim.states if taken < ns(s.header.stamp) <= first)
+    assert all(s.voltage_command == 0.0 for s in tripped)   # 0 V from then on (no valid command)
+    assert tripped[-1].voltage == 0.0 and tripped[-1].crank_speed < 0.5 * tripped[0].crank_speed
+    assert_matches_replay(sim, replay(sim))
+    assert wait_for_output(driver, "no valid voltage command for 0.3 s: watchdog sets 0 V")
+    values = sim.wait_for_diagnostics(lambda v: v["sim_time_s"] != "none" and float(v["sim_time_s"]) > first * 1e-9)
+    assert values["watchdog_tripped"] == "true" and "watchdog tripped (no valid command): 0 V" in values["_message"]
+
+    sim.command(6.0)   # a valid command enables the drive again
+    sim.step_until(lambda: sim.states[-1].voltage_command == 6.0)
+    assert wait_for_output(driver, "voltage command 6 V received: drive enabled")
+
+
+def test_a_simulator_reset_returns_the_drive_to_rest(node_processes, rclpy_node) -> None:
+    """A new reset_count, or stamps that go back, put the drive at rest: slack cable, crank at dead centre."""
+    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.command(8.0)
+    sim.step_until(lambda: sim.answers[-1].tension > 5.0)   # the crank pulls the band
+    sim.run(20)
+    pulling = sim.states[-1]
+    assert pulling.crank_speed > 1.0 and pulling.stroke > 0.005
+
+    resets = set()
+    for how in ("reset", "restart"):
+        if how == "reset":
+            sim.reset_count += 1               # the simulator reset: simulated time goes on
+        else:
+            sim.t_ns = T0_NS - 500 * STEP_NS   # the simulator restarted: its time went back
+        sim.band = BandStandIn()               # the mantle at rest
+        sim.drain(0.2)                         # nothing of before the reset still in flight
+        resets.add(len(sim.sent))
+        count = len(sim.states)
+        answer = sim.step()
+        assert answer.tension == 0.0           # the cable is slack again
+        state = sim.state_at(len(sim.sent) - 1, since=count)
+        assert state is not None, "no motor/state at the step after the reset"
+        fresh = DriveTrain(drive_params()).step(STEP, 8.0, 0.0, 0.0)   # one step from rest at 8 V
+        assert state.crank_angle == fresh.crank_angle and state.speed == fresh.speed
+        assert 0.0 <= state.crank_angle < 1e-3 and state.stroke < drive_params().cable.slack
+        sim.run(300)                           # the state schedule starts again from the reset
+        since = [ns(s.header.stamp) for s in sim.states[count:]]
+        assert since == [ns(state.header.stamp) + j * STATE_PERIOD_NS for j in range(len(since))]
+    sim.drain(0.3)
+    assert_matches_replay(sim, replay(sim, resets=resets))
+    assert wait_for_output(driver, "simulator reset at t =")
+    assert wait_for_output(driver, "simulator restarted at t = 0.500 s")
+
+
+def test_bad_runtime_parameters_are_rejected_with_their_name_and_the_node_keeps_stepping(
+        node_processes, rclpy_node) -> None:
+    """Rejected updates name the parameter and change nothing; an accepted one applies from the next step."""
+    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.command(8.0)
+    sim.run(300)
+    bad = {
+        "motor.terminal_resistance": (double(-1.0), ""),
+        "crank.guide_distance": (double(0.005), "must exceed"),
+        "node.state_rate": (double(0.0), ""),
+        "node.watchdog_timeout": (double(math.inf), ""),
+    }
+    for name, (value, text) in bad.items():
+        result = set_parameter(rclpy_node, name, value)
+        assert not result.successful and name in result.reason and text in result.reason, (name, result.reason)
+    result = set_parameter(rclpy_node, "node.state_rate",
+                           ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="fast"))
+    assert not result.successful
+    sim.run(200)   # the rejected values changed nothing
+    assert set_parameter(rclpy_node, "cable.stiffness", double(4000.0)).successful
+    changed_at = len(sim.sent)   # applied before the service answered: from the next step on
+    sim.run(300)
+    sim.drain(0.3)
+    new = drive_params()
+    new.cable.stiffness = 4000.0
+    assert_matches_replay(sim, replay(sim, changes={changed_at: new}))
+    assert driver.running()
+
+
+def test_state_rate_changes_the_simulated_interval_of_motor_state(node_processes, rclpy_node) -> None:
+    """node.state_rate sets the interval of motor/state stamps in simulated time, also at run time."""
+    start_driver(node_processes, "node.state_rate:=50.0")
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.run(200)
+    stamps = [ns(s.header.stamp) for s in sim.states]
+    assert {b - a for a, b in zip(stamps, stamps[1:])} == {20_000_000}
+    assert set_parameter(rclpy_node, "node.state_rate", double(200.0)).successful
+    count = len(sim.states)
+    sim.run(200)
+    stamps = [ns(s.header.stamp) for s in sim.states[count + 1:]]   # after the one still due at 50 Hz
+    assert len(stamps) > 30 and {b - a for a, b in zip(stamps, stamps[1:])} == {5_000_000}
+
+
+@pytest.mark.parametrize("parameter", ["gearhead.efficiency:=1.5", "node.watchdog_timeout:=0.0"])
+def test_bad_start_up_parameter_exits_with_a_clear_message(node_processes, parameter: str) -> None:
+    """An out-of-range start-up value ends the process with exit code 2 and names the parameter."""
+    driver = start_driver(node_processes, parameter)
+    driver.popen.wait(timeout=20.0)
     assert driver.popen.returncode == 2
-    assert "gearhead.efficiency" in driver.output()
+    assert parameter.split(":=")[0] in driver.output()
 
 
-def test_follows_the_simulation_clock(node_processes, rclpy_node) -> None:
-    start_driver(node_processes, "use_sim_time:=true")
-    probe = Probe(rclpy_node)
-    clock = rclpy_node.create_publisher(Clock, "/clock", 10)
-    sim = {"ns": 1_000_000_000}
+def test_malformed_attachment_states_get_no_answer_and_a_warning(node_processes, rclpy_node) -> None:
+    """A non-finite band or a step outside (0, 0.1] s: no answer, no step, a warning; good ones go on."""
+    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.command(8.0)
+    sim.run(100)
+    malformed = [dict(displacement=math.nan), dict(velocity=math.inf), dict(step=0.0),
+                 dict(step=-STEP), dict(step=0.5), dict(step=math.nan)]
+    for fields in malformed:
+        assert sim.send_unanswered(sim.message(**fields)) == [], fields
+    assert wait_for_output(driver, "refused mantle/attachment (displacement nan")
+    assert "displacement and velocity must be finite (m, m/s); no answer" in driver.output()
+    sim.run(200)   # the same instant again, well-formed: answered, the drive unaffected by the refused ones
+    sim.drain(0.3)
+    assert_matches_replay(sim, replay(sim))
+    assert driver.running()
 
-    def clock_runs() -> bool:
-        """Advance the simulated clock by 5 ms per spin (faster than real time); True after 50 states."""
-        sim["ns"] += 5_000_000
-        clock.publish(Clock(clock=Time(sec=sim["ns"] // 10**9, nanosec=sim["ns"] % 10**9)))
-        probe.command.publish(Float64(data=8.0))
-        return len(probe.states) > 50
 
-    assert spin_until(rclpy_node, clock_runs, DISCOVERY_S)
-    stamps = [s.header.stamp.sec + s.header.stamp.nanosec * 1e-9 for s in probe.states]
-    assert 1.0 <= min(stamps) and max(stamps) <= sim["ns"] * 1e-9  # stamped in simulated time
-    spin_until(rclpy_node, lambda: False, 0.5)  # the clock stops: so does the driver
-    count = len(probe.states)
-    spin_until(rclpy_node, lambda: False, 0.5)
-    assert len(probe.states) == count
+FLOOD = """
+import sys, rclpy
+from std_msgs.msg import Float64
+rclpy.init()
+node = rclpy.create_node("flood")
+pub = node.create_publisher(Float64, "{topic}", 10)
+count = 0
+try:
+    while pub.get_subscription_count() < 1:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    print("matched", flush=True)
+    while True:
+        pub.publish(Float64(data={value!r}))
+        count += 1
+        if count % 1000 == 0:
+            print("published", count, flush=True)
+except KeyboardInterrupt:
+    pass
+finally:
+    print("published", count, flush=True)
+"""
+
+
+def published(process) -> int:
+    counts = re.findall(r"published (\d+)", process.output())
+    return int(counts[-1]) if counts else 0
+
+
+def test_a_flood_of_commands_changes_nothing_but_which_command_is_newest(node_processes, rclpy_node) -> None:
+    """Another process floods 6 V commands as fast as it can: the answers are those of a single 6 V command."""
+    # The watchdog counts simulated time: a flood process descheduled for a few hundred steps
+    # (a loaded machine) must not trip it here, so it is out of the way.
+    start_driver(node_processes, "node.watchdog_timeout:=10.0")
+    # Under the flood a request can be held up for seconds in DDS (seen: 0.5-5 s with reliable
+    # readers, copies sent every 50 ms): the probe sends copies, as the simulator does.
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    flood = node_processes.start("flood", [sys.executable, "-c", FLOOD.format(
+        topic=f"{NS}/motor/voltage_cmd", value=6.0)])
+    assert wait_for_output(flood, "published 1000", DISCOVERY_S), flood.output()
+    sim.step_until(lambda: sim.states[-1].voltage_command == 6.0)   # its commands reach the driver
+    before = published(flood)
+    run_from = len(sim.sent)
+    while len(sim.sent) - run_from < 1000 or published(flood) - before < 2000:   # the flood runs throughout
+        assert len(sim.sent) - run_from < 6000, f"the flood published {published(flood) - before} commands"
+        sim.run(250)
+    assert flood.running()
+    sim.drain(0.1)
+    flood.stop()
+
+    ref = replay(sim)
+    first = ref.voltages.index(6.0)   # the step that took the first command of the flood
+    assert first <= run_from and ref.voltages[first:] == [6.0] * (len(sim.sent) - first)   # then 6 V throughout
+    assert_matches_replay(sim, ref)   # the same physics as one command of 6 V at that step
+    assert max(a.tension for a in sim.answers) > 5.0
+    print("requests sent again under the flood (t_k ns, copies, s waited):", sim.resends)

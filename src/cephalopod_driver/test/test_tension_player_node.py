@@ -1,15 +1,128 @@
-"""The tension_player node in its own process: playback, loop, bad CSV."""
+"""The tension_player node in its own process, stepped in lockstep over DDS: playback, reset, bad CSV.
+
+The test process plays the simulator: it publishes ``mantle/attachment`` at
+t_k = t_0 + k * 1 ms and waits for the answer on ``cable/tension`` with the
+same stamp before it sends the next request (sending the same request again
+while it waits, as the simulator does; every copy must get the same answer). The answers are compared with
+:class:`TensionTrace` evaluated in this process at t_k minus the instant the
+trace started (the first request, a reset, a new trace): simulated time only.
+"""
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
+import pytest
+from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Header
 
-from cephalopod_msgs.msg import CableTension
+from cephalopod_driver.lockstep import DirectSubscription
+from cephalopod_driver.tension_trace import TensionTrace
+from cephalopod_msgs.msg import AttachmentState, CableTension
 from conftest import spin_until
 
 NS = "/cephalopod"
+DISCOVERY_S = 15.0
+ANSWER_S = 20.0               # s of wall time: the longest wait for one answer (a stalled machine)
+RESEND_S = 0.05               # s of wall time: an unanswered request is sent again this often, as the simulator does
+STEP_NS = 1_000_000           # the coupling step: 1 ms
+T0_NS = 2_000_000_000         # the first coupling instant: 2.0 s of simulated time
+QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+SQUARE = "time_s,tension_N\n0,0\n0.2,0\n0.2001,12\n0.4,12\n0.4001,0\n0.6,0\n"   # 12 N from 0.2 to 0.4 s
+RAMP = "# a ramp\n0,1\n0.1,3\n"
+
+
+def seconds(stamp: Time) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+class LockstepSim:
+    """The simulator's side of the coupling, in the test process: one request, its answer, the next."""
+
+    def __init__(self, node, t0_ns: int = T0_NS) -> None:
+        self.t_ns = t0_ns
+        self.reset_count = 0
+        self.attachment = node.create_publisher(AttachmentState, f"{NS}/mantle/attachment", QOS)
+        self._answers = DirectSubscription(node, CableTension, f"{NS}/cable/tension", QOS)
+        self.sent: list[AttachmentState] = []
+        self.answers: list[CableTension] = []
+        self._answered: dict[tuple[int, int], float] = {}   # stamp -> its tension
+
+    def message(self) -> AttachmentState:
+        stamp = Time(sec=self.t_ns // 1_000_000_000, nanosec=self.t_ns % 1_000_000_000)
+        return AttachmentState(header=Header(stamp=stamp), displacement=0.004, velocity=0.0,
+                               step=STEP_NS * 1e-9, reset_count=self.reset_count)
+
+    def connect(self) -> None:
+        """Wait for discovery; send the first request (again, the same message) until it is answered."""
+        deadline = time.monotonic() + DISCOVERY_S
+        while not (self.attachment.get_subscription_count() > 0 and self._answers.subscription.get_publisher_count() > 0):
+            assert time.monotonic() < deadline, "the player's topics were not discovered"
+            time.sleep(0.05)
+        msg = self.message()
+        answers, sends = [], 0
+        while not answers:
+            assert time.monotonic() < deadline, "no answer on cable/tension"
+            self.attachment.publish(msg)
+            sends += 1
+            answers = self._answers.wait_all(0.25)
+        if sends > 1:   # answers to the copies may follow
+            until = time.monotonic() + 0.3
+            while (remaining := until - time.monotonic()) > 0.0:
+                answers += self._answers.wait_all(remaining)
+        assert {seconds(a.header.stamp) for a in answers} == {seconds(msg.header.stamp)}
+        assert len({a.tension for a in answers}) == 1   # a repeated instant, the same tension
+        self.sent.append(msg)
+        self.answers.append(answers[0])
+        self._answered[(msg.header.stamp.sec, msg.header.stamp.nanosec)] = answers[0].tension
+        self.t_ns += STEP_NS
+
+    def step(self) -> CableTension:
+        msg = self.message()
+        self.attachment.publish(msg)
+        deadline, copies, answers = time.monotonic() + ANSWER_S, 1, []
+        while not answers:
+            assert time.monotonic() < deadline, f"no answer for t = {seconds(msg.header.stamp):.3f} s"
+            answers = [a for a in self._answers.wait_all(RESEND_S) if not self._late_copy(a)]
+            if not answers:
+                self.attachment.publish(msg)
+                copies += 1
+        assert {seconds(a.header.stamp) for a in answers} == {seconds(msg.header.stamp)} and len(answers) <= copies, (
+            f"answers {[seconds(a.header.stamp) for a in answers]} to the request {seconds(msg.header.stamp)}")
+        assert len({a.tension for a in answers}) == 1   # copies of a request: the same answer
+        self.sent.append(msg)
+        self.answers.append(answers[0])
+        self._answered[(msg.header.stamp.sec, msg.header.stamp.nanosec)] = answers[0].tension
+        self.t_ns += STEP_NS
+        return answers[0]
+
+    def _late_copy(self, answer: CableTension) -> bool:
+        """An answer to a copy of a request answered before (checked to be the same answer)."""
+        key = (answer.header.stamp.sec, answer.header.stamp.nanosec)
+        if key in self._answered:
+            assert answer.tension == self._answered[key], "a copy of a request answered differently"
+            return True
+        return False
+
+    def run(self, n: int) -> None:
+        for _ in range(n):
+            self.step()
+
+    def played(self, first: int = 0) -> list[tuple[float, float]]:
+        """(t_k, answered tension) from ``sent[first]`` on."""
+        return [(seconds(m.header.stamp), a.tension) for m, a in zip(self.sent[first:], self.answers[first:])]
+
+
+def assert_plays(sim: LockstepSim, trace: TensionTrace, loop: bool, start_index: int, end_index: int) -> None:
+    """Answers ``start_index`` to ``end_index`` follow ``trace`` from the instant of ``sent[start_index]``."""
+    start = seconds(sim.sent[start_index].header.stamp)
+    played = sim.played(start_index)[:end_index - start_index]
+    assert len(played) == end_index - start_index
+    for t, tension in played:
+        assert tension == pytest.approx(trace.tension(t - start, loop), rel=1e-12, abs=1e-9), (t - start)
 
 
 def start_player(node_processes, *params: str):
@@ -19,40 +132,99 @@ def start_player(node_processes, *params: str):
     return node_processes.start("tension_player", argv)
 
 
-def test_plays_the_trace_in_a_loop(node_processes, rclpy_node, tmp_path: Path) -> None:
+def set_csv(node, path: Path):
+    client = node.create_client(SetParameters, f"{NS}/tension_player/set_parameters")
+    assert client.wait_for_service(timeout_sec=DISCOVERY_S)
+    value = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=str(path))
+    future = client.call_async(SetParameters.Request(parameters=[Parameter(name="csv_file", value=value)]))
+    assert spin_until(node, future.done, 10.0)
+    node.destroy_client(client)
+    return future.result().results[0]
+
+
+def test_answers_each_step_with_the_trace_at_its_time_since_the_first_instant(
+        node_processes, rclpy_node, tmp_path: Path) -> None:
     csv = tmp_path / "square.csv"
-    csv.write_text("time_s,tension_N\n0,0\n0.2,0\n0.2001,12\n0.4,12\n0.4001,0\n0.6,0\n")
-    start_player(node_processes, f"csv_file:={csv}", "loop:=true", "publish_rate:=200.0")
-    received: list[CableTension] = []
-    rclpy_node.create_subscription(CableTension, f"{NS}/cable/tension", received.append, 100)
-    assert spin_until(rclpy_node, lambda: len(received) > 400, 15.0)  # > 3 loops
-    values = [m.tension for m in received]
-    rises = sum(1 for a, b in zip(values, values[1:]) if a < 6.0 <= b)
-    assert rises >= 3 and set(round(v) for v in values) <= {0, 12}
-    assert received[-1].header.frame_id == "crank"
+    csv.write_text(SQUARE)
+    start_player(node_processes, f"csv_file:={csv}", "loop:=true")
+    sim = LockstepSim(rclpy_node)
+    sim.connect()
+    sim.run(1500)   # 1.5 s: two periods of 0.6 s and the third pulse
+
+    assert [a.header.stamp for a in sim.answers] == [m.header.stamp for m in sim.sent]
+    assert all(a.header.frame_id == "crank" for a in sim.answers)
+    assert_plays(sim, TensionTrace.from_csv(csv), True, 0, len(sim.sent))
+    values = [a.tension for a in sim.answers]
+    rises = [k for k, (a, b) in enumerate(zip(values, values[1:])) if a < 6.0 <= b]
+    assert len(rises) == 3 and values[0] == 0.0   # at 0.2, 0.8 and 1.4 s of the trace
+    assert [rises[1] - rises[0], rises[2] - rises[1]] == [600, 600]   # the period, in steps of 1 ms
+
+
+def test_without_loop_the_last_value_is_held(node_processes, rclpy_node, tmp_path: Path) -> None:
+    csv = tmp_path / "ramp.csv"
+    csv.write_text(RAMP)
+    start_player(node_processes, f"csv_file:={csv}", "loop:=false")
+    sim = LockstepSim(rclpy_node)
+    sim.connect()
+    sim.run(300)
+    assert_plays(sim, TensionTrace.from_csv(csv), False, 0, len(sim.sent))
+    assert sim.answers[0].tension == 1.0 and sim.answers[50].tension == pytest.approx(2.0)
+    assert {a.tension for a in sim.answers[100:]} == {3.0}
+
+
+def test_a_simulator_reset_or_restart_plays_the_trace_from_its_start(
+        node_processes, rclpy_node, tmp_path: Path) -> None:
+    csv = tmp_path / "square.csv"
+    csv.write_text(SQUARE)
+    start_player(node_processes, f"csv_file:={csv}", "loop:=true")
+    trace = TensionTrace.from_csv(csv)
+    sim = LockstepSim(rclpy_node)
+    sim.connect()
+    sim.run(300)                      # inside the 12 N pulse
+    assert sim.answers[-1].tension == 12.0
+
+    reset_at = len(sim.sent)
+    sim.reset_count += 1              # a reset: simulated time goes on, the trace starts again
+    sim.run(300)
+    assert sim.answers[reset_at].tension == 0.0
+    restart_at = len(sim.sent)
+    sim.t_ns = T0_NS - 1_000_000_000  # a restarted simulator: its time went back before the start
+    sim.run(300)
+    assert_plays(sim, trace, True, 0, reset_at)
+    assert_plays(sim, trace, True, reset_at, restart_at)
+    assert_plays(sim, trace, True, restart_at, len(sim.sent))
+    assert max(a.tension for a in sim.answers[reset_at:restart_at]) == 12.0   # a whole pulse again
+
+
+def test_a_bad_csv_at_run_time_is_rejected_and_the_old_trace_plays_on(
+        node_processes, rclpy_node, tmp_path: Path) -> None:
+    square, ramp, bad = tmp_path / "square.csv", tmp_path / "ramp.csv", tmp_path / "bad.csv"
+    square.write_text(SQUARE)
+    ramp.write_text(RAMP)
+    bad.write_text("0,0\n0.1\n")
+    player = start_player(node_processes, f"csv_file:={square}")
+    sim = LockstepSim(rclpy_node)
+    sim.connect()
+    sim.run(150)
+    result = set_csv(rclpy_node, bad)
+    assert not result.successful
+    assert "csv_file" in result.reason and "bad.csv:2: expected 2 columns" in result.reason, result.reason
+    sim.run(200)                      # the same trace, from the same start
+    assert_plays(sim, TensionTrace.from_csv(square), True, 0, len(sim.sent))
+    assert max(a.tension for a in sim.answers) == 12.0
+
+    new_at = len(sim.sent)
+    assert set_csv(rclpy_node, ramp).successful   # a new trace plays from its start at the next step
+    sim.run(200)
+    assert_plays(sim, TensionTrace.from_csv(ramp), True, new_at, len(sim.sent))
+    assert sim.answers[new_at].tension == 1.0
+    assert player.running()
 
 
 def test_malformed_csv_stops_the_start_with_line_and_column(node_processes, tmp_path: Path) -> None:
     csv = tmp_path / "bad.csv"
     csv.write_text("time_s,tension_N\n0,0\n0.1,x\n")
     player = start_player(node_processes, f"csv_file:={csv}")
-    player.popen.wait(timeout=15.0)
+    player.popen.wait(timeout=20.0)
     assert player.popen.returncode == 2
     assert "bad.csv:3: column 2 (tension_N): 'x' is not a number" in player.output()
-
-
-def test_bad_csv_at_run_time_is_rejected_and_playing_goes_on(node_processes, rclpy_node, tmp_path: Path) -> None:
-    bad = tmp_path / "bad.csv"
-    bad.write_text("0,0\n0.1\n")
-    player = start_player(node_processes)
-    client = rclpy_node.create_client(SetParameters, f"{NS}/tension_player/set_parameters")
-    assert client.wait_for_service(timeout_sec=10.0)
-    value = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=str(bad))
-    future = client.call_async(SetParameters.Request(parameters=[Parameter(name="csv_file", value=value)]))
-    assert spin_until(rclpy_node, future.done, 5.0)
-    result = future.result().results[0]
-    assert not result.successful and "bad.csv:2: expected 2 columns" in result.reason
-    received: list[CableTension] = []
-    rclpy_node.create_subscription(CableTension, f"{NS}/cable/tension", received.append, 100)
-    assert spin_until(rclpy_node, lambda: len(received) > 50, 5.0)
-    assert player.running() and max(m.tension for m in received) >= 0.0
