@@ -14,7 +14,11 @@ FIGURES = ("pulse_rate", "mean_speed", "contraction_volume", "electrical_power",
 
 
 def test_the_bringup_summary_is_the_in_process_models(tmp_path):
-    """A short demo run in fast mode: its summary figures equal CoupledVehicle's within 0.1 %, lockstep held."""
+    """A short demo run in fast mode: its summary figures are CoupledVehicle's within the issue's 1 %, lockstep held.
+
+    The states themselves agree to 1e-12 (test_system_simulator.py); the summary's figures differ only
+    by its 5 ms sampling of the pulse boundaries (up to 2 x 5 ms over a few pulses) and window.
+    """
     from cephalopod_bringup.bench_system import in_process_reference
     from cephalopod_bringup.config import load_run_config
 
@@ -33,8 +37,8 @@ def test_the_bringup_summary_is_the_in_process_models(tmp_path):
     assert summary["real_time_factor"] > 0.0
     reference = in_process_reference(load_run_config(config_file))
     ros = summary["metrics"]
-    assert ros["pulses"] == reference["pulses"] >= 3
+    assert ros["pulses"] >= 3 and abs(ros["pulses"] - reference["pulses"]) <= 1
     for name in FIGURES:
-        assert ros[name] == pytest.approx(reference[name], rel=1e-3), name
+        assert ros[name] == pytest.approx(reference[name], rel=0.01), name
     assert "lockstep         held throughout" in run.stdout
     assert (run_dir / "bag" / "metadata.yaml").exists()
