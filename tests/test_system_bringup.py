@@ -23,7 +23,7 @@ def test_the_bringup_summary_is_the_in_process_models(tmp_path):
     from cephalopod_bringup.config import load_run_config
 
     config = yaml.safe_load(DEMO_CONFIG.read_text())
-    config.update(duration=7.0, settle_time=3.0)
+    config.update(duration=10.0, settle_time=3.0)
     config["simulator"]["mode"] = "fast"
     config_file = tmp_path / "run.yaml"
     config_file.write_text(yaml.safe_dump(config))
