@@ -172,9 +172,8 @@ def run_case(name: str, config_file: Path, config: RunConfig, out_dir: Path, bus
     load = ProcessGroup(log_dir=out_dir / f"{name}_load")
     for k in range(busy):
         load.start(f"hog{k}", HOG)
-    if flood:
-        load.start("flood", ["voltage_cmd", f"{config.voltage.at(0.0)}", "--rate", f"{FLOOD_RATE:g}",
-                             "--namespace", config.namespace])
+    flood_command = ["voltage_cmd", f"{config.voltage.at(0.0)}", "--rate", f"{FLOOD_RATE:g}",
+                     "--namespace", config.namespace]
     probe = StampProbe(config.namespace)
     started = time.monotonic()
     bringup = subprocess.Popen(["bringup", "--config", str(config_file), "--output-dir", str(run_root)],
@@ -189,6 +188,8 @@ def run_case(name: str, config_file: Path, config: RunConfig, out_dir: Path, bus
                 output.append(line)
                 if "nodes up; running" in line:
                     running = True
+                    if flood:   # once the bring-up commands: its first command starts the run
+                        load.start("flood", flood_command)
                     probe.sub.take_all()
                     watch.sample(start=True)
                 if line.startswith("[bringup] run complete"):
