@@ -67,10 +67,6 @@ class DirectSubscription:
             msg_type, topic, lambda _msg: None, qos, callback_group=_TakenDirectly())
         self._wait_set = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
 
-    def _take_now(self) -> Any | None:
-        taken = self.subscription.handle.take_message(self.subscription.msg_type, False)
-        return None if taken is None else taken[0]
-
     def take(self, timeout_s: float) -> Any | None:
         """The newest message, older ones dropped, waiting up to ``timeout_s`` for one (0: no wait); or None.
 

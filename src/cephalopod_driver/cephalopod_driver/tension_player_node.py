@@ -12,6 +12,7 @@ and the node keeps playing the old trace.
 """
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
@@ -75,12 +76,15 @@ class TensionPlayer(Node):
                                             tension=tension))
 
     def run(self, executor: Executor) -> None:
-        """Answer every coupling step; serve parameters in between."""
+        """Answer every coupling step; serve parameters in between, every SERVICE_PERIOD of wall time."""
+        next_service = 0.0
         while self.context.ok():
             msg = self.band_sub.take(timeout_s=SERVICE_PERIOD)
             if msg is not None:
                 self.answer(msg)
-            executor.spin_once(timeout_sec=0.0)
+            if msg is None or time.monotonic() >= next_service:
+                executor.spin_once(timeout_sec=0.0)
+                next_service = time.monotonic() + SERVICE_PERIOD
 
 
 def main(args: list[str] | None = None) -> None:
