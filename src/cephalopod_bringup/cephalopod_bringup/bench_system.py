@@ -279,7 +279,7 @@ def soak(base: Path, out_dir: Path, duration: float, max_bag_size: int) -> None:
             start, end = result.rss_start[name] / 2**20, result.rss_end[name] / 2**20
             print(f"  memory {name:<13} {start:7.1f} MiB at the start, {end:7.1f} MiB at the end "
                   f"({end - start:+.1f} MiB, {(end - start) / (result.wall_s / 3600):+.1f} MiB/h)")
-    print(f"  CPU: " + ", ".join(f"{n} {s * 100:.1f} %" for n, s in result.cpu.items()))
+    print("  CPU: " + ", ".join(f"{n} {s * 100:.1f} %" for n, s in result.cpu.items()))
     print(f"  bag: {bag_completeness(result.bag_dir, 1.0 / 200.0)}")
 
 

@@ -25,7 +25,6 @@ the drive returns to rest with the crank at dead centre, the cable slack.
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 
 from builtin_interfaces.msg import Time
@@ -43,7 +42,7 @@ from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
 from . import signals
 from .coupling import BandState, drive_answer
-from .lockstep import LATEST_QOS, DirectSubscription, stamp_s, to_stamp
+from .lockstep import LATEST_QOS, DirectSubscription, answer_requests, stamp_s, to_stamp
 from .model import DriveOutput, DriveParams, DriveTrain
 from .params import DRIVE_SECTIONS, NODE_SECTION, NodeParams, node_section_from_yaml
 from .ros_parameters import declare_section, section_values
@@ -241,14 +240,7 @@ class MotorDriver(Node):
 
     def run(self, executor: Executor) -> None:
         """Answer every coupling step; serve parameters, services and timers in between."""
-        next_service = 0.0
-        while self.context.ok():
-            msg = self.band_sub.take(timeout_s=SERVICE_PERIOD)
-            if msg is not None:
-                self.answer(msg)
-            if msg is None or time.monotonic() >= next_service:
-                executor.spin_once(timeout_sec=0.0)
-                next_service = time.monotonic() + SERVICE_PERIOD
+        answer_requests(self, self.band_sub, self.answer, executor, SERVICE_PERIOD)
 
     # --- diagnostics ----------------------------------------------------------
     def _publish_diagnostics(self) -> None:

@@ -16,10 +16,12 @@ between steps. It uses rclpy's implementation module, as
 """
 from __future__ import annotations
 
-from typing import Any
+import time
+from typing import Any, Callable
 
 from builtin_interfaces.msg import Time
 from rclpy.callback_groups import CallbackGroup
+from rclpy.executors import Executor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -97,3 +99,16 @@ class DirectSubscription:
         while (msg := handle.take_message(msg_type, False)) is not None:
             taken.append(msg[0])
         return taken
+
+
+def answer_requests(node: Node, requests: DirectSubscription, answer: Callable[[Any], None],
+                    executor: Executor, service_period: float) -> None:
+    """The drive side's loop: answer every coupling request; turn the executor every ``service_period`` (wall s)."""
+    next_service = 0.0
+    while node.context.ok():
+        msg = requests.take(timeout_s=service_period)
+        if msg is not None:
+            answer(msg)
+        if msg is None or time.monotonic() >= next_service:
+            executor.spin_once(timeout_sec=0.0)
+            next_service = time.monotonic() + service_period

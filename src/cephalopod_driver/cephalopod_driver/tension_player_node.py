@@ -12,7 +12,6 @@ and the node keeps playing the old trace.
 """
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
@@ -26,7 +25,7 @@ from cephalopod_msgs.msg import AttachmentState, CableTension
 
 from . import signals
 from .driver_node import SERVICE_PERIOD, default_config
-from .lockstep import DirectSubscription, stamp_s
+from .lockstep import DirectSubscription, answer_requests, stamp_s
 from .tension_trace import TensionTrace, TraceError
 
 
@@ -77,14 +76,7 @@ class TensionPlayer(Node):
 
     def run(self, executor: Executor) -> None:
         """Answer every coupling step; serve parameters in between, every SERVICE_PERIOD of wall time."""
-        next_service = 0.0
-        while self.context.ok():
-            msg = self.band_sub.take(timeout_s=SERVICE_PERIOD)
-            if msg is not None:
-                self.answer(msg)
-            if msg is None or time.monotonic() >= next_service:
-                executor.spin_once(timeout_sec=0.0)
-                next_service = time.monotonic() + SERVICE_PERIOD
+        answer_requests(self, self.band_sub, self.answer, executor, SERVICE_PERIOD)
 
 
 def main(args: list[str] | None = None) -> None:
