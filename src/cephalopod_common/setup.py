@@ -1,0 +1,20 @@
+"""ament_python package cephalopod_common."""
+from setuptools import find_packages, setup
+
+PACKAGE = "cephalopod_common"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="Cephalopod twin maintainers",
+    maintainer_email="maintainers@cephalopod-twin.invalid",
+    description="The parameter kit, the node kit and the test support shared by every cephalopod package.",
+    license="Apache-2.0",
+)
