@@ -15,21 +15,19 @@ the band's mass) before the pull proper.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from .validation import spec, validate
+from cephalopod_common.parameters import Parameters, param
 
 
-@dataclass
-class CableParams:
+@dataclass(frozen=True)
+class CableParams(Parameters):
     """Effective stiffness, damping and slack of the cable bundle."""
 
-    stiffness: float = field(default=5000.0, metadata=spec(1.0, 1e6, "N/m", "effective bundle stiffness k"))
-    damping: float = field(default=5.0, metadata=spec(0.0, 1e4, "N s/m", "effective bundle damping c"))
-    slack: float = field(default=0.001, metadata=spec(0.0, 0.02, "m", "cable play s_0 at dead centre"))
+    stiffness: float = param(5000.0, (1.0, 1e6), "N/m", "effective bundle stiffness k")
+    damping: float = param(5.0, (0.0, 1e4), "N s/m", "effective bundle damping c")
+    slack: float = param(0.001, (0.0, 0.02), "m", "cable play s_0 at dead centre")
 
-    def __post_init__(self) -> None:
-        validate(self, "cable")
 
     def tension(self, stroke: float, stroke_rate: float, displacement: float, velocity: float) -> float:
         """F (N) from the crank stroke s (m), ds/dt (m/s) and the band's x (m), dx/dt (m/s)."""

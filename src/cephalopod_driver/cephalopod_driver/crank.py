@@ -19,23 +19,22 @@ tension F puts the torque tau_out = F ds/dtheta on the crank.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from .validation import ParameterError, spec, validate
+from cephalopod_common.parameters import Parameters, ParameterError, param
 
 
-@dataclass
-class CrankParams:
+@dataclass(frozen=True)
+class CrankParams(Parameters):
     """Crank geometry and inertia."""
 
-    max_stroke: float = field(default=0.022, metadata=spec(1e-4, 0.05, "m", "stroke s_max = 2 r at theta = pi"))
-    guide_distance: float = field(default=0.040, metadata=spec(1e-3, 1.0, "m", "crank axis to cable guide d"))
-    inertia: float = field(default=1.1e-6, metadata=spec(0.0, 1.0, "kg m^2", "crank and pulley inertia J_out"))
+    max_stroke: float = param(0.022, (1e-4, 0.05), "m", "stroke s_max = 2 r at theta = pi")
+    guide_distance: float = param(0.040, (1e-3, 1.0), "m", "crank axis to cable guide d")
+    inertia: float = param(1.1e-6, (0.0, 1.0), "kg m^2", "crank and pulley inertia J_out")
 
-    def __post_init__(self) -> None:
-        validate(self, "crank")
+    def check(self) -> None:
         if self.guide_distance <= self.radius:
-            raise ParameterError("crank.guide_distance", f"{self.guide_distance!r} m must exceed the crank "
+            raise ParameterError("guide_distance", f"{self.guide_distance!r} m must exceed the crank "
                                  f"radius max_stroke / 2 = {self.radius:g} m")
 
     @property

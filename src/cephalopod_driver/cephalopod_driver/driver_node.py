@@ -29,24 +29,23 @@ from pathlib import Path
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-from rclpy.exceptions import ParameterException
+from cephalopod_common.nodes import run_node, shipped_file, stamp_s, to_stamp
+from cephalopod_common.parameters import ParameterError
+from cephalopod_common.ros_parameters import ParameterBridge
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header
 
 from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
-from . import signals
 from .coupling import BandState, drive_answer
-from .lockstep import LATEST_QOS, DirectSubscription, answer_requests, stamp_s, to_stamp
+from .lockstep import LATEST_QOS, DirectSubscription, answer_requests
 from .model import DriveOutput, DriveParams, DriveTrain
-from .params import DRIVE_SECTIONS, NODE_SECTION, NodeParams, node_section_from_yaml
-from .ros_parameters import declare_section, section_values
-from .validation import ParameterError
+from .params import NODE_SECTION, NodeParams
 
 DIAGNOSTIC_PERIOD = 0.5  # s of wall time
 SERVICE_PERIOD = 0.02    # s of wall time: the executor (parameters, services, timers) is served this often
@@ -55,33 +54,18 @@ HARDWARE_ID = "maxon RE 25 118743 + GP 32 C 51:1 + crank"
 JOINT = "crank"
 
 
-def default_config() -> str:
-    """The installed config/driver.yaml, else the one in the source tree."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        installed = Path(get_package_share_directory("cephalopod_driver")) / "config" / "driver.yaml"
-        if installed.exists():
-            return str(installed)
-    except (ImportError, LookupError):
-        pass
-    return str(Path(__file__).resolve().parent.parent / "config" / "driver.yaml")
-
-
 class MotorDriver(Node):
     """Thin ROS wrapper around DriveTrain, stepped by the simulator's coupling instants."""
 
     def __init__(self) -> None:
         super().__init__("motor_driver")
         config = self.declare_parameter(
-            "config_file", default_config(),
+            "config_file", str(shipped_file("cephalopod_driver", "config/driver.yaml")),
             ParameterDescriptor(description="YAML file with the parameter defaults", read_only=True)).value
-        drive = DriveParams.from_yaml(config)
-        self._values: dict[str, float] = {}
-        sections = {**{name: getattr(drive, name) for name in DRIVE_SECTIONS},
-                    NODE_SECTION: node_section_from_yaml(config)}
-        for name, values in sections.items():
-            self._values.update(declare_section(self, name, values))
-        self.drive_params, self.node_params = self._build(self._values)
+        self._drive_parameters = ParameterBridge(self, DriveParams.from_yaml(config),
+                                                 on_change=self._on_drive_change)
+        self._node_parameters = ParameterBridge(self, NodeParams.from_yaml(config), NODE_SECTION,
+                                                on_change=self._on_node_change)
         self.drive = DriveTrain(self.drive_params)
 
         self._command = 0.0
@@ -103,35 +87,27 @@ class MotorDriver(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.band_sub = DirectSubscription(self, AttachmentState, "mantle/attachment")
         self.command_sub = DirectSubscription(self, Float64, "motor/voltage_cmd", LATEST_QOS)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
         # Wall time: the diagnostics also come when no simulator (and no /clock) is there.
         self.create_timer(DIAGNOSTIC_PERIOD, self._publish_diagnostics, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"motor_driver: {HARDWARE_ID}, stepped by mantle/attachment, config {config}")
 
-    @staticmethod
-    def _build(values: dict[str, float]) -> tuple[DriveParams, NodeParams]:
-        """Validated parameter objects from the dotted values (raises ParameterError)."""
-        drive = DriveParams.from_dict({name: section_values(values, name) for name in DRIVE_SECTIONS})
-        return drive, NodeParams(**section_values(values, NODE_SECTION))
+    @property
+    def drive_params(self) -> DriveParams:
+        return self._drive_parameters.params
 
-    # --- parameters ---------------------------------------------------------
-    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        changes = {p.name: p.value for p in parameters if p.name in self._values}
-        if not changes:
-            return SetParametersResult(successful=True)
-        candidate = {**self._values, **changes}
-        try:
-            drive, node = self._build(candidate)
-        except (ParameterError, TypeError, ValueError) as exc:
-            self.get_logger().warning(f"parameter update rejected: {exc}")
-            return SetParametersResult(successful=False, reason=str(exc))
-        self._values = candidate
-        self.drive_params, self.node_params = drive, node
+    @property
+    def node_params(self) -> NodeParams:
+        return self._node_parameters.params
+
+    # --- parameters: validated by the bridges, applied here (post-set) -------
+    def _on_drive_change(self, drive: DriveParams, names: list[str]) -> None:
         self.drive.set_params(drive)
+        self.get_logger().info(f"parameters updated: {names}")
+
+    def _on_node_change(self, node: NodeParams, names: list[str]) -> None:
         if self._time is not None:
             self._next_state_t = self._time   # the new state rate from the next step on
-        self.get_logger().info(f"parameters updated: {changes}")
-        return SetParametersResult(successful=True)
+        self.get_logger().info(f"parameters updated: {names}")
 
     # --- the command --------------------------------------------------------
     def _take_command(self, now: float) -> None:
@@ -279,8 +255,8 @@ class MotorDriver(Node):
         self._clamped_since_report = self._refused_since_report = 0
 
 
-def main(args: list[str] | None = None) -> None:
-    signals.run_node("motor_driver: invalid parameter", MotorDriver, (ParameterError, ParameterException), args)
+def main(args: list[str] | None = None) -> int:
+    return run_node("motor_driver: invalid parameter", MotorDriver, (ParameterError, ParameterException), args)
 
 
 if __name__ == "__main__":

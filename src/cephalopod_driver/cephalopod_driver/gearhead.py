@@ -12,21 +12,19 @@ own inertia J_g, given at its input (motor) side.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from .validation import spec, validate
+from cephalopod_common.parameters import Parameters, param
 
 
-@dataclass
-class GearheadParams:
+@dataclass(frozen=True)
+class GearheadParams(Parameters):
     """Data sheet constants of the planetary gearhead."""
 
-    ratio: float = field(default=51.0, metadata=spec(1.0, 1e4, "", "reduction N (motor turns per output turn)"))
-    efficiency: float = field(default=0.70, metadata=spec(0.05, 1.0, "", "maximum efficiency eta"))
-    inertia: float = field(default=0.7e-7, metadata=spec(0.0, 1e-3, "kg m^2", "mass inertia J_g at the input"))
+    ratio: float = param(51.0, (1.0, 1e4), "", "reduction N (motor turns per output turn)")
+    efficiency: float = param(0.70, (0.05, 1.0), "", "maximum efficiency eta")
+    inertia: float = param(0.7e-7, (0.0, 1e-3), "kg m^2", "mass inertia J_g at the input")
 
-    def __post_init__(self) -> None:
-        validate(self, "gearhead")
 
     def load_torque_at_motor(self, output_torque: float, output_speed: float) -> float:
         """tau_L (N m) on the motor shaft from the torque on the output (N m) at speed (rad/s)."""

@@ -19,7 +19,6 @@ from __future__ import annotations
 import time
 from typing import Any, Callable
 
-from builtin_interfaces.msg import Time
 from rclpy.callback_groups import CallbackGroup
 from rclpy.executors import Executor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -35,17 +34,6 @@ LOCKSTEP_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
 # Only the newest command matters: a flood of commands neither queues nor slows the loop,
 # and a lost command is replaced by the next one.
 LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-
-
-def stamp_s(stamp: Time) -> float:
-    """A header stamp in seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def to_stamp(t: float) -> Time:
-    """Seconds (>= 0) as a header stamp, rounded to the nanosecond."""
-    ns = round(t * 1e9)
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 class _TakenDirectly(CallbackGroup):

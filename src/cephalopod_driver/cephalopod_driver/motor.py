@@ -34,26 +34,24 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import expm
 
-from .validation import spec, validate
+from cephalopod_common.parameters import Parameters, param
 
 RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 
 
-@dataclass
-class MotorParams:
+@dataclass(frozen=True)
+class MotorParams(Parameters):
     """Data sheet constants of the brushed DC motor, SI units."""
 
-    terminal_resistance: float = field(default=2.18, metadata=spec(1e-3, 1e3, "ohm", "terminal resistance R"))
-    terminal_inductance: float = field(default=0.238e-3, metadata=spec(1e-7, 1e-1, "H", "terminal inductance L"))
-    torque_constant: float = field(default=23.4e-3, metadata=spec(1e-4, 10.0, "N m/A", "torque constant k_t"))
-    speed_constant: float = field(default=407.0 * RPM, metadata=spec(1.0, 1e4, "rad/(s V)", "speed constant k_n = 1/k_e"))
-    rotor_inertia: float = field(default=10.3e-7, metadata=spec(1e-10, 1e-2, "kg m^2", "rotor inertia J"))
-    no_load_current: float = field(default=26.3e-3, metadata=spec(0.0, 10.0, "A", "no-load current I0"))
-    no_load_speed: float = field(default=4860.0 * RPM, metadata=spec(1.0, 1e5, "rad/s", "no-load speed w0 at the nominal voltage"))
-    viscous_share: float = field(default=0.2, metadata=spec(0.0, 1.0, "", "share of the no-load friction that is viscous"))
+    terminal_resistance: float = param(2.18, (1e-3, 1e3), "ohm", "terminal resistance R")
+    terminal_inductance: float = param(0.238e-3, (1e-7, 1e-1), "H", "terminal inductance L")
+    torque_constant: float = param(23.4e-3, (1e-4, 10.0), "N m/A", "torque constant k_t")
+    speed_constant: float = param(407.0 * RPM, (1.0, 1e4), "rad/(s V)", "speed constant k_n = 1/k_e")
+    rotor_inertia: float = param(10.3e-7, (1e-10, 1e-2), "kg m^2", "rotor inertia J")
+    no_load_current: float = param(26.3e-3, (0.0, 10.0), "A", "no-load current I0")
+    no_load_speed: float = param(4860.0 * RPM, (1.0, 1e5), "rad/s", "no-load speed w0 at the nominal voltage")
+    viscous_share: float = param(0.2, (0.0, 1.0), "", "share of the no-load friction that is viscous")
 
-    def __post_init__(self) -> None:
-        validate(self, "motor")
 
     @property
     def back_emf_constant(self) -> float:
@@ -76,15 +74,13 @@ class MotorParams:
         return self.terminal_inductance / self.terminal_resistance
 
 
-@dataclass
-class AmplifierParams:
+@dataclass(frozen=True)
+class AmplifierParams(Parameters):
     """Limits of the motor's amplifier (voltage-mode drive with a current limit)."""
 
-    supply_voltage: float = field(default=12.0, metadata=spec(0.1, 100.0, "V", "supply voltage limit V_s"))
-    current_limit: float = field(default=2.0, metadata=spec(1e-3, 100.0, "A", "armature current limit I_max"))
+    supply_voltage: float = param(12.0, (0.1, 100.0), "V", "supply voltage limit V_s")
+    current_limit: float = param(2.0, (1e-3, 100.0), "A", "armature current limit I_max")
 
-    def __post_init__(self) -> None:
-        validate(self, "amplifier")
 
 
 @dataclass

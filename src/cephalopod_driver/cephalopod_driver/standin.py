@@ -11,26 +11,26 @@ c = 1 N s/m (Kelvin-Voigt time of about 1 ms: c = k tau).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
 
-from .validation import spec, validate
+from cephalopod_common.parameters import Parameters, param
 
 
 @dataclass
-class BandStandIn:
+class BandStandIn(Parameters):
     """State and constants of the stand-in band; ``advance`` holds F over the step."""
 
-    mass: float = field(default=0.09, metadata=spec(1e-6, 100.0, "kg", "band mass m"))
-    stiffness: float = field(default=1000.0, metadata=spec(0.0, 1e6, "N/m", "band stiffness k"))
-    damping: float = field(default=1.0, metadata=spec(0.0, 1e4, "N s/m", "band damping c"))
+    mass: float = param(0.09, (1e-6, 100.0), "kg", "band mass m")
+    stiffness: float = param(1000.0, (0.0, 1e6), "N/m", "band stiffness k")
+    damping: float = param(1.0, (0.0, 1e4), "N s/m", "band damping c")
     displacement: float = 0.0  # m, inward
     velocity: float = 0.0  # m/s
 
     def __post_init__(self) -> None:
-        validate(self, "band")
+        super().__post_init__()
         self._dt: float | None = None
         self._transition = np.eye(3)
 

@@ -12,26 +12,40 @@ and the node keeps playing the old trace.
 """
 from __future__ import annotations
 
-from pathlib import Path
+from dataclasses import dataclass
 
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from cephalopod_common.nodes import run_node, shipped_file, stamp_s
+from cephalopod_common.parameters import Parameters, ParameterError, param
+from cephalopod_common.ros_parameters import ParameterBridge
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from std_msgs.msg import Header
 
 from cephalopod_msgs.msg import AttachmentState, CableTension
 
-from . import signals
-from .driver_node import SERVICE_PERIOD, default_config
-from .lockstep import DirectSubscription, answer_requests, stamp_s
+from .driver_node import SERVICE_PERIOD
+from .lockstep import DirectSubscription, answer_requests
 from .tension_trace import TensionTrace, TraceError
 
 
-def default_trace() -> str:
-    """config/tension_example.csv beside the driver's config file."""
-    return str(Path(default_config()).parent / "tension_example.csv")
+@dataclass(frozen=True)
+class PlayerParams(Parameters):
+    """The tension player's parameters; a ``csv_file`` that does not read as a trace is refused."""
+
+    csv_file: str = param("", None, "", "CSV trace: time_s,tension_N (empty: config/tension_example.csv)")
+    loop: bool = param(True, None, "", "repeat the trace")
+
+    def check(self) -> None:
+        self.trace()
+
+    def trace(self) -> TensionTrace:
+        """The trace the parameters name."""
+        path = self.csv_file or str(shipped_file("cephalopod_driver", "config/tension_example.csv"))
+        try:
+            return TensionTrace.from_csv(path)
+        except TraceError as exc:
+            raise ParameterError("csv_file", str(exc)) from None
 
 
 class TensionPlayer(Node):
@@ -39,30 +53,24 @@ class TensionPlayer(Node):
 
     def __init__(self) -> None:
         super().__init__("tension_player")
-        csv_file = self.declare_parameter(
-            "csv_file", default_trace(), ParameterDescriptor(description="CSV trace: time_s,tension_N")).value
-        self.loop = self.declare_parameter(
-            "loop", True, ParameterDescriptor(description="repeat the trace")).value
-        self.trace = TensionTrace.from_csv(csv_file)
+        self._trace_parameters = ParameterBridge(self, PlayerParams(), on_change=self._on_change)
+        self.trace = self._trace_parameters.params.trace()
         self._start: float | None = None        # simulated time of the trace's start
         self._reset_count: int | None = None
         self.publisher = self.create_publisher(CableTension, "cable/tension", 10)
         self.band_sub = DirectSubscription(self, AttachmentState, "mantle/attachment")
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.get_logger().info(f"tension_player: {csv_file}, {len(self.trace.times)} samples over "
-                               f"{self.trace.period:g} s, loop {self.loop}, stepped by mantle/attachment")
+        self.get_logger().info(f"tension_player: {self._trace_parameters.params.csv_file or 'the example trace'}, "
+                               f"{len(self.trace.times)} samples over {self.trace.period:g} s, loop "
+                               f"{self.loop}, stepped by mantle/attachment")
 
-    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        for p in parameters:
-            if p.name == "csv_file":
-                try:
-                    self.trace = TensionTrace.from_csv(p.value)
-                except TraceError as exc:
-                    return SetParametersResult(successful=False, reason=f"csv_file: {exc}")
-                self._start = None  # play the new trace from its beginning
-            elif p.name == "loop":
-                self.loop = bool(p.value)
-        return SetParametersResult(successful=True)
+    @property
+    def loop(self) -> bool:
+        return self._trace_parameters.params.loop
+
+    def _on_change(self, params: PlayerParams, names: list[str]) -> None:
+        if "csv_file" in names:
+            self.trace = params.trace()
+            self._start = None  # play the new trace from its beginning
 
     def answer(self, msg: AttachmentState) -> None:
         """The trace's tension at the message's coupling instant, with its stamp."""
@@ -79,8 +87,8 @@ class TensionPlayer(Node):
         answer_requests(self, self.band_sub, self.answer, executor, SERVICE_PERIOD)
 
 
-def main(args: list[str] | None = None) -> None:
-    signals.run_node("tension_player", TensionPlayer, (TraceError, ParameterException), args)
+def main(args: list[str] | None = None) -> int:
+    return run_node("tension_player", TensionPlayer, (ParameterError, ParameterException), args)
 
 
 if __name__ == "__main__":

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cephalopod_common.parameters import ParameterError, flatten
 
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
-from cephalopod_driver.params import node_section_from_yaml
+from cephalopod_driver.params import NodeParams
 from cephalopod_driver.standin import BandStandIn
 from cephalopod_driver.tension_trace import pulse_starts
-from cephalopod_driver.validation import ParameterError
 
 CONFIG = Path(__file__).resolve().parent.parent / "config" / "driver.yaml"
 
@@ -31,22 +31,22 @@ def test_config_file_loads_with_the_data_sheet_values() -> None:
     p = DriveParams.from_yaml(CONFIG)
     assert p.motor.terminal_resistance == 2.18 and p.gearhead.ratio == 51.0
     assert p.motor.speed_constant == pytest.approx(407 * 2 * math.pi / 60, rel=1e-4)
-    defaults = DriveParams().flat()  # the dataclass defaults are the file's values
-    assert p.flat() == pytest.approx(defaults, rel=1e-4)
-    node = node_section_from_yaml(CONFIG)
+    defaults = flatten(DriveParams())  # the dataclass defaults are the file's values
+    assert flatten(p) == pytest.approx(defaults, rel=1e-4)
+    node = NodeParams.from_yaml(CONFIG)
     assert node.state_rate == 100.0 and node.watchdog_timeout == 0.5
 
 
 def test_bad_yaml_values_and_keys_are_rejected_naming_them(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("motor:\n  terminal_resistance: -2.0\n")
-    with pytest.raises(ParameterError, match=r"motor\.terminal_resistance: -2\.0 is outside the valid range"):
+    with pytest.raises(ParameterError, match=r"motor\.terminal_resistance: -2\.0 is outside its valid range"):
         DriveParams.from_yaml(bad)
     bad.write_text("gearhead:\n  ratoi: 84\n")
     with pytest.raises(ParameterError, match=r"gearhead\.ratoi: unknown parameter"):
         DriveParams.from_yaml(bad)
     bad.write_text("cable:\n  stiffness: stiff\n")
-    with pytest.raises(ParameterError, match=r"cable\.stiffness: must be a number"):
+    with pytest.raises(ParameterError, match=r"cable\.stiffness: .stiff. is not a number; valid range \[1, 1e\+06\] N/m"):
         DriveParams.from_yaml(bad)
 
 

@@ -32,12 +32,13 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header
 
-from cephalopod_driver.driver_node import default_config
+from cephalopod_common.nodes import shipped_file
+from cephalopod_common.parameters import rebuild
 from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 from cephalopod_driver.standin import BandStandIn
 from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
-from conftest import spin_until
+from cephalopod_common.testing import spin_until
 
 NS = "/cephalopod"
 DISCOVERY_S = 15.0
@@ -265,7 +266,7 @@ def report(array: DiagnosticArray) -> dict[str, str] | None:
 
 # --- the reference: DriveTrain in the test process with the same inputs --------------
 def drive_params() -> DriveParams:
-    return DriveParams.from_yaml(default_config())
+    return DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml"))
 
 
 def voltages_in_force(sim: LockstepSim) -> list[float]:
@@ -584,8 +585,7 @@ def test_bad_runtime_parameters_are_rejected_with_their_name_and_the_node_keeps_
     changed_at = len(sim.sent)   # applied before the service answered: from the next step on
     sim.run(300)
     sim.drain(0.3)
-    new = drive_params()
-    new.cable.stiffness = 4000.0
+    new = rebuild(drive_params(), "", {"cable.stiffness": 4000.0})
     assert_matches_replay(sim, replay(sim, changes={changed_at: new}))
     assert driver.running()
 

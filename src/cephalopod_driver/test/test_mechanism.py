@@ -5,11 +5,12 @@ import math
 
 import numpy as np
 import pytest
+from cephalopod_common.parameters import ParameterError, build
 
 from cephalopod_driver.cable import CableParams
 from cephalopod_driver.crank import CrankParams
 from cephalopod_driver.gearhead import GearheadParams
-from cephalopod_driver.validation import ParameterError
+from cephalopod_driver.params import DriveParams
 
 
 def test_gearhead_losses_oppose_the_power_flow() -> None:
@@ -39,8 +40,11 @@ def test_crank_lever_arm_is_the_stroke_derivative() -> None:
 
 def test_crank_guide_must_lie_outside_the_crank_circle() -> None:
     with pytest.raises(ParameterError) as err:
-        CrankParams(max_stroke=0.02, guide_distance=0.009)
+        build(DriveParams, {"crank": {"max_stroke": 0.02, "guide_distance": 0.009}})
     assert err.value.parameter == "crank.guide_distance"
+    with pytest.raises(ParameterError) as err:
+        CrankParams(max_stroke=0.02, guide_distance=0.009)   # alone, the section names its own field
+    assert err.value.parameter == "guide_distance"
 
 
 def test_cable_tension_spring_damper_slack_and_never_negative() -> None:
@@ -54,4 +58,4 @@ def test_cable_tension_spring_damper_slack_and_never_negative() -> None:
 @pytest.mark.parametrize("field, value", [("stiffness", -1.0), ("damping", float("nan")), ("slack", 0.5)])
 def test_invalid_cable_values_are_rejected_naming_the_parameter(field: str, value: float) -> None:
     with pytest.raises(ParameterError, match=rf"cable\.{field}: .*range"):
-        CableParams(**{field: value})
+        build(DriveParams, {"cable": {field: value}})

@@ -22,7 +22,7 @@ from std_msgs.msg import Header
 from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_driver.tension_trace import TensionTrace
 from cephalopod_msgs.msg import AttachmentState, CableTension
-from conftest import spin_until
+from cephalopod_common.testing import spin_until
 
 NS = "/cephalopod"
 DISCOVERY_S = 15.0

@@ -29,13 +29,15 @@ import time
 from pathlib import Path
 
 from builtin_interfaces.msg import Time
-from cephalopod_driver import signals
+from cephalopod_common.nodes import run_node, shipped_file, to_stamp
+from cephalopod_common.parameters import ParameterError
+from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_driver.coupling import advance_shell, band_state
-from cephalopod_driver.lockstep import DirectSubscription, to_stamp
+from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -44,14 +46,14 @@ from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker
 
-from cephalopod_sim import dataclass_params, ros_messages
-from cephalopod_sim.pacing import MODES, Pacer
+from cephalopod_sim import ros_messages
+from cephalopod_sim.pacing import Pacer
 from cephalopod_sim.schedule import Schedule
-from cephalopod_sim.shell import ParameterError, ShellDivergenceError, ShellModel, ShellParams
+from cephalopod_sim.simulator_params import READ_ONLY, SimulatorParams
+from cephalopod_sim.shell import ShellDivergenceError, ShellModel, ShellParams
 from cephalopod_sim.shell.model import compile_kernels
 
 SHELL_PREFIX = "shell"
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
 SERVICE_PERIOD = 0.02   # s of wall time between two turns of the executor
 RESEND_PERIOD = 0.02    # s of wall time: an unanswered coupling request is sent again this often
 MAX_CATCH_UP = 0.25     # s of wall time: a loop further behind its pace gives the delay up instead of racing
@@ -61,44 +63,7 @@ def config_path(config: str) -> Path:
     """A shipped morphology by name (``prototype``, ``modified``) or a YAML path."""
     if config.endswith((".yaml", ".yml")) or "/" in config:
         return Path(config).expanduser()
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        shipped = Path(get_package_share_directory("cephalopod_sim")) / "config"
-    except (ImportError, LookupError, ValueError):
-        shipped = CONFIG_DIR
-    return shipped / f"{config}.yaml"
-
-
-# Node parameters: name -> (default, description, range or choices).
-NODE_PARAMETERS: dict[str, tuple] = {
-    "config": ("prototype", "vehicle config: 'prototype', 'modified' or a YAML path (read at start)", None),
-    "n_nodes": (0, "grid nodes of the profile; 0 = the config's (applied at reset)", (0, 2000)),
-    "mode": ("realtime", "pacing of simulated time: realtime (1x), scaled (rate_factor) or fast", MODES),
-    "rate_factor": (1.0, "simulated seconds per wall second in scaled mode", (0.01, 1000.0)),
-    "step": (0.001, "coupling step: one exchange with the drive, the tension held this long (s)", (1e-4, 0.01)),
-    "state_rate": (200.0, "mantle/state publication rate, simulated time (Hz)", (0.0, 1000.0)),
-    "pose_rate": (100.0, "pose and velocity publication rate, simulated time (Hz)", (0.0, 1000.0)),
-    "marker_rate": (10.0, "mantle/marker publication rate, simulated time (Hz)", (0.0, 100.0)),
-    "clock_rate": (100.0, "/clock publication rate, simulated time (Hz)", (1.0, 1000.0)),
-    "diagnostics_rate": (1.0, "/diagnostics publication rate, wall time (Hz)", (0.1, 10.0)),
-    "driver_timeout": (0.5, "wall time to wait for the drive's answer before holding the last tension (s)",
-                       (0.01, 60.0)),
-    "max_tension": (500.0, "cable tensions above this are refused (N)", (0.0, 1e5)),
-    "frame_id": ("odom", "world frame of pose, velocity and marker", None),
-}
-READ_ONLY_AT_RUNTIME = {"config", "mode", "rate_factor", "step", "clock_rate"}
-
-
-def _descriptor(description: str, default, valid) -> ParameterDescriptor:
-    descriptor = ParameterDescriptor(description=description)
-    if isinstance(valid, tuple) and isinstance(default, float):
-        descriptor.floating_point_range = [FloatingPointRange(from_value=valid[0], to_value=valid[1])]
-    elif isinstance(valid, tuple) and isinstance(default, int):
-        descriptor.integer_range = [IntegerRange(from_value=valid[0], to_value=valid[1], step=1)]
-    if isinstance(valid, tuple) and isinstance(valid[0], str):
-        descriptor.additional_constraints = "one of: " + ", ".join(valid)
-    return descriptor
+    return shipped_file("cephalopod_sim", f"config/{config}.yaml")
 
 
 class Simulator(Node):
@@ -106,16 +71,14 @@ class Simulator(Node):
 
     def __init__(self) -> None:
         super().__init__("simulator")
-        for name, (default, description, valid) in NODE_PARAMETERS.items():
-            self.declare_parameter(name, default, _descriptor(description, default, valid))
-        if self._get("mode") not in MODES:
-            raise ValueError(f"parameter 'mode' must be one of {', '.join(MODES)}, got {self._get('mode')!r}")
-        self._params = ShellParams.from_yaml(config_path(self._get("config")))
-        self._declare_shell_parameters()
-        self.pacer = Pacer(self._get("mode"), self._get("rate_factor"))
-        self.step = self._get("step")
+        self._node_parameters = ParameterBridge(self, SimulatorParams(), read_only=READ_ONLY,
+                                                on_change=self._on_node_change)
+        self._shell_parameters = ParameterBridge(self, ShellParams.from_yaml(config_path(self.params.config)),
+                                                 SHELL_PREFIX, on_change=self._on_shell_change)
+        self.pacer = Pacer(self.params.mode, self.params.rate_factor)
+        self.step = self.params.step
         self._warm_up()
-        self.model = ShellModel(self._params, self._n_nodes())
+        self.model = ShellModel(self._shell_parameters.params)
         self._out = self.model.outputs()
         self._time_base = 0.0     # simulated time accumulated before the last reset (s)
         self.reset_count = 0
@@ -139,56 +102,32 @@ class Simulator(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(Trigger, "~/pause", self._on_pause)
         self.create_service(Trigger, "~/resume", self._on_resume)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self.schedules = {name: Schedule(self._get(f"{name}_rate"))
+        self.schedules = {name: Schedule(getattr(self.params, f"{name}_rate"))
                           for name in ("state", "pose", "marker", "clock")}
-        self._diagnostics_period = 1.0 / self._get("diagnostics_rate")
         self._next_diagnostics_wall = 0.0
         self._window = (time.monotonic(), self.sim_time)  # for the achieved real-time factor
         self.real_time_factor = 0.0
         self.get_logger().info(
-            f"simulating {config_path(self._get('config'))} with {len(self._out.r)} nodes, "
+            f"simulating {config_path(self.params.config)} with {len(self._out.r)} nodes, "
             f"mode {self.pacer.mode} (x{self.pacer.rate_factor:g}), lockstep coupling step {self.step * 1e3:g} ms")
 
     # -- parameters -------------------------------------------------------
-    def _get(self, name: str):
-        return self.get_parameter(name).value
+    @property
+    def params(self) -> SimulatorParams:
+        return self._node_parameters.params
 
-    def _n_nodes(self) -> int | None:
-        return self._get("n_nodes") or None
+    def _on_node_change(self, params: SimulatorParams, names: list[str]) -> None:
+        for name in names:
+            if name.endswith("_rate") and name[:-5] in self.schedules:
+                self.schedules[name[:-5]] = Schedule(getattr(params, name), self.model.t)
 
-    def _declare_shell_parameters(self) -> None:
-        for name, value in dataclass_params.flatten(self._params, SHELL_PREFIX).items():
-            descriptor = ParameterDescriptor(
-                description=f"shell model parameter (SI units; applied at the next reset), see {name.split('.')[-1]} in the config")
-            declared = self.declare_parameter(name, value, descriptor).value
-            if declared != value:  # overridden on the command line or in a params file
-                self._params = dataclass_params.rebuild(self._params, SHELL_PREFIX, {name: declared})
-
-    def _on_set_parameters(self, parameters) -> SetParametersResult:
-        shell_changes = {}
-        for p in parameters:
-            if p.name in READ_ONLY_AT_RUNTIME:
-                return SetParametersResult(successful=False, reason=f"'{p.name}' is read at start only")
-            if p.name.startswith(SHELL_PREFIX + "."):
-                shell_changes[p.name] = p.value
-        if shell_changes:
-            try:
-                self._params = dataclass_params.rebuild(self._params, SHELL_PREFIX, shell_changes)
-            except (ParameterError, ValueError, TypeError) as error:
-                return SetParametersResult(successful=False, reason=str(error))
-            self.get_logger().info(f"shell parameters {sorted(shell_changes)} take effect at the next reset")
-        for p in parameters:
-            if p.name.endswith("_rate") and p.name[:-5] in self.schedules:
-                self.schedules[p.name[:-5]] = Schedule(p.value, self.model.t)
-            elif p.name == "diagnostics_rate":
-                self._diagnostics_period = 1.0 / p.value
-        return SetParametersResult(successful=True)
+    def _on_shell_change(self, params: ShellParams, names: list[str]) -> None:
+        self.get_logger().info(f"shell parameters {names} take effect at the next reset")
 
     def _warm_up(self) -> None:
         """Compile (or load from numba's cache) every kernel before the first state is published."""
-        seconds = compile_kernels(self._params, self._n_nodes())
+        seconds = compile_kernels(self._shell_parameters.params)
         self.get_logger().info(f"kernels ready in {seconds:.2f} s")
 
     # -- services ---------------------------------------------------------
@@ -218,7 +157,7 @@ class Simulator(Node):
         The next coupling message carries a new reset count: the drive returns to rest, cable slack.
         """
         self._time_base = self.sim_time
-        self.model = ShellModel(self._params, self._n_nodes())
+        self.model = ShellModel(self._shell_parameters.params)
         self._out = self.model.outputs()
         self._tension = 0.0
         self.reset_count += 1
@@ -251,7 +190,7 @@ class Simulator(Node):
                 self.get_logger().info(f"the drive answers again at t = {self.sim_time:.3f} s: lockstep restored")
             return
         start = time.monotonic()
-        deadline = start + self._get("driver_timeout")
+        deadline = start + self.params.driver_timeout
         while (remaining := deadline - time.monotonic()) > 0.0:
             msg = self.answers.take(min(remaining, RESEND_PERIOD))
             if msg is None:
@@ -265,10 +204,10 @@ class Simulator(Node):
         self.lockstep_losses += 1
         self.get_logger().warning(
             f"no answer on cable/tension for t = {self.sim_time:.3f} s within driver_timeout = "
-            f"{self._get('driver_timeout'):g} s: holding {self._tension:g} N and running on")
+            f"{self.params.driver_timeout:g} s: holding {self._tension:g} N and running on")
 
     def _accept(self, tension: float) -> None:
-        limit = self._get("max_tension")
+        limit = self.params.max_tension
         if math.isfinite(tension) and 0.0 <= tension <= limit:
             self._tension = tension
             return
@@ -295,7 +234,7 @@ class Simulator(Node):
     def _publish_due(self, stamp: Time) -> None:
         t = self.model.t
         due = {name: schedule.due(t) for name, schedule in self.schedules.items()}
-        header = Header(stamp=stamp, frame_id=self._get("frame_id"))
+        header = Header(stamp=stamp, frame_id=self.params.frame_id)
         if due["state"]:
             self.pub_state.publish(ros_messages.mantle_state(self._out, header))
         if due["pose"]:
@@ -323,7 +262,7 @@ class Simulator(Node):
         now = time.monotonic()
         if now < self._next_diagnostics_wall:
             return
-        self._next_diagnostics_wall = now + self._diagnostics_period
+        self._next_diagnostics_wall = now + 1.0 / self.params.diagnostics_rate
         wall0, sim0 = self._window
         if now > wall0:
             self.real_time_factor = (self.sim_time - sim0) / (now - wall0)
@@ -377,8 +316,8 @@ class Simulator(Node):
             self._coupling_step()
 
 
-def main(args: list[str] | None = None) -> None:
-    signals.run_node("simulator", Simulator, (ParameterError, ValueError, FileNotFoundError), args)
+def main(args: list[str] | None = None) -> int:
+    return run_node("simulator", Simulator, (ParameterError, ParameterException, FileNotFoundError), args)
 
 
 if __name__ == "__main__":

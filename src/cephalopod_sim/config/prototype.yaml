@@ -1,4 +1,4 @@
-# Shell model parameters: the prototype (paper sec. 2.1, 6.2; model notes' default set). SI units.
+# Shell model parameters: the prototype (paper sec. 2.1, 6.2; docs/MODEL.md, Default parameters). SI units.
 description: "prototype mantle, hemisphere R = 31 mm + cylinder 92 mm, L = 138 mm, band [29, 109] mm"
 geometry:
   kind: hemisphere_cylinder

@@ -1,4 +1,4 @@
-"""The simulator node's pure helpers: pacing, publication schedules, parameter flattening."""
+"""The simulator node's pure helpers: pacing and publication schedules."""
 from __future__ import annotations
 
 import math
@@ -6,7 +6,6 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from cephalopod_sim import dataclass_params
 from cephalopod_sim.pacing import Pacer
 from cephalopod_sim.schedule import Schedule
 
@@ -72,34 +71,3 @@ def test_schedule_keeps_its_rate_over_long_runs():
         fired += schedule.due(t)
     assert fired == pytest.approx(100.0 * 200.0, abs=1)
 
-
-@dataclass
-class Inner:
-    gain: float = 1.0
-    count: int = 3
-
-    def __post_init__(self) -> None:
-        if self.gain < 0:
-            raise ValueError("inner.gain must be >= 0")
-
-
-@dataclass
-class Outer:
-    name: str = "a"
-    inner: Inner = field(default_factory=Inner)
-    limits: tuple = (0.0, 1.0)
-    whole: float = 2   # a YAML integer in a float field
-
-
-def test_flatten_names_every_leaf_with_its_dotted_path():
-    flat = dataclass_params.flatten(Outer(), "p")
-    assert flat == {"p.name": "a", "p.inner.gain": 1.0, "p.inner.count": 3,
-                    "p.limits": [0.0, 1.0], "p.whole": 2.0}
-    assert isinstance(flat["p.whole"], float)
-
-
-def test_rebuild_changes_only_the_named_leaves_and_revalidates():
-    rebuilt = dataclass_params.rebuild(Outer(), "p", {"p.inner.gain": 2.5, "p.limits": [0.5, 2.0]})
-    assert rebuilt == Outer(inner=Inner(gain=2.5), limits=(0.5, 2.0))
-    with pytest.raises(ValueError, match="inner.gain must be >= 0"):
-        dataclass_params.rebuild(Outer(), "p", {"p.inner.gain": -1.0})

@@ -1,4 +1,4 @@
-"""The calibration input of the model notes: a half-sine pulse per period."""
+"""The calibration input (docs/MODEL.md, Calibration): a half-sine tension pulse per period."""
 from __future__ import annotations
 
 import math

@@ -4,7 +4,7 @@ Pure functions over sampled traces (time, W_t, W_e, U, V, phase); no model state
 
 Zero crossings of W_e (eq. 22). epsilon = W_t / W_e has a pole wherever the
 elastic power changes sign, which the ringing mantle does many times per
-cycle (model notes). The treatment used here is a Tikhonov-regularised
+cycle (docs/MODEL.md, D6). The treatment used here is a Tikhonov-regularised
 ratio
 
     epsilon_delta = W_t W_e / (W_e^2 + delta^2),   delta = kappa * max |W_e| over the cycle,

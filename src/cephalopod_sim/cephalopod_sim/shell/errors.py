@@ -1,16 +1,9 @@
-"""Errors raised by the shell model."""
+"""Errors raised by the shell model (ParameterError is the parameter kit's, the one of every package)."""
 from __future__ import annotations
 
+from cephalopod_common.parameters import ParameterError
 
-class ParameterError(ValueError):
-    """A shell parameter is missing, of the wrong type or out of its valid range.
-
-    ``parameter`` names the offending field (dotted YAML path, e.g. ``material.E``).
-    """
-
-    def __init__(self, parameter: str, message: str) -> None:
-        super().__init__(f"{parameter}: {message}")
-        self.parameter = parameter
+__all__ = ["ParameterError", "ShellDivergenceError"]
 
 
 class ShellDivergenceError(RuntimeError):

@@ -1,7 +1,7 @@
 """Mantle geometry: the reference profile, its discretisation and the actuation band.
 
 The profile (r(X), z(X), theta(X)) runs from near the apex (X = 0) to the
-nozzle rim (X = L) with z' < 0 (paper fig. 3, model notes). theta is the
+nozzle rim (X = L) with z' < 0 (paper fig. 3; docs/MODEL.md, D4). theta is the
 angle of eq. 2: at rest the tangent is a = (cos theta, sin theta) in the
 (r, z) plane, so beta = 0 and lambda = 1.
 """
@@ -61,7 +61,7 @@ def profile_length(g: GeometryParams) -> float:
 def inner_volume(r: np.ndarray, z: np.ndarray) -> float:
     """Volume enclosed by the polygonal profile and the axis between z(0) and z(L) (sum of frusta).
 
-    The discrete form of U = -pi * integral r^2 z' dX (model notes); the apex
+    The discrete form of U = -pi * integral r^2 z' dX (docs/MODEL.md, D4); the apex
     cap above z(0) (the hole of radius r(0)) is not part of it.
     """
     return float(np.sum(math.pi / 3.0 * (r[:-1] ** 2 + r[:-1] * r[1:] + r[1:] ** 2) * (z[:-1] - z[1:])))
@@ -95,7 +95,7 @@ def build_grid(g: GeometryParams, n_nodes: int) -> Grid:
     """Discretise the reference profile on ``n_nodes`` uniform nodes.
 
     The element reference strains are computed from the discretised profile
-    (model notes): the rest state is then an exact discrete equilibrium.
+    (docs/MODEL.md, D8): the rest state is then an exact discrete equilibrium.
     """
     L = profile_length(g)
     X = np.linspace(0.0, L, n_nodes)

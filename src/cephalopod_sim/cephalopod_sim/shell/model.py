@@ -60,12 +60,10 @@ class ShellModel:
     """
 
     def __init__(self, params: ShellParams, n_nodes: int | None = None) -> None:
-        params.validate()
-        n = params.numerics.n_nodes if n_nodes is None else n_nodes
-        if not isinstance(n, int) or not 8 <= n <= 4000:
-            raise ParameterError("n_nodes", f"{n!r}; an integer in [8, 4000]")
+        if n_nodes is not None:
+            params = params.replace(numerics={"n_nodes": n_nodes})   # validated as the YAML's
         self.params = params
-        self.grid: Grid = build_grid(params.geometry, n)
+        self.grid: Grid = build_grid(params.geometry, params.numerics.n_nodes)
         self._setup()
         self.reset()
 
@@ -93,7 +91,7 @@ class ShellModel:
         shell_mass = 2.0 * m.density * m.half_thickness * area
         P[k.P_MSHELL] = float(shell_mass.sum())
         self._P = P
-        # lumped masses: translation with the added mass (eq. 17, 20), rotation 2 rho h J (model notes)
+        # lumped masses: translation with the added mass (eq. 17, 20), rotation 2 rho h J (docs/MODEL.md, D1)
         minv = np.empty(3 * g.n)
         minv[0::3] = 1.0 / ((1.0 + f.added_mass_coefficient) * shell_mass)
         minv[1::3] = minv[0::3]

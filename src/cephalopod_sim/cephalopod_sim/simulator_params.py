@@ -1,0 +1,35 @@
+"""The simulator node's own parameters, declared once (pure Python: the bring-up and launch files read them too).
+
+The shell model's parameters are the node's ``shell.*`` parameters, from the
+config file (:mod:`cephalopod_sim.shell.params`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from cephalopod_common.parameters import Parameters, param
+
+from cephalopod_sim.pacing import MODES
+
+READ_ONLY = ("config", "mode", "rate_factor", "step", "clock_rate")   # read at start only
+
+
+@dataclass(frozen=True)
+class SimulatorParams(Parameters):
+    """The node's own parameters (the shell's are ``shell.*``, from the config file)."""
+
+    config: str = param("prototype", None, "", "vehicle config: 'prototype', 'modified' or a YAML path")
+    mode: str = param("realtime", MODES, "", "pacing of simulated time: realtime (1x), scaled (rate_factor) "
+                      "or fast")
+    rate_factor: float = param(1.0, (0.01, 1000.0), "", "simulated seconds per wall second in scaled mode")
+    step: float = param(0.001, (1e-4, 0.01), "s", "coupling step: one exchange with the drive, the tension "
+                        "held this long")
+    state_rate: float = param(200.0, (0.0, 1000.0), "Hz", "mantle/state publication rate, simulated time")
+    pose_rate: float = param(100.0, (0.0, 1000.0), "Hz", "pose and velocity publication rate, simulated time")
+    marker_rate: float = param(10.0, (0.0, 100.0), "Hz", "mantle/marker publication rate, simulated time")
+    clock_rate: float = param(100.0, (1.0, 1000.0), "Hz", "/clock publication rate, simulated time")
+    diagnostics_rate: float = param(1.0, (0.1, 10.0), "Hz", "/diagnostics publication rate, wall time")
+    driver_timeout: float = param(0.5, (0.01, 60.0), "s", "wall time to wait for the drive's answer before "
+                                  "holding the last tension")
+    max_tension: float = param(500.0, (0.0, 1e5), "N", "cable tensions above this are refused")
+    frame_id: str = param("odom", None, "", "world frame of pose, velocity and marker")
