@@ -8,6 +8,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
+
 ROOT = Path(__file__).resolve().parents[1]
 DEMO_CONFIG = ROOT / "src" / "cephalopod_bringup" / "config" / "demo.yaml"
 FIGURES = ("pulse_rate", "mean_speed", "contraction_volume", "electrical_power", "eta_energy")
@@ -24,7 +26,7 @@ def test_the_bringup_summary_is_the_in_process_models(tmp_path):
 
     config = yaml.safe_load(DEMO_CONFIG.read_text())
     config.update(duration=10.0, settle_time=3.0)
-    config["simulator"]["mode"] = "fast"
+    config["nodes"]["simulator"]["parameters"]["mode"] = "fast"
     config_file = tmp_path / "run.yaml"
     config_file.write_text(yaml.safe_dump(config))
 

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cephalopod_driver.lockstep import DirectSubscription, stamp_s
+from cephalopod_common.nodes import stamp_s
+from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState, MotorState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Parameter as ParameterMsg
@@ -27,7 +28,9 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from cephalopod_bringup.config import load_run_config
-from conftest import spin_until
+from cephalopod_common.testing import spin_until
+
+pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
 
 NS = "/cephalopod"
 DEMO_CONFIG = Path(__file__).resolve().parents[1] / "src" / "cephalopod_bringup" / "config" / "demo.yaml"
@@ -81,7 +84,7 @@ def _simulator_values(diagnostics: list[DiagnosticArray]) -> dict[str, str] | No
 
 def demo_voltage() -> float:
     """The demo's constant motor voltage (the 1.12 pps one)."""
-    return load_run_config(DEMO_CONFIG).voltage.at(0.0)
+    return load_run_config(DEMO_CONFIG).schedule().at(0.0)
 
 
 def _run_under_voltage(node, voltage: float, seconds: float, states: list, motor: list) -> float:
@@ -101,14 +104,14 @@ def _run_under_voltage(node, voltage: float, seconds: float, states: list, motor
 
 def _in_process_states(idle_steps: int, steps: int, voltage: float):
     """CoupledVehicle: ``idle_steps`` at 0 V (the ROS loop before the command), then ``voltage``."""
-    from cephalopod_driver.driver_node import default_config
+    from cephalopod_common.nodes import shipped_file
     from cephalopod_driver.model import DriveParams
     from cephalopod_sim.shell import ShellParams
     from cephalopod_sim.simulator_node import config_path
     from cephalopod_sim.vehicle import CoupledVehicle
 
     vehicle = CoupledVehicle(ShellParams.from_yaml(config_path("prototype")),
-                             DriveParams.from_yaml(default_config()), coupling_step=STEP)
+                             DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")), coupling_step=STEP)
     if idle_steps:
         vehicle.run(idle_steps * STEP, 0.0)
     return vehicle.run(steps * STEP, voltage)
@@ -308,10 +311,10 @@ def test_divergence_is_reported_and_a_reset_recovers(node_processes, rclpy_node)
 
 
 def _young_modulus_parameter(params) -> tuple[str, float]:
-    from cephalopod_sim import dataclass_params
+    from cephalopod_common.parameters import flatten
     from cephalopod_sim.simulator_node import SHELL_PREFIX
 
-    for name, value in dataclass_params.flatten(params, SHELL_PREFIX).items():
+    for name, value in flatten(params, SHELL_PREFIX).items():
         if name.split(".")[-1] in ("young_modulus", "E"):
             return name, float(value)
     raise AssertionError("no Young modulus among the shell parameters")
@@ -325,12 +328,17 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
     _answer_with(rclpy_node, tension)
     assert spin_until(rclpy_node, lambda: len(states) > 5, 30.0)
     spin_until(rclpy_node, lambda: False, 0.3)
-    request = SetParameters.Request(parameters=[ParameterMsg(
-        name="shell.material.half_thickness",
-        value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=-1.0))])
-    result = _call(rclpy_node, SetParameters, f"{NS}/simulator/set_parameters", request)
-    assert not result.results[0].successful
-    assert "half_thickness" in result.results[0].reason and "valid range" in result.results[0].reason
+    reasons = {}
+    for value in (-1.0, 0.05):   # outside the descriptor's range; inside it but thicker than 0.2 L
+        request = SetParameters.Request(parameters=[ParameterMsg(
+            name="shell.material.half_thickness",
+            value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
+        result = _call(rclpy_node, SetParameters, f"{NS}/simulator/set_parameters", request)
+        assert not result.results[0].successful
+        reasons[value] = result.results[0].reason
+    assert "shell.material.half_thickness out of range Min: 1e-05, Max: 1.0" in reasons[-1.0], reasons
+    assert reasons[0.05].startswith("shell.material.half_thickness: 0.05 is outside its valid range "
+                                    "[1e-05, 0.2 L = 0.0276] m"), reasons
 
     count = len(states)
     assert spin_until(rclpy_node, lambda: len(states) > count + 20, 5.0), "no states after the bad input"

@@ -12,10 +12,12 @@
   <exec_depend>cephalopod_driver</exec_depend>
   <exec_depend>cephalopod_logger</exec_depend>
   <exec_depend>cephalopod_study</exec_depend>
+  <exec_depend>cephalopod_common</exec_depend>
   <exec_depend>cephalopod_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>cephalopod_common</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -7,12 +7,14 @@
   <maintainer email="maintainers@cephalopod-twin.invalid">Cephalopod twin maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>cephalopod_common</exec_depend>
   <exec_depend>cephalopod_sim</exec_depend>
   <exec_depend>cephalopod_driver</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>cephalopod_common</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

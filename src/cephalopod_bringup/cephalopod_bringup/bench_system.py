@@ -36,8 +36,9 @@ import numpy as np
 import psutil
 import yaml
 
-from cephalopod_bringup.config import RunConfig, load_run_config, shipped_config
-from cephalopod_bringup.processes import ProcessGroup
+from cephalopod_bringup.config import RunConfig, load_run_config
+from cephalopod_common.nodes import shipped_file
+from cephalopod_common.processes import ProcessGroup
 
 CASES = {  # name -> (busy cores, command flood)
     "quiet": (0, False),
@@ -62,16 +63,15 @@ HOG = [sys.executable, "-c", "while True: pass"]
 
 def in_process_reference(config: RunConfig) -> dict:
     """The in-process CoupledVehicle's steady metrics at the run's voltage and duration."""
-    from cephalopod_driver.driver_node import default_config
     from cephalopod_driver.model import DriveParams
     from cephalopod_sim.shell import ShellParams
     from cephalopod_sim.simulator_node import config_path
     from cephalopod_sim.vehicle import CoupledVehicle
     from cephalopod_study.metrics import steady_metrics
 
-    vehicle = CoupledVehicle(ShellParams.from_yaml(config_path(config.sim_config)),
-                             DriveParams.from_yaml(default_config()))
-    trace = vehicle.run(config.duration, lambda t: config.voltage.at(t))
+    vehicle = CoupledVehicle(ShellParams.from_yaml(config_path(config.simulator.config)),
+                             DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")))
+    trace = vehicle.run(config.duration, config.schedule().at)
     metrics = steady_metrics(trace, config.settle_time, config.vehicle_mass)
     return {f.name: getattr(metrics, f.name) for f in metrics.__dataclass_fields__.values()}
 
@@ -134,7 +134,7 @@ class StampProbe:
         self.arrivals: list[tuple[float, float]] = []
 
     def poll(self) -> None:
-        from cephalopod_driver.lockstep import stamp_s
+        from cephalopod_common.nodes import stamp_s
 
         now = time.monotonic()
         self.arrivals += [(now, stamp_s(m.header.stamp)) for m in self.sub.take_all()]
@@ -172,7 +172,7 @@ def run_case(name: str, config_file: Path, config: RunConfig, out_dir: Path, bus
     load = ProcessGroup(log_dir=out_dir / f"{name}_load")
     for k in range(busy):
         load.start(f"hog{k}", HOG)
-    flood_command = ["voltage_cmd", f"{config.voltage.at(0.0)}", "--rate", f"{FLOOD_RATE:g}",
+    flood_command = ["voltage_cmd", f"{config.schedule().at(0.0)}", "--rate", f"{FLOOD_RATE:g}",
                      "--namespace", config.namespace]
     probe = StampProbe(config.namespace)
     started = time.monotonic()
@@ -251,7 +251,7 @@ def write_config(base: Path, out_dir: Path, changes: dict) -> Path:
 
 def bag_completeness(bag_dir: Path, period: float) -> str:
     """Whether the bag holds every mantle/state of the run: stamps on their simulated-time grid."""
-    from cephalopod_driver.lockstep import stamp_s
+    from cephalopod_common.nodes import stamp_s
     from cephalopod_logger.bag_reader import Bag
 
     stamps = np.array([stamp_s(m.decode().header.stamp)
@@ -294,7 +294,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--output-dir", type=Path, default=None, help="where the runs go (default: a temp dir)")
     args = parser.parse_args(argv)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    base = args.config or shipped_config("demo.yaml")
+    base = args.config or shipped_file("cephalopod_bringup", "config/demo.yaml")
     out_dir = args.output_dir or Path(tempfile.mkdtemp(prefix="bench_system_"))
     out_dir.mkdir(parents=True, exist_ok=True)
     print(f"{os.cpu_count()} CPU(s); load average {os.getloadavg()[0]:.2f}; runs in {out_dir}")
@@ -310,7 +310,7 @@ def main(argv: list[str] | None = None) -> None:
         parser.error(f"--cases: unknown {unknown}; valid: {', '.join(CASES)}")
     cpu0 = time.process_time()
     reference = in_process_reference(config)
-    print(f"in-process CoupledVehicle: {config.sim_config}, {config.voltage.at(0.0):g} V, {config.duration:g} s, "
+    print(f"in-process CoupledVehicle: {config.simulator.config}, {config.schedule().at(0.0):g} V, {config.duration:g} s, "
           f"window after {config.settle_time:g} s ({time.process_time() - cpu0:.1f} s of CPU)")
     for name in cases:
         busy, flood = CASES[name]

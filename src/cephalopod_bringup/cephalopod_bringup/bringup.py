@@ -20,16 +20,16 @@ from datetime import datetime
 from pathlib import Path
 
 import rclpy
+from cephalopod_common.parameters import ParameterError
+from cephalopod_common.processes import ProcessGroup
 from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_msgs.msg import MantleState, MotorState
-from cephalopod_sim.simulator_node import NODE_PARAMETERS
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 
-from cephalopod_bringup.config import ConfigError, RunConfig, load_run_config
-from cephalopod_bringup.processes import ProcessGroup
+from cephalopod_bringup.config import RunConfig, load_run_config
 from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize, summary_record
 
 START_TIMEOUT_S = 60.0
@@ -45,17 +45,17 @@ def ros_args(namespace: str, parameters: dict) -> list[str]:
 
 
 def node_commands(config: RunConfig, bag_dir: Path | None) -> dict[str, list[str]]:
-    """The command line of each node of the run, in start order (the logger first, so it hears everything)."""
+    """The command line of each node of the run, in start order: the logger first (it hears everything),
+    then the configured nodes in their order."""
     commands = {}
     if bag_dir is not None:
-        topics = ["--topics", *config.record_topics] if config.record_topics else []
-        split = ["--max-bag-size", str(config.max_bag_size)] if config.max_bag_size else []
+        logger = config.logger
+        topics = ["--topics", *logger.topics] if logger.topics else []
+        split = ["--max-bag-size", str(logger.max_bag_size)] if logger.max_bag_size else []
         commands["logger"] = ["logger", "-o", str(bag_dir), "--namespace", config.namespace, *topics, *split,
                               *ros_args(config.namespace, {})]
-    sim_params = {"config": config.sim_config, "mode": config.sim_mode,
-                  "rate_factor": config.rate_factor, **config.sim_parameters}
-    commands["simulator"] = ["simulator", *ros_args(config.namespace, sim_params)]
-    commands["motor_driver"] = ["motor_driver", *ros_args(config.namespace, config.driver_parameters)]
+    for name, node in config.nodes.items():
+        commands[name] = [node.command or name, *ros_args(config.namespace, node.parameters)]
     return commands
 
 
@@ -68,6 +68,7 @@ class RunMonitor:
 
     def __init__(self, config: RunConfig) -> None:
         self.config = config
+        self.schedule = config.schedule()
         self.node = rclpy.create_node("bringup", namespace=config.namespace)
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.voltage_pub = self.node.create_publisher(Float64, "motor/voltage_cmd", qos)
@@ -78,7 +79,7 @@ class RunMonitor:
         self._diagnostics = DirectSubscription(self.node, DiagnosticArray, "/diagnostics", qos)
         self.started_at: float | None = None   # run time origin, simulated time (s)
         self._first_command: float | None = None
-        self._step = float(config.sim_parameters.get("step", NODE_PARAMETERS["step"][0]))   # s, coupling step
+        self._step = config.simulator.step   # s, coupling step
 
     def take(self) -> None:
         """Move every message waiting into the trace and the loop report."""
@@ -129,15 +130,15 @@ class RunMonitor:
         commanded_at = self.sim_time()
         self.trace.clear()
         self.loop.clear()
-        period = 1.0 / self.config.voltage_rate
-        self._first_command = self.config.voltage.at(0.0)
+        period = 1.0 / self.config.voltage.publish_rate
+        self._first_command = self.schedule.at(0.0)
         wall_start = time.monotonic()
         self.loop.start(wall_start, commanded_at)
         next_report = wall_start
         elapsed = 0.0
         while elapsed < self.config.duration:
             self._check_alive(group)
-            self.voltage_pub.publish(Float64(data=self.config.voltage.at(elapsed)))
+            self.voltage_pub.publish(Float64(data=self.schedule.at(elapsed)))
             time.sleep(period)
             self.take()
             self._find_origin(commanded_at)
@@ -164,12 +165,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         config = load_run_config(args.config, {"duration": args.duration})
-    except ConfigError as error:
+    except ParameterError as error:
         print(f"bringup: {error}", file=sys.stderr)
         return 2
-    output_dir = args.output_dir or config.output_dir
+    output_dir = args.output_dir or Path(config.logger.output_dir)
     run_dir = output_dir / datetime.now().strftime("run_%Y%m%d_%H%M%S")
-    bag_dir = None if (args.no_record or not config.record) else run_dir / "bag"
+    bag_dir = None if (args.no_record or not config.logger.enabled) else run_dir / "bag"
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"[bringup] run directory {run_dir}; node logs in {run_dir / 'logs'}", flush=True)
 

@@ -7,32 +7,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-SIM_MODES = ("realtime", "scaled", "fast")
-
-
-def shipped_config(filename: str) -> Path:
-    """A configuration file shipped with cephalopod_bringup (installed share/, else the source tree)."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        return Path(get_package_share_directory("cephalopod_bringup")) / "config" / filename
-    except (ImportError, LookupError, ValueError):
-        return Path(__file__).resolve().parent.parent / "config" / filename
-
-
-class ConfigError(ValueError):
-    """A run configuration value is missing or out of range; the message names it."""
-
-
-def _number(section: dict, key: str, where: str, low: float, high: float, default: float | None = None) -> float:
-    value = section.get(key, default)
-    if value is None:
-        raise ConfigError(f"{where}.{key} is required (a number in [{low}, {high}])")
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (low <= value <= high):
-        raise ConfigError(f"{where}.{key} = {value!r}: must be a number in [{low}, {high}]")
-    return float(value)
+from cephalopod_common.parameters import Parameters, ParameterError, build, load_yaml, param
+from cephalopod_sim.simulator_params import SimulatorParams
 
 
 @dataclass(frozen=True)
@@ -50,26 +26,26 @@ class VoltageSchedule:
     def from_csv(cls, path: Path) -> "VoltageSchedule":
         """Read ``time_s,voltage_V`` rows (a header line first), times increasing from >= 0."""
         if not path.is_file():
-            raise ConfigError(f"voltage.schedule: no such file {path}")
+            raise ParameterError("voltage.schedule", f"no such file {path}")
         times, volts = [], []
         with path.open(newline="") as handle:
             rows = csv.reader(handle)
             header = next(rows, None)
             if header is None or [h.strip() for h in header[:2]] != ["time_s", "voltage_V"]:
-                raise ConfigError(f"{path}:1: the header must be 'time_s,voltage_V', got {header}")
+                raise ParameterError("voltage.schedule", f"{path}:1: the header must be 'time_s,voltage_V', got {header}")
             for line, row in enumerate(rows, start=2):
                 if not row or not "".join(row).strip():
                     continue
                 try:
                     t, v = float(row[0]), float(row[1])
                 except (ValueError, IndexError):
-                    raise ConfigError(f"{path}:{line}: expected two numbers 'time_s,voltage_V', got {row}") from None
+                    raise ParameterError("voltage.schedule", f"{path}:{line}: expected two numbers 'time_s,voltage_V', got {row}") from None
                 if not (math.isfinite(t) and math.isfinite(v)) or t < 0 or (times and t <= times[-1]):
-                    raise ConfigError(f"{path}:{line}: time_s must be finite, >= 0 and increasing; voltage finite")
+                    raise ParameterError("voltage.schedule", f"{path}:{line}: time_s must be finite, >= 0 and increasing; voltage finite")
                 times.append(t)
                 volts.append(v)
         if not times:
-            raise ConfigError(f"{path}: no rows after the header")
+            raise ParameterError("voltage.schedule", f"{path}: no rows after the header")
         return cls(tuple(times), tuple(volts))
 
     def at(self, t: float) -> float:
@@ -83,64 +59,88 @@ class VoltageSchedule:
 
 
 @dataclass(frozen=True)
-class RunConfig:
-    """What one bring-up run does."""
+class NodeSection(Parameters):
+    """One node of the run: its console command (``ros2 run`` name) and its ROS parameters."""
 
-    namespace: str = "/cephalopod"
-    duration: float = 20.0                 # s
-    duration_clock: str = "sim"            # 'sim' or 'wall'
-    settle_time: float = 5.0               # s of start-up left out of the summary
-    vehicle_mass: float = 0.3335           # kg, whole vehicle (for the cost of transport)
-    sim_mode: str = "realtime"
-    rate_factor: float = 1.0
-    sim_config: str = "prototype"
-    sim_parameters: dict[str, Any] = field(default_factory=dict)
-    driver_parameters: dict[str, Any] = field(default_factory=dict)
-    voltage: VoltageSchedule = VoltageSchedule.constant(0.0)
-    voltage_rate: float = 20.0             # Hz of motor/voltage_cmd
-    record: bool = True
-    output_dir: Path = Path("runs")
-    record_topics: tuple[str, ...] = ()    # empty: the logger's default (all of the project's)
-    max_bag_size: int = 0                  # bytes per bag file before the logger splits; 0: no split
+    command: str = param("", None, "", "console command; empty: the node's name")
+    parameters: dict = param({}, None, "", "ROS parameters, name: value (-p name:=value)")
+
+
+def _default_nodes() -> dict[str, NodeSection]:
+    return {"simulator": NodeSection(), "motor_driver": NodeSection()}
+
+
+@dataclass(frozen=True)
+class VoltageSection(Parameters):
+    """The motor voltage the bring-up commands: a constant or a schedule."""
+
+    constant: float = param(0.0, (-48.0, 48.0), "V", "constant motor voltage")
+    schedule: str = param("", None, "", "CSV time_s,voltage_V (relative to the run file); replaces constant")
+    publish_rate: float = param(20.0, (1.0, 1000.0), "Hz", "motor/voltage_cmd publication rate, wall time")
+
+
+@dataclass(frozen=True)
+class LoggerSection(Parameters):
+    """The recording of the run."""
+
+    enabled: bool = param(True, None, "", "start the logger")
+    output_dir: str = param("runs", None, "", "where run directories are written")
+    topics: list = param([], None, "", "topics to record; empty: the logger's default (all of the project's)")
+    max_bag_size: int = param(0, (0, 10**12), "bytes", "bag file size before the logger splits; 0: no split")
+
+
+@dataclass(frozen=True)
+class RunConfig(Parameters):
+    """What one bring-up run does (the run YAML, section by section)."""
+
+    namespace: str = param("/cephalopod", None, "", "namespace of every node")
+    duration: float = param(20.0, (0.1, 86400.0), "s", "run length")
+    duration_clock: str = param("sim", ("sim", "wall"), "", "the clock of the duration")
+    settle_time: float = param(5.0, (0.0, 86400.0), "s", "start-up left out of the summary")
+    vehicle_mass: float = param(0.3335, (1e-3, 1e3), "kg", "whole vehicle, for the cost of transport")
+    nodes: dict = param(_default_nodes(), None, "", "the nodes, started in this order: name: {command, "
+                        "parameters}")
+    voltage: VoltageSection = field(default_factory=VoltageSection)
+    logger: LoggerSection = field(default_factory=LoggerSection)
+
+    def check(self) -> None:
+        if not self.namespace.startswith("/"):
+            raise ParameterError("namespace", f"{self.namespace!r} must start with '/'")
+        if "simulator" not in self.nodes:
+            raise ParameterError("nodes", "the run needs a 'simulator' node, the loop's time master")
+        for name, node in self.nodes.items():
+            if not isinstance(node, NodeSection):
+                raise ParameterError(f"nodes.{name}", "expected a mapping {command, parameters}")
+
+    @property
+    def simulator(self) -> SimulatorParams:
+        """The simulator node's own parameters, as it will read them (validated)."""
+        own = {k: v for k, v in self.nodes["simulator"].parameters.items() if not k.startswith("shell.")}
+        return build(SimulatorParams, own, "nodes.simulator.parameters")
+
+    def schedule(self) -> VoltageSchedule:
+        """The voltage against run time."""
+        if self.voltage.schedule:
+            return VoltageSchedule.from_csv(Path(self.voltage.schedule))
+        return VoltageSchedule.constant(self.voltage.constant)
 
 
 def load_run_config(path: Path, overrides: dict[str, Any] | None = None) -> RunConfig:
-    """Read and validate a run configuration; ``overrides`` replace top-level keys."""
-    if not path.is_file():
-        raise ConfigError(f"no such run configuration: {path}")
-    raw = yaml.safe_load(path.read_text()) or {}
-    raw.update({k: v for k, v in (overrides or {}).items() if v is not None})
-    sim = raw.get("simulator", {}) or {}
-    voltage = raw.get("voltage", {}) or {}
-    logger = raw.get("logger", {}) or {}
-    mode = sim.get("mode", "realtime")
-    if mode not in SIM_MODES:
-        raise ConfigError(f"simulator.mode = {mode!r}: must be one of {', '.join(SIM_MODES)}")
-    clock = raw.get("duration_clock", "sim")
-    if clock not in ("sim", "wall"):
-        raise ConfigError(f"duration_clock = {clock!r}: must be 'sim' or 'wall'")
-    if "schedule" in voltage and voltage["schedule"]:
-        schedule = VoltageSchedule.from_csv((path.parent / str(voltage["schedule"])).resolve())
-    else:
-        schedule = VoltageSchedule.constant(_number(voltage, "constant", "voltage", -48.0, 48.0, 0.0))
-    namespace = str(raw.get("namespace", "/cephalopod"))
-    if not namespace.startswith("/"):
-        raise ConfigError(f"namespace = {namespace!r}: must start with '/'")
-    return RunConfig(
-        namespace=namespace,
-        duration=_number(raw, "duration", "run", 0.1, 86400.0, 20.0),
-        duration_clock=clock,
-        settle_time=_number(raw, "settle_time", "run", 0.0, 86400.0, 5.0),
-        vehicle_mass=_number(raw, "vehicle_mass", "run", 1e-3, 1e3, 0.3335),
-        sim_mode=mode,
-        rate_factor=_number(sim, "rate_factor", "simulator", 0.01, 1000.0, 1.0),
-        sim_config=str(sim.get("config", "prototype")),
-        sim_parameters=dict(sim.get("parameters", {}) or {}),
-        driver_parameters=dict((raw.get("driver", {}) or {}).get("parameters", {}) or {}),
-        voltage=schedule,
-        voltage_rate=_number(voltage, "publish_rate", "voltage", 1.0, 1000.0, 20.0),
-        record=bool(logger.get("enabled", True)),
-        output_dir=Path(str(logger.get("output_dir", "runs"))),
-        record_topics=tuple(logger.get("topics", []) or []),
-        max_bag_size=int(_number(logger, "max_bag_size", "logger", 0, 1e12, 0)),
-    )
+    """Read and validate a run configuration; ``overrides`` replace top-level keys (None: kept).
+
+    The schedule path is resolved against the file's directory; every node's
+    section is checked, and the simulator's parameters against its own declarations.
+    """
+    data = load_yaml(path)
+    data.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    nodes = data.pop("nodes", None)
+    nodes = _default_nodes() if nodes is None else {
+        str(name): build(NodeSection, section, f"nodes.{name}") for name, section in dict(nodes).items()}
+    voltage = dict(data.get("voltage") or {})
+    if voltage.get("schedule"):
+        voltage["schedule"] = str((path.parent / str(voltage["schedule"])).resolve())
+        data["voltage"] = voltage
+    config = build(RunConfig, {**data, "nodes": nodes})
+    config.simulator  # noqa: B018  (validates the simulator's parameters now, not in the node)
+    config.schedule()
+    return config

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from cephalopod_driver.lockstep import stamp_s
+from cephalopod_common.nodes import stamp_s
 from cephalopod_sim.vehicle import Trace
 from cephalopod_study.cycles import NoSteadyPulses
 from cephalopod_study.metrics import Metrics, steady_metrics
@@ -167,7 +167,7 @@ def summary_record(summary: Metrics | str, loop: LoopReport) -> dict:
 def format_summary(summary: Metrics | str, loop: LoopReport, config: RunConfig, bag_dir: Path | None) -> str:
     """The summary as the lines the bring-up prints."""
     lines = ["", "=== run summary ===",
-             f"config           {config.sim_config}, {config.sim_mode} mode, {config.duration:g} s "
+             f"config           {config.simulator.config}, {config.simulator.mode} mode, {config.duration:g} s "
              f"({config.duration_clock} time), steady window after {config.settle_time:g} s",
              *_loop_lines(loop)]
     if isinstance(summary, str):

@@ -12,12 +12,41 @@ import sys
 import time
 from pathlib import Path
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
+from cephalopod_common.nodes import run_node
+from rclpy.executors import Executor
+from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 
-from cephalopod_bringup.config import ConfigError, VoltageSchedule
+from cephalopod_common.parameters import ParameterError
+
+from cephalopod_bringup.config import VoltageSchedule
+
+
+class VoltageCommander(Node):
+    """Publishes the schedule's voltage at a fixed wall-clock rate, then 0 V."""
+
+    def __init__(self, schedule: VoltageSchedule, rate: float, duration: float, namespace: str) -> None:
+        super().__init__("voltage_cmd", namespace=namespace)
+        self.schedule, self.rate, self.duration = schedule, rate, duration
+        self.publisher = self.create_publisher(Float64, "motor/voltage_cmd",
+                                               QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+
+    def run(self, executor: Executor) -> None:
+        """Publish until the duration (0: until a signal); no subscriptions, so nothing to spin."""
+        start = time.monotonic()
+        sent = 0
+        try:
+            while self.context.ok():
+                elapsed = time.monotonic() - start
+                if self.duration and elapsed >= self.duration:
+                    break
+                self.publisher.publish(Float64(data=self.schedule.at(elapsed)))
+                sent += 1
+                time.sleep(max(0.0, start + sent / self.rate - time.monotonic()))
+        finally:
+            if self.context.ok():
+                self.publisher.publish(Float64(data=0.0))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -33,30 +62,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--rate {args.rate}: must be in [0.1, 10000] Hz")
     try:
         schedule = VoltageSchedule.from_csv(args.schedule) if args.schedule else VoltageSchedule.constant(args.volts)
-    except ConfigError as error:
+    except ParameterError as error:
         parser.error(str(error))
-
-    rclpy.init()
-    node = rclpy.create_node("voltage_cmd", namespace=args.namespace)
-    publisher = node.create_publisher(Float64, "motor/voltage_cmd",
-                                      QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
-    start = time.monotonic()
-    sent = 0
-    try:
-        while rclpy.ok():
-            elapsed = time.monotonic() - start
-            if args.duration and elapsed >= args.duration:
-                break
-            publisher.publish(Float64(data=schedule.at(elapsed)))
-            sent += 1
-            time.sleep(max(0.0, start + sent / args.rate - time.monotonic()))  # no subscriptions: nothing to spin
-        publisher.publish(Float64(data=0.0))
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node("voltage_cmd", lambda: VoltageCommander(schedule, args.rate, args.duration, args.namespace))
 
 
 if __name__ == "__main__":

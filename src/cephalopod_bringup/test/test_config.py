@@ -5,7 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from cephalopod_bringup.config import ConfigError, VoltageSchedule, load_run_config
+from cephalopod_common.parameters import ParameterError
+
+from cephalopod_bringup.config import VoltageSchedule, load_run_config
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "config"
 
@@ -29,24 +31,29 @@ def test_schedule_interpolates_and_holds(tmp_path: Path):
 def test_schedule_errors_name_the_line(tmp_path: Path, body: str, message: str):
     csv = tmp_path / "bad.csv"
     csv.write_text(body)
-    with pytest.raises(ConfigError, match=message):
+    with pytest.raises(ParameterError, match=message):
         VoltageSchedule.from_csv(csv)
 
 
 def test_shipped_demo_config_loads():
     config = load_run_config(CONFIG_DIR / "demo.yaml")
     assert config.duration > config.settle_time
-    assert config.voltage.at(config.duration) > 0.0
+    assert config.schedule().at(config.duration) > 0.0
+    assert list(config.nodes) == ["simulator", "motor_driver"]
 
 
 @pytest.mark.parametrize("text, message", [
-    ("duration: -1\n", r"run.duration = -1: must be a number in \[0.1"),
-    ("simulator: {mode: warp}\n", "simulator.mode = 'warp'"),
-    ("voltage: {constant: 100}\n", r"voltage.constant = 100: must be a number in \[-48.0, 48.0\]"),
+    ("duration: -1\n", r"^duration: -1.0 is outside its valid range \[0.1, 86400\] s$"),
+    ("nodes: {simulator: {parameters: {mode: warp}}}\n",
+     r"nodes.simulator.parameters.mode: 'warp' is not valid; valid: one of realtime, scaled, fast"),
+    ("nodes: {simulator: {parameters: {step: 1.0}}}\n", r"nodes.simulator.parameters.step: 1.0 is outside"),
+    ("nodes: {motor_driver: {}}\n", "nodes: the run needs a 'simulator' node"),
+    ("voltage: {constant: 100}\n", r"voltage.constant: 100.0 is outside its valid range \[-48, 48\] V"),
+    ("voltag: {constant: 1}\n", r"voltag: unknown parameter; did you mean 'voltage'\?"),
     ("namespace: cephalopod\n", "must start with '/'"),
 ])
 def test_bad_values_are_named(tmp_path: Path, text: str, message: str):
     path = tmp_path / "run.yaml"
     path.write_text(text)
-    with pytest.raises(ConfigError, match=message):
+    with pytest.raises(ParameterError, match=message):
         load_run_config(path)

@@ -10,7 +10,7 @@ from typing import Callable
 
 import pytest
 
-from conftest import spin_until  # the repository's root conftest (pytest.ini: pythonpath = .)
+from cephalopod_common.testing import node_processes, rclpy_node, ros_domain, spin_until  # noqa: F401
 
 HERE = Path(__file__).resolve().parent
 TRAFFIC = HERE / "traffic_publisher.py"

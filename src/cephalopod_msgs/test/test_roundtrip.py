@@ -6,7 +6,7 @@ from pathlib import Path
 
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from conftest import spin_until
+from cephalopod_common.testing import spin_until
 
 HERE = Path(__file__).parent
 sys.path.insert(0, str(HERE))

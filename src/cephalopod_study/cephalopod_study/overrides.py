@@ -2,7 +2,7 @@
 
 Shell and drive parameters are the leaves of ``ShellParams`` and
 ``DriveParams`` under the prefixes ``shell`` and ``drive``, flattened and
-rebuilt with ``cephalopod_sim.dataclass_params`` (the simulator node's
+rebuilt with ``cephalopod_common.parameters`` (the simulator node's
 parameter names, so that a study and a ROS run speak the same names). A
 rebuilt dataclass validates itself: a bad value fails with its own message.
 The run-level names are ``voltage`` (V) and ``pulse_rate`` (1/s, the voltage
@@ -13,8 +13,8 @@ from __future__ import annotations
 import difflib
 from typing import Any
 
+from cephalopod_common.parameters import Spec, field_spec, flatten, leaves, rebuild
 from cephalopod_driver.model import DriveParams
-from cephalopod_sim.dataclass_params import flatten, rebuild
 from cephalopod_sim.shell import ShellParams
 
 SHELL = "shell"
@@ -36,6 +36,20 @@ def parameter_names(shell: ShellParams, drive: DriveParams) -> dict[str, Value |
     names.update(flatten(drive, DRIVE))
     names.update({name: None for name in RUN_NAMES})
     return names
+
+
+def parameter_specs(shell: ShellParams, drive: DriveParams) -> dict[str, Spec | None]:
+    """The declaration (unit, valid set, description) of every shell and drive name."""
+    return {name: field_spec(f) for prefix, params in ((SHELL, shell), (DRIVE, drive))
+            for name, f, _ in leaves(params, prefix)}
+
+
+def describe(name: str, value: Any, spec: Spec | None) -> str:
+    """One line of ``study --list-parameters``: ``name = value (valid set, unit): description``."""
+    if spec is None:
+        return f"{name} = {value}"
+    valid = f" ({spec.valid_text()})" if spec.valid_text() else f" {spec.unit}".rstrip()
+    return f"{name} = {value}{valid}: {spec.description}"
 
 
 def check_name(name: str, known: dict[str, Any]) -> None:

@@ -23,7 +23,7 @@ from tqdm import tqdm
 from . import plots, report
 from .config import ConfigError, StudyConfig, build_grid, load_config
 from .executors import Executor, make_executor
-from .overrides import OverrideError, parse_sweep
+from .overrides import OverrideError, describe, parameter_specs, parse_sweep
 from .runs import RunResult, RunSpec, run
 
 
@@ -105,8 +105,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"study: error: {exc}", file=sys.stderr)
         return 2
     if args.list_parameters:
+        specs = parameter_specs(next(iter(config.morphologies.values())), config.drive)
         for name, value in config.names().items():
-            print(f"{name} = {value}")
+            print(describe(name, value, specs.get(name)))
         return 0
     start = time.perf_counter()
     try:

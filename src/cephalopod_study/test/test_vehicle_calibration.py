@@ -1,4 +1,4 @@
-"""The calibrated vehicle (motor, crank, cables, shell) meets the model notes' targets at constant voltage.
+"""The calibrated vehicle (motor, crank, cables, shell) meets the targets of docs/MODEL.md, Calibration targets at constant voltage.
 
 The voltages are the README's, found by the study's root-find
 (``cephalopod_study.voltage.find_voltage``, 0.1 % on the pulse rate, 10 s
