@@ -4,7 +4,7 @@ SHELL := /bin/bash
 WS := ros2_ws
 IN_WS := source $(WS)/env.sh &&
 
-.PHONY: setup demo test bench bench-shell bench-system shell study clean
+.PHONY: setup demo test test-fast lint bench bench-shell bench-system shell study clean
 
 setup:
 	@$(WS)/bootstrap.sh
@@ -14,6 +14,12 @@ demo: setup
 
 test: setup
 	@$(IN_WS) python -m pytest $(PYTEST_ARGS)
+
+test-fast: setup   # leaves out the tests marked slow (physics validation, whole-system runs)
+	@$(IN_WS) python -m pytest -m "not slow" $(PYTEST_ARGS)
+
+lint: setup   # ruff (pyflakes, pycodestyle, bugbear, pyupgrade, isort) and mypy; configured in pyproject.toml
+	@$(IN_WS) ruff check . && $(IN_WS) mypy
 
 bench: bench-shell bench-system
 
