@@ -12,6 +12,7 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
     ],
     install_requires=["setuptools"],
+    tests_require=["pytest"],
     zip_safe=True,
     maintainer="Cephalopod twin maintainers",
     maintainer_email="maintainers@cephalopod-twin.invalid",

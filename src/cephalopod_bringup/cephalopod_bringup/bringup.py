@@ -20,6 +20,7 @@ from datetime import datetime
 from pathlib import Path
 
 import rclpy
+from cephalopod_common.nodes import ros_context
 from cephalopod_common.parameters import ParameterError
 from cephalopod_common.processes import ProcessGroup
 from cephalopod_driver.lockstep import DirectSubscription
@@ -174,27 +175,26 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"[bringup] run directory {run_dir}; node logs in {run_dir / 'logs'}", flush=True)
 
-    rclpy.init()
-    monitor = RunMonitor(config)
     group = ProcessGroup(log_dir=run_dir / "logs")
     code = 0
-    try:
-        for name, argv in node_commands(config, bag_dir).items():
-            group.start(name, argv)
-        monitor.wait_until_up(group)
-        print(f"[bringup] nodes up; running {config.duration:g} s ({config.duration_clock} time)", flush=True)
-        monitor.run(group)
-        print("[bringup] run complete: stopping the nodes", flush=True)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        print("[bringup] interrupted: stopping the nodes", flush=True)
-        code = 130
-    except RuntimeError as error:
-        print(f"[bringup] FAILED: {error}", file=sys.stderr, flush=True)
-        code = 1
-    finally:
-        exit_codes = group.stop_all()
-        monitor.close()
-        rclpy.try_shutdown()
+    with ros_context():
+        monitor = RunMonitor(config)
+        try:
+            for name, argv in node_commands(config, bag_dir).items():
+                group.start(name, argv)
+            monitor.wait_until_up(group)
+            print(f"[bringup] nodes up; running {config.duration:g} s ({config.duration_clock} time)", flush=True)
+            monitor.run(group)
+            print("[bringup] run complete: stopping the nodes", flush=True)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            print("[bringup] interrupted: stopping the nodes", flush=True)
+            code = 130
+        except RuntimeError as error:
+            print(f"[bringup] FAILED: {error}", file=sys.stderr, flush=True)
+            code = 1
+        finally:
+            exit_codes = group.stop_all()
+            monitor.close()
     print("[bringup] stopped: " + ", ".join(f"{n} ({c})" for n, c in exit_codes.items()), flush=True)
     if code == 0:
         summary = summarize(monitor.trace, config.settle_time, monitor.started_at, config.vehicle_mass,
