@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from cephalopod_common.parameters import Parameters, ParameterError, param
+from cephalopod_common.parameters import ParameterError, Parameters, param
 
 
 @dataclass(frozen=True)

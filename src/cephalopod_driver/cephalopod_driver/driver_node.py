@@ -25,13 +25,9 @@ the drive returns to rest with the crank at dead centre, the cable slack.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from cephalopod_common.nodes import run_node, shipped_file, stamp_s, to_stamp
-from cephalopod_common.parameters import ParameterError
-from cephalopod_common.ros_parameters import ParameterBridge
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
@@ -40,6 +36,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header
 
+from cephalopod_common.nodes import run_node, shipped_file, stamp_s, to_stamp
+from cephalopod_common.parameters import ParameterError
+from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
 from .coupling import BandState, drive_answer

@@ -15,10 +15,9 @@ from __future__ import annotations
 
 import argparse
 import math
-
-from .model import DriveParams, DriveTrain
 from pathlib import Path
 
+from .model import DriveParams, DriveTrain
 from .standin import BandStandIn
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"

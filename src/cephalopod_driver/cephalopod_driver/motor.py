@@ -29,7 +29,7 @@ never reverses the speed within a step (the speed stops at 0 instead).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm

@@ -14,14 +14,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cephalopod_common.nodes import run_node, shipped_file, stamp_s
-from cephalopod_common.parameters import Parameters, ParameterError, param
-from cephalopod_common.ros_parameters import ParameterBridge
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor
 from rclpy.node import Node
 from std_msgs.msg import Header
 
+from cephalopod_common.nodes import run_node, shipped_file, stamp_s
+from cephalopod_common.parameters import ParameterError, Parameters, param
+from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_msgs.msg import AttachmentState, CableTension
 
 from .driver_node import SERVICE_PERIOD

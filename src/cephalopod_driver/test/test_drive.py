@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cephalopod_common.parameters import ParameterError, flatten
 
+from cephalopod_common.parameters import ParameterError, flatten
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 from cephalopod_driver.params import NodeParams
 from cephalopod_driver.standin import BandStandIn

@@ -24,244 +24,19 @@ import time
 from dataclasses import dataclass
 
 import pytest
-from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Header
+from std_msgs.msg import Float64
 
 from cephalopod_common.nodes import shipped_file
 from cephalopod_common.parameters import rebuild
-from cephalopod_driver.lockstep import DirectSubscription
+from cephalopod_common.testing import spin_until
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 from cephalopod_driver.standin import BandStandIn
-from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
-from cephalopod_common.testing import spin_until
+from cephalopod_driver.testing import DISCOVERY_S, NS, STEP, STEP_NS, T0_NS, LockstepSim, ns, report
 
-NS = "/cephalopod"
-DISCOVERY_S = 15.0
-ANSWER_S = 20.0                # s of wall time: the longest wait for one answer (a stalled machine)
-RESEND_S = 0.05                # s of wall time: an unanswered request is sent again this often, as the simulator does
-STEP_NS = 1_000_000            # the coupling step: 1 ms
-STEP = STEP_NS * 1e-9
-T0_NS = 1_000_000_000          # the first coupling instant: 1.0 s of simulated time
 STATE_PERIOD_NS = 10_000_000   # node.state_rate 100 Hz of simulated time
-QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-
-
-def ns(stamp: Time) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-def to_time(t_ns: int) -> Time:
-    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
-
-
-class LockstepSim:
-    """The simulator's side of the coupling, in the test process, and the driver's other outputs.
-
-    The coupling messages are taken without an executor (``DirectSubscription``), as the
-    simulator does; ``spin_until`` (parameter services) ignores them.
-    """
-
-    def __init__(self, node, band: BandStandIn | None = None, t0_ns: int = T0_NS,
-                 resend_s: float | None = RESEND_S, answer_s: float = ANSWER_S) -> None:
-        self.node = node
-        self.band = band
-        self.t_ns = t0_ns
-        # An unanswered request is sent again (the same message) every resend_s, as the simulator
-        # does: DDS may hold a sample up for seconds on a loaded machine. The node answers a copy
-        # with the same answer, without a step; None: one request, one answer, strictly.
-        self.resend_s = resend_s
-        self.answer_s = answer_s
-        self.resends: list[tuple[int, int, float]] = []   # (t_k in ns, copies sent, s of wall time waited)
-        self._answered: dict[int, float] = {}             # t_k in ns -> its tension
-        self.reset_count = 0
-        self.attachment = node.create_publisher(AttachmentState, f"{NS}/mantle/attachment", QOS)
-        self.command_pub = node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", QOS)
-        self._answers = DirectSubscription(node, CableTension, f"{NS}/cable/tension", QOS)
-        self._states = DirectSubscription(node, MotorState, f"{NS}/motor/state", QOS)
-        self._joints = DirectSubscription(node, JointState, f"{NS}/joint_states", QOS)
-        self._diagnostics = DirectSubscription(node, DiagnosticArray, "/diagnostics", QOS)
-        self.sent: list[AttachmentState] = []        # every request the driver received, in order
-        self.answers: list[CableTension] = []        # the answers, one per request from connect() on
-        self.states: list[MotorState] = []
-        self.joints: list[JointState] = []
-        self.diagnostics: list[DiagnosticArray] = []
-
-    # --- the exchange ---------------------------------------------------------
-    def message(self, displacement: float | None = None, velocity: float | None = None,
-                step: float = STEP) -> AttachmentState:
-        """The request for the present instant: the stand-in band's state unless given."""
-        if displacement is None:
-            displacement = self.band.displacement if self.band else 0.0
-        if velocity is None:
-            velocity = self.band.velocity if self.band else 0.0
-        return AttachmentState(header=Header(stamp=to_time(self.t_ns)), displacement=displacement,
-                               velocity=velocity, step=step, reset_count=self.reset_count)
-
-    def step(self, **band) -> CableTension:
-        """One lockstep coupling step: send the band at t_k, hold the answer for t_k, advance."""
-        msg = self.message(**band)
-        self.attachment.publish(msg)
-        self.sent.append(msg)
-        start = time.monotonic()
-        deadline, copies = start + self.answer_s, 1
-        while True:
-            remaining = deadline - time.monotonic()
-            assert remaining > 0.0, f"no answer for t = {self.t_ns * 1e-9:.3f} s ({copies} copies sent)"
-            answers = self._late_copies_dropped(self._answers.wait_all(min(remaining, self.resend_s or remaining)))
-            if answers or self.resend_s is None:
-                break
-            self.attachment.publish(msg)
-            copies += 1
-        assert answers, f"no answer for t = {self.t_ns * 1e-9:.3f} s"
-        assert {ns(a.header.stamp) for a in answers} == {self.t_ns} and len(answers) <= copies, (
-            f"answers stamped {[ns(a.header.stamp) for a in answers]} ns to the request {self.t_ns} ns")
-        assert len({a.tension for a in answers}) == 1   # copies of a request: the same answer
-        if copies > 1:
-            self.resends.append((self.t_ns, copies, time.monotonic() - start))
-        answer = answers[0]
-        self.answers.append(answer)
-        self._answered[self.t_ns] = answer.tension
-        self._advance(answer.tension)
-        self.collect()
-        return answer
-
-    def run(self, n: int, every: int = 0, action=None) -> None:
-        """``n`` steps; ``action(k)`` before step k when ``every`` divides k."""
-        for k in range(n):
-            if every and action is not None and k % every == 0:
-                action(k)
-            self.step()
-
-    def _advance(self, tension: float) -> None:
-        if self.band is not None:
-            self.band.advance(STEP, tension)
-        self.t_ns += STEP_NS
-
-    def send_unanswered(self, msg: AttachmentState, wait_s: float = 0.3) -> list[CableTension]:
-        """Send ``msg`` (not counted as a step) and return whatever answers come within ``wait_s``."""
-        self.attachment.publish(msg)
-        deadline = time.monotonic() + wait_s
-        extra = []
-        while (remaining := deadline - time.monotonic()) > 0.0:
-            extra += self._late_copies_dropped(self._answers.wait_all(remaining))
-        return extra
-
-    def connect(self, driver: bool = True) -> None:
-        """Wait for discovery, then send the first request until it is answered; step until motor/state comes.
-
-        DDS delivers nothing to a reader that is not matched yet, so the first
-        request is sent again (same message) until its answer arrives. A node
-        that answers a repeated request without stepping, or one that takes it
-        for a restart, is at rest either way: no command was sent before this
-        point (0 V) and the band is at rest, so the drive does not move.
-        """
-        subs = [self.attachment] + ([self.command_pub] if driver else [])
-        topics = [self._answers] + ([self._states, self._joints] if driver else [])
-        deadline = time.monotonic() + DISCOVERY_S
-        while not (all(p.get_subscription_count() > 0 for p in subs)
-                   and all(s.subscription.get_publisher_count() > 0 for s in topics)):
-            assert time.monotonic() < deadline, "the node's topics were not discovered"
-            time.sleep(0.05)
-        msg = self.message()
-        self.sent.append(msg)
-        answers, sends = [], 0
-        while not answers:
-            assert time.monotonic() < deadline, "no answer on cable/tension"
-            self.attachment.publish(msg)
-            sends += 1
-            answers = self._answers.wait_all(0.25)
-            assert all(a.header.stamp == msg.header.stamp for a in answers)
-        if sends > 1:   # answers to the copies may follow
-            drain_until = time.monotonic() + 0.3
-            while (remaining := drain_until - time.monotonic()) > 0.0:
-                assert all(a.header.stamp == msg.header.stamp for a in self._answers.wait_all(remaining))
-        self.answers = [answers[0]]
-        self._answered[ns(msg.header.stamp)] = answers[0].tension
-        self._advance(answers[0].tension)
-        self.collect()
-        while driver and not (self.states and self.joints):
-            self.step()
-            assert time.monotonic() < deadline, "no motor/state or joint_states"
-
-    def collect(self) -> None:
-        self.states += self._states.take_all()
-        self.joints += self._joints.take_all()
-        self.diagnostics += self._diagnostics.take_all()
-
-    def _late_copies_dropped(self, answers: list[CableTension]) -> list[CableTension]:
-        """Without the answers to copies of requests already answered (each the same as the first)."""
-        fresh = []
-        for a in answers:
-            t = ns(a.header.stamp)
-            if t in self._answered and t != self.t_ns:
-                assert a.tension == self._answered[t], f"a copy of the request {t} ns answered differently"
-            else:
-                fresh.append(a)
-        return fresh
-
-    def drain(self, wait_s: float) -> None:
-        """Collect for ``wait_s`` of wall time, checking that no answer comes unasked."""
-        deadline = time.monotonic() + wait_s
-        while (remaining := deadline - time.monotonic()) > 0.0:
-            extra = self._late_copies_dropped(self._answers.wait_all(min(remaining, 0.05)))
-            assert not extra, f"answers nobody asked for: {[ns(a.header.stamp) for a in extra]} ns"
-            self.collect()
-
-    # --- the command and the diagnostics ---------------------------------------
-    def command(self, voltage: float, settle_s: float = 0.2) -> None:
-        """Publish one command and give DDS time to deliver it (it is taken at a later step)."""
-        self.command_pub.publish(Float64(data=voltage))
-        time.sleep(settle_s)
-
-    def step_until(self, condition, max_steps: int = 3000) -> int:
-        """Step until ``condition()`` holds; return how many steps that took."""
-        for k in range(max_steps):
-            if condition():
-                return k
-            self.step()
-        assert condition(), f"not reached within {max_steps} steps"
-        return max_steps
-
-    def wait_for_diagnostics(self, condition, timeout_s: float = 5.0, since: int = 0) -> dict[str, str]:
-        """The values (and "_level", "_message") of the first driver report from ``diagnostics[since]``
-        on that meets ``condition``, waiting for new ones up to ``timeout_s``."""
-        deadline = time.monotonic() + timeout_s
-        while True:
-            self.collect()
-            for array in self.diagnostics[since:]:
-                values = report(array)
-                if values is not None and condition(values):
-                    return values
-            since = len(self.diagnostics)
-            assert time.monotonic() < deadline, "no such diagnostics report"
-            time.sleep(0.05)
-
-    def state_at(self, index: int, since: int = 0, timeout_s: float = 2.0) -> MotorState | None:
-        """The motor/state (from ``states[since]`` on) published at the end of request ``sent[index]``.
-
-        It follows the answer: wait for it up to ``timeout_s``; None if none came.
-        """
-        end = ns(self.sent[index].header.stamp) + round(self.sent[index].step * 1e9)
-        deadline = time.monotonic() + timeout_s
-        while True:
-            self.collect()
-            found = [s for s in self.states[since:] if ns(s.header.stamp) == end]
-            if found or time.monotonic() > deadline:
-                return found[-1] if found else None
-            time.sleep(0.01)
-
-
-def report(array: DiagnosticArray) -> dict[str, str] | None:
-    for status in array.status:
-        if status.name == "motor_driver: drive":
-            return ({kv.key: kv.value for kv in status.values}
-                    | {"_level": status.level, "_message": status.message})
-    return None
 
 
 # --- the reference: DriveTrain in the test process with the same inputs --------------
@@ -330,6 +105,15 @@ def start_driver(node_processes, *params: str):
     for p in params:
         argv += ["-p", p]
     return node_processes.start("motor_driver", argv)
+
+
+def commanded_driver(node_processes, rclpy_node, voltage: float):
+    """A driver (watchdog 10 s) in lockstep with a stand-in band, ``voltage`` published; (driver, sim)."""
+    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
+    sim = LockstepSim(rclpy_node, BandStandIn())
+    sim.connect()
+    sim.command(voltage)
+    return driver, sim
 
 
 def set_parameter(node, name: str, value: ParameterValue):
@@ -434,10 +218,7 @@ def test_does_not_step_without_the_simulator(node_processes, rclpy_node) -> None
 
 def test_the_lockstep_is_deterministic_it_equals_the_drive_model(node_processes, rclpy_node) -> None:
     """The same band states and commands give the same answers as DriveTrain in this process."""
-    start_driver(node_processes, "node.watchdog_timeout:=10.0")
-    sim = LockstepSim(rclpy_node, BandStandIn())
-    sim.connect()
-    sim.command(8.0)
+    _, sim = commanded_driver(node_processes, rclpy_node, 8.0)
     sim.run(700)
     sim.command(12.0)   # taken at whatever step it arrives: motor/state says which
     sim.run(500)
@@ -453,10 +234,7 @@ def test_the_lockstep_is_deterministic_it_equals_the_drive_model(node_processes,
 
 def test_commands_beyond_the_supply_are_clamped_with_a_warning(node_processes, rclpy_node) -> None:
     """30 V is clamped to the 12 V supply (the current limit at the start), warned and reported."""
-    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
-    sim = LockstepSim(rclpy_node, BandStandIn())
-    sim.connect()
-    sim.command(30.0)
+    driver, sim = commanded_driver(node_processes, rclpy_node, 30.0)
     sim.step_until(lambda: sim.states[-1].voltage_command == 30.0)
     sim.step_until(lambda: sim.states[-1].voltage == 12.0)   # once the start-up current limit lets go
     sim.run(300)
@@ -476,10 +254,7 @@ def test_commands_beyond_the_supply_are_clamped_with_a_warning(node_processes, r
 
 def test_non_finite_commands_are_refused_and_the_last_valid_one_kept(node_processes, rclpy_node) -> None:
     """NaN and +-inf are refused with a warning; 6 V stays in force and the physics is unchanged."""
-    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
-    sim = LockstepSim(rclpy_node, BandStandIn())
-    sim.connect()
-    sim.command(6.0)
+    driver, sim = commanded_driver(node_processes, rclpy_node, 6.0)
     sim.step_until(lambda: sim.states[-1].voltage_command == 6.0)
     before = len(sim.states)
     for bad in (math.nan, math.inf, -math.inf):
@@ -525,10 +300,7 @@ def test_watchdog_sets_zero_volts_after_its_timeout_of_simulated_time(node_proce
 
 def test_a_simulator_reset_returns_the_drive_to_rest(node_processes, rclpy_node) -> None:
     """A new reset_count, or stamps that go back, put the drive at rest: slack cable, crank at dead centre."""
-    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
-    sim = LockstepSim(rclpy_node, BandStandIn())
-    sim.connect()
-    sim.command(8.0)
+    driver, sim = commanded_driver(node_processes, rclpy_node, 8.0)
     sim.step_until(lambda: sim.answers[-1].tension > 5.0)   # the crank pulls the band
     sim.run(20)
     pulling = sim.states[-1]
@@ -563,10 +335,7 @@ def test_a_simulator_reset_returns_the_drive_to_rest(node_processes, rclpy_node)
 def test_bad_runtime_parameters_are_rejected_with_their_name_and_the_node_keeps_stepping(
         node_processes, rclpy_node) -> None:
     """Rejected updates name the parameter and change nothing; an accepted one applies from the next step."""
-    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
-    sim = LockstepSim(rclpy_node, BandStandIn())
-    sim.connect()
-    sim.command(8.0)
+    driver, sim = commanded_driver(node_processes, rclpy_node, 8.0)
     sim.run(300)
     bad = {
         "motor.terminal_resistance": (double(-1.0), ""),
@@ -616,10 +385,7 @@ def test_bad_start_up_parameter_exits_with_a_clear_message(node_processes, param
 
 def test_malformed_attachment_states_get_no_answer_and_a_warning(node_processes, rclpy_node) -> None:
     """A non-finite band or a step outside (0, 0.1] s: no answer, no step, a warning; good ones go on."""
-    driver = start_driver(node_processes, "node.watchdog_timeout:=10.0")
-    sim = LockstepSim(rclpy_node, BandStandIn())
-    sim.connect()
-    sim.command(8.0)
+    driver, sim = commanded_driver(node_processes, rclpy_node, 8.0)
     sim.run(100)
     malformed = [dict(displacement=math.nan), dict(velocity=math.inf), dict(step=0.0),
                  dict(step=-STEP), dict(step=0.5), dict(step=math.nan)]

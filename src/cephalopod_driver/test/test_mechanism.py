@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 import pytest
-from cephalopod_common.parameters import ParameterError, build
 
+from cephalopod_common.parameters import ParameterError, build
 from cephalopod_driver.cable import CableParams
 from cephalopod_driver.crank import CrankParams
 from cephalopod_driver.gearhead import GearheadParams

@@ -9,116 +9,30 @@ trace started (the first request, a reset, a new trace): simulated time only.
 """
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
-from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
-from rclpy.qos import QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Header
 
-from cephalopod_driver.lockstep import DirectSubscription
-from cephalopod_driver.tension_trace import TensionTrace
-from cephalopod_msgs.msg import AttachmentState, CableTension
+from cephalopod_common.nodes import stamp_s
 from cephalopod_common.testing import spin_until
+from cephalopod_driver.tension_trace import TensionTrace
+from cephalopod_driver.testing import DISCOVERY_S, NS, LockstepSim
 
-NS = "/cephalopod"
-DISCOVERY_S = 15.0
-ANSWER_S = 20.0               # s of wall time: the longest wait for one answer (a stalled machine)
-RESEND_S = 0.05               # s of wall time: an unanswered request is sent again this often, as the simulator does
-STEP_NS = 1_000_000           # the coupling step: 1 ms
 T0_NS = 2_000_000_000         # the first coupling instant: 2.0 s of simulated time
-QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 SQUARE = "time_s,tension_N\n0,0\n0.2,0\n0.2001,12\n0.4,12\n0.4001,0\n0.6,0\n"   # 12 N from 0.2 to 0.4 s
 RAMP = "# a ramp\n0,1\n0.1,3\n"
 
 
-def seconds(stamp: Time) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-class LockstepSim:
-    """The simulator's side of the coupling, in the test process: one request, its answer, the next."""
-
-    def __init__(self, node, t0_ns: int = T0_NS) -> None:
-        self.t_ns = t0_ns
-        self.reset_count = 0
-        self.attachment = node.create_publisher(AttachmentState, f"{NS}/mantle/attachment", QOS)
-        self._answers = DirectSubscription(node, CableTension, f"{NS}/cable/tension", QOS)
-        self.sent: list[AttachmentState] = []
-        self.answers: list[CableTension] = []
-        self._answered: dict[tuple[int, int], float] = {}   # stamp -> its tension
-
-    def message(self) -> AttachmentState:
-        stamp = Time(sec=self.t_ns // 1_000_000_000, nanosec=self.t_ns % 1_000_000_000)
-        return AttachmentState(header=Header(stamp=stamp), displacement=0.004, velocity=0.0,
-                               step=STEP_NS * 1e-9, reset_count=self.reset_count)
-
-    def connect(self) -> None:
-        """Wait for discovery; send the first request (again, the same message) until it is answered."""
-        deadline = time.monotonic() + DISCOVERY_S
-        while not (self.attachment.get_subscription_count() > 0 and self._answers.subscription.get_publisher_count() > 0):
-            assert time.monotonic() < deadline, "the player's topics were not discovered"
-            time.sleep(0.05)
-        msg = self.message()
-        answers, sends = [], 0
-        while not answers:
-            assert time.monotonic() < deadline, "no answer on cable/tension"
-            self.attachment.publish(msg)
-            sends += 1
-            answers = self._answers.wait_all(0.25)
-        if sends > 1:   # answers to the copies may follow
-            until = time.monotonic() + 0.3
-            while (remaining := until - time.monotonic()) > 0.0:
-                answers += self._answers.wait_all(remaining)
-        assert {seconds(a.header.stamp) for a in answers} == {seconds(msg.header.stamp)}
-        assert len({a.tension for a in answers}) == 1   # a repeated instant, the same tension
-        self.sent.append(msg)
-        self.answers.append(answers[0])
-        self._answered[(msg.header.stamp.sec, msg.header.stamp.nanosec)] = answers[0].tension
-        self.t_ns += STEP_NS
-
-    def step(self) -> CableTension:
-        msg = self.message()
-        self.attachment.publish(msg)
-        deadline, copies, answers = time.monotonic() + ANSWER_S, 1, []
-        while not answers:
-            assert time.monotonic() < deadline, f"no answer for t = {seconds(msg.header.stamp):.3f} s"
-            answers = [a for a in self._answers.wait_all(RESEND_S) if not self._late_copy(a)]
-            if not answers:
-                self.attachment.publish(msg)
-                copies += 1
-        assert {seconds(a.header.stamp) for a in answers} == {seconds(msg.header.stamp)} and len(answers) <= copies, (
-            f"answers {[seconds(a.header.stamp) for a in answers]} to the request {seconds(msg.header.stamp)}")
-        assert len({a.tension for a in answers}) == 1   # copies of a request: the same answer
-        self.sent.append(msg)
-        self.answers.append(answers[0])
-        self._answered[(msg.header.stamp.sec, msg.header.stamp.nanosec)] = answers[0].tension
-        self.t_ns += STEP_NS
-        return answers[0]
-
-    def _late_copy(self, answer: CableTension) -> bool:
-        """An answer to a copy of a request answered before (checked to be the same answer)."""
-        key = (answer.header.stamp.sec, answer.header.stamp.nanosec)
-        if key in self._answered:
-            assert answer.tension == self._answered[key], "a copy of a request answered differently"
-            return True
-        return False
-
-    def run(self, n: int) -> None:
-        for _ in range(n):
-            self.step()
-
-    def played(self, first: int = 0) -> list[tuple[float, float]]:
-        """(t_k, answered tension) from ``sent[first]`` on."""
-        return [(seconds(m.header.stamp), a.tension) for m, a in zip(self.sent[first:], self.answers[first:])]
+def player_sim(node) -> LockstepSim:
+    """The simulator's side of the coupling, with no band model (the player ignores the band)."""
+    return LockstepSim(node, t0_ns=T0_NS)
 
 
 def assert_plays(sim: LockstepSim, trace: TensionTrace, loop: bool, start_index: int, end_index: int) -> None:
     """Answers ``start_index`` to ``end_index`` follow ``trace`` from the instant of ``sent[start_index]``."""
-    start = seconds(sim.sent[start_index].header.stamp)
+    start = stamp_s(sim.sent[start_index].header.stamp)
     played = sim.played(start_index)[:end_index - start_index]
     assert len(played) == end_index - start_index
     for t, tension in played:
@@ -147,8 +61,8 @@ def test_answers_each_step_with_the_trace_at_its_time_since_the_first_instant(
     csv = tmp_path / "square.csv"
     csv.write_text(SQUARE)
     start_player(node_processes, f"csv_file:={csv}", "loop:=true")
-    sim = LockstepSim(rclpy_node)
-    sim.connect()
+    sim = player_sim(rclpy_node)
+    sim.connect(driver=False)
     sim.run(1500)   # 1.5 s: two periods of 0.6 s and the third pulse
 
     assert [a.header.stamp for a in sim.answers] == [m.header.stamp for m in sim.sent]
@@ -164,8 +78,8 @@ def test_without_loop_the_last_value_is_held(node_processes, rclpy_node, tmp_pat
     csv = tmp_path / "ramp.csv"
     csv.write_text(RAMP)
     start_player(node_processes, f"csv_file:={csv}", "loop:=false")
-    sim = LockstepSim(rclpy_node)
-    sim.connect()
+    sim = player_sim(rclpy_node)
+    sim.connect(driver=False)
     sim.run(300)
     assert_plays(sim, TensionTrace.from_csv(csv), False, 0, len(sim.sent))
     assert sim.answers[0].tension == 1.0 and sim.answers[50].tension == pytest.approx(2.0)
@@ -178,8 +92,8 @@ def test_a_simulator_reset_or_restart_plays_the_trace_from_its_start(
     csv.write_text(SQUARE)
     start_player(node_processes, f"csv_file:={csv}", "loop:=true")
     trace = TensionTrace.from_csv(csv)
-    sim = LockstepSim(rclpy_node)
-    sim.connect()
+    sim = player_sim(rclpy_node)
+    sim.connect(driver=False)
     sim.run(300)                      # inside the 12 N pulse
     assert sim.answers[-1].tension == 12.0
 
@@ -203,8 +117,8 @@ def test_a_bad_csv_at_run_time_is_rejected_and_the_old_trace_plays_on(
     ramp.write_text(RAMP)
     bad.write_text("0,0\n0.1\n")
     player = start_player(node_processes, f"csv_file:={square}")
-    sim = LockstepSim(rclpy_node)
-    sim.connect()
+    sim = player_sim(rclpy_node)
+    sim.connect(driver=False)
     sim.run(150)
     result = set_csv(rclpy_node, bad)
     assert not result.successful
