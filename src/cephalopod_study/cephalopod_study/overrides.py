@@ -7,6 +7,10 @@ parameter names, so that a study and a ROS run speak the same names). A
 rebuilt dataclass validates itself: a bad value fails with its own message.
 The run-level names are ``voltage`` (V) and ``pulse_rate`` (1/s, the voltage
 is then found by a root-find).
+
+Protocols (runs.py): ``drive.*`` and ``voltage`` apply to the motor-driven
+``vehicle`` only; ``shell.nominal_drive.tension_amplitude`` (F0 of the
+half-sine) to the ``tension`` protocol only (``protocol_error``).
 """
 from __future__ import annotations
 
@@ -20,8 +24,10 @@ from cephalopod_sim.shell import ShellParams
 SHELL = "shell"
 DRIVE = "drive"
 RUN_NAMES = ("voltage", "pulse_rate")
-# The shell's own calibration input: in the coupled vehicle the drive sets the tension.
+# The shell's own calibration input: in the coupled vehicle the drive sets the tension, and the rate
+# axis is pulse_rate; only its half-sine amplitude F0 is used, by the tension protocol.
 UNUSED = (f"{SHELL}.nominal_drive.",)
+TENSION_AMPLITUDE = f"{SHELL}.nominal_drive.tension_amplitude"
 
 Value = bool | int | float | str
 
@@ -30,12 +36,26 @@ class OverrideError(ValueError):
     """An unknown parameter name or an invalid value; the message names the parameter."""
 
 
-def parameter_names(shell: ShellParams, drive: DriveParams) -> dict[str, Value | list]:
-    """Every overridable name with its present value (run-level names map to None)."""
-    names: dict[str, Any] = {k: v for k, v in flatten(shell, SHELL).items() if not k.startswith(UNUSED)}
-    names.update(flatten(drive, DRIVE))
-    names.update({name: None for name in RUN_NAMES})
+def parameter_names(shell: ShellParams, drive: DriveParams,
+                    protocols: tuple[str, ...] = ("vehicle",)) -> dict[str, Value | list]:
+    """Every name overridable under any of ``protocols``, with its present value (run-level names: None)."""
+    amplitude = "tension" in protocols
+    names: dict[str, Any] = {k: v for k, v in flatten(shell, SHELL).items()
+                             if not k.startswith(UNUSED) or (amplitude and k == TENSION_AMPLITUDE)}
+    if "vehicle" in protocols:
+        names.update(flatten(drive, DRIVE))
+    names.update({name: None for name in RUN_NAMES if name == "pulse_rate" or "vehicle" in protocols})
     return names
+
+
+def protocol_error(name: str, protocol: str) -> str | None:
+    """Why ``name`` does not apply under ``protocol`` (None when it does)."""
+    if protocol == "tension" and (name.startswith(DRIVE + ".") or name == "voltage"):
+        return (f"{name}: the tension protocol prescribes the cable tension, without motor or crank "
+                f"({DRIVE}.* and voltage apply to the vehicle protocol)")
+    if protocol == "vehicle" and name == TENSION_AMPLITUDE:
+        return f"{name}: F0 of the tension protocol's half-sine; in the vehicle the drive sets the tension"
+    return None
 
 
 def check_name(name: str, known: dict[str, Any]) -> None:
@@ -43,8 +63,9 @@ def check_name(name: str, known: dict[str, Any]) -> None:
     if name in known:
         return
     if name.startswith(UNUSED):
-        raise OverrideError(f"'{name}' is the shell's stand-alone calibration input; in the coupled vehicle "
-                            f"the drive sets the tension (sweep voltage, pulse_rate or drive.* instead)")
+        raise OverrideError(f"'{name}' is the shell's stand-alone calibration input; the rate axis is "
+                            f"pulse_rate, in the vehicle the drive sets the tension (sweep voltage or drive.*), and the "
+                            f"tension protocol's half-sine amplitude is {TENSION_AMPLITUDE}")
     leaf = name.rsplit(".", 1)[-1]
     near = [k for k in known if k.rsplit(".", 1)[-1] == leaf]
     near += [k for k in difflib.get_close_matches(name, list(known), n=5, cutoff=0.6) if k not in near]

@@ -1,4 +1,10 @@
-"""Figures of a study (matplotlib, Agg): power traces as in the paper's Fig. 8/10, efficiency and speed against pulse rate."""
+"""Figures of a study (matplotlib, Agg), the protocols side by side.
+
+Power traces as in the paper's Fig. 8 and Fig. 10 (one figure per curve:
+morphology and swept values; a column per protocol, a row per run), and
+efficiency, speed and volume per pulse against the pulse rate (a row per
+protocol, shared axes per figure).
+"""
 from __future__ import annotations
 
 import re
@@ -9,16 +15,21 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 
+from .report import swept_names  # noqa: E402
 from .runs import RunResult  # noqa: E402
 
+PROTOCOL_TITLES = {"vehicle": "vehicle: motor-driven crank", "tension": "tension: prescribed cable tension"}
 
-def curves(results: list[RunResult]) -> dict[str, list[RunResult]]:
-    """Runs grouped by morphology and overrides (one curve over the pulse rates each), in grid order."""
-    groups: dict[str, list[RunResult]] = {}
+
+def curves(results: list[RunResult]) -> dict[str, dict[str, list[RunResult]]]:
+    """label (morphology and swept values) -> protocol -> its runs over the pulse rates, in grid order."""
+    swept = swept_names(results)
+    groups: dict[str, dict[str, list[RunResult]]] = {}
     for r in results:
-        label = " ".join([r.spec.morphology, *[f"{k.rsplit('.', 1)[-1]}={v:g}" if isinstance(v, float)
-                                               else f"{k.rsplit('.', 1)[-1]}={v}" for k, v in r.spec.overrides]])
-        groups.setdefault(label, []).append(r)
+        o = dict(r.spec.overrides)
+        values = [f"{n.rsplit('.', 1)[-1]}={o[n]:g}" if isinstance(o[n], float) else f"{n.rsplit('.', 1)[-1]}={o[n]}"
+                  for n in swept if n in o]
+        groups.setdefault(" ".join([r.spec.morphology, *values]), {}).setdefault(r.spec.protocol, []).append(r)
     return groups
 
 
@@ -26,27 +37,49 @@ def _file_label(label: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.=-]+", "_", label)
 
 
+def _protocols(results: list[RunResult]) -> list[str]:
+    return list(dict.fromkeys(r.spec.protocol for r in results))
+
+
+def _panel_title(r: RunResult) -> str:
+    if r.trace is None:
+        return "no trace"
+    drive = f"{r.voltage:.2f} V" if r.spec.protocol == "vehicle" else r.spec.input_label()
+    return f"{r.metrics.pulse_rate:.2f} pps, {drive}"
+
+
 def power_traces(results: list[RunResult], out: Path) -> list[Path]:
-    """Per curve, one panel per run: W_e (blue) and W_t (red) over the kept steady pulses."""
+    """Per curve, W_e (blue) and W_t (red) over the kept steady pulses: a column per protocol, a row per run."""
+    protocols = _protocols(results)
     paths = []
-    for label, runs in curves(results).items():
-        fig, axes = plt.subplots(len(runs), 1, figsize=(7.0, 2.2 * len(runs) + 0.6), sharex=True, squeeze=False)
-        for ax, r in zip(axes[:, 0], runs):
-            title = f"{r.voltage:.2f} V" if r.trace is not None else "no trace"
-            if r.trace is not None:
-                t = r.trace.t - r.trace.t[0]
-                ax.plot(t, r.trace.elastic_power, color="tab:blue", lw=0.8, label="elastic power $W_e$")
-                ax.plot(t, r.trace.thrust_power, color="tab:red", lw=0.8, label="thrust power $W_t$")
-                ax.axhline(0.0, color="0.6", lw=0.5)
-                title = f"{r.metrics.pulse_rate:.2f} pps, {title}"
-            else:
-                ax.text(0.5, 0.5, r.failure.message if r.failure else "", ha="center", va="center",
-                        transform=ax.transAxes, fontsize=7, wrap=True)
-            ax.set_title(title, fontsize=9)
-            ax.set_ylabel("power (W)")
+    for label, by_protocol in curves(results).items():
+        rows = max(len(runs) for runs in by_protocol.values())
+        fig, axes = plt.subplots(rows, len(protocols), figsize=(6.0 * len(protocols), 2.2 * rows + 0.8),
+                                 sharex=True, sharey="row", squeeze=False)
+        for col, protocol in enumerate(protocols):
+            runs = by_protocol.get(protocol, [])
+            axes[0, col].annotate(PROTOCOL_TITLES[protocol], (0.5, 1.25), xycoords="axes fraction",
+                                  ha="center", fontsize=10, weight="bold")
+            for row in range(rows):
+                ax = axes[row, col]
+                if row >= len(runs):
+                    ax.set_visible(False)
+                    continue
+                r = runs[row]
+                if r.trace is not None:
+                    t = r.trace.t - r.trace.t[0]
+                    ax.plot(t, r.trace.elastic_power, color="tab:blue", lw=0.8, label="elastic power $W_e$")
+                    ax.plot(t, r.trace.thrust_power, color="tab:red", lw=0.8, label="thrust power $W_t$")
+                    ax.axhline(0.0, color="0.6", lw=0.5)
+                else:
+                    ax.text(0.5, 0.5, r.failure.message if r.failure else "", ha="center", va="center",
+                            transform=ax.transAxes, fontsize=7, wrap=True)
+                ax.set_title(_panel_title(r), fontsize=9)
+                ax.set_ylabel("power (W)")
+                ax.yaxis.set_tick_params(labelleft=True)
+            axes[-1, col].set_xlabel("time in the steady window (s)")
         axes[0, 0].legend(loc="upper right", fontsize=8)
-        axes[-1, 0].set_xlabel("time in the steady window (s)")
-        fig.suptitle(f"{label}: elastic and thrust power", fontsize=10)
+        fig.suptitle(f"{label}: elastic and thrust power", fontsize=11)
         fig.tight_layout()
         path = out / f"power_traces_{_file_label(label)}.png"
         fig.savefig(path, dpi=110)
@@ -56,25 +89,39 @@ def power_traces(results: list[RunResult], out: Path) -> list[Path]:
 
 
 def efficiency_and_speed(results: list[RunResult], out: Path) -> Path:
-    """eta (eq. 23; dashed: the raw ratio), the energy ratio and the mean speed against the pulse rate, one line per curve."""
-    fig, axes = plt.subplots(1, 3, figsize=(12.0, 3.6))
+    """eta (eq. 23; dashed: the raw ratio), the energy ratio, the mean speed and the volume per pulse
+    against the pulse rate: a row per protocol, a line per curve (the same colour in every panel)."""
+    protocols = _protocols(results)
     panels = [("eta", "pulsation efficiency $\\eta$ (eq. 23)", 1.0),
               ("eta_energy", "energy ratio $\\eta_E$", 1.0),
-              ("mean_speed", "mean speed (cm/s)", 100.0)]
-    for label, runs in curves(results).items():
-        ok = sorted((r for r in runs if r.metrics is not None), key=lambda r: r.metrics.pulse_rate)
-        x = [r.metrics.pulse_rate for r in ok]
-        colour = None   # the first panel's next colour, then the same in every panel
-        for ax, (name, _, scale) in zip(axes, panels):
-            (line,) = ax.plot(x, [getattr(r.metrics, name) * scale for r in ok], "o-", label=label, color=colour)
-            colour = line.get_color()
-        axes[0].plot(x, [r.metrics.eta_raw for r in ok], "x--", color=colour, lw=0.8,
-                     label=f"{label}, raw ratio (kappa = 0)")
-    for ax, (_, ylabel, _) in zip(axes, panels):
+              ("mean_speed", "mean speed (cm/s)", 100.0),
+              ("contraction_volume", "volume per pulse (mL)", 1e6)]
+    fig, axes = plt.subplots(len(protocols), len(panels), figsize=(15.0, 3.4 * len(protocols) + 0.4),
+                             sharex=True, sharey="col", squeeze=False)
+    colours: dict[str, str] = {}
+    for label, by_protocol in curves(results).items():
+        for row, protocol in enumerate(protocols):
+            ok = sorted((r for r in by_protocol.get(protocol, []) if r.metrics is not None),
+                        key=lambda r: r.metrics.pulse_rate)
+            if not ok:
+                continue
+            x = [r.metrics.pulse_rate for r in ok]
+            for ax, (name, _, scale) in zip(axes[row], panels):
+                (line,) = ax.plot(x, [getattr(r.metrics, name) * scale for r in ok], "o-", label=label,
+                                  color=colours.get(label))
+                colours[label] = line.get_color()
+            axes[row, 0].plot(x, [r.metrics.eta_raw for r in ok], "x--", color=colours[label], lw=0.8,
+                              label=f"{label}, raw ratio (kappa = 0)")
+    for row, protocol in enumerate(protocols):
+        for ax, (_, ylabel, _) in zip(axes[row], panels):
+            ax.set_ylabel(ylabel)
+            ax.grid(alpha=0.3)
+            ax.yaxis.set_tick_params(labelleft=True)
+            ax.axhline(0.0, color="0.6", lw=0.5)
+        axes[row, 0].set_title(PROTOCOL_TITLES[protocol], fontsize=10, loc="left", weight="bold")
+        axes[row, 0].legend(fontsize=7)
+    for ax in axes[-1]:
         ax.set_xlabel("pulse rate (pps)")
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
     fig.tight_layout()
     path = out / "efficiency_vs_pulse_rate.png"
     fig.savefig(path, dpi=110)

@@ -13,13 +13,18 @@ METRIC_FIELDS = [f.name for f in fields(Metrics)]
 
 
 def swept_names(results: list[RunResult]) -> list[str]:
-    """Override names whose value differs between runs (the columns that tell runs apart)."""
-    values: dict[str, set] = {}
-    for r in results:
-        for name, value in r.spec.overrides:
-            values.setdefault(name, set()).add(value)
-    every = [dict(r.spec.overrides) for r in results]
-    return [n for n, v in values.items() if len(v) > 1 or any(n not in o for o in every)]
+    """Override names whose value differs between runs of one protocol (the columns that tell runs apart).
+
+    A name set alike for every run of a protocol (e.g. the tension protocol's
+    refill share) is a protocol setting, not a sweep.
+    """
+    swept: list[str] = []
+    for protocol in dict.fromkeys(r.spec.protocol for r in results):
+        runs = [dict(r.spec.overrides) for r in results if r.spec.protocol == protocol]
+        for name in dict.fromkeys(n for o in runs for n in o):
+            if len({o.get(name, None) for o in runs}) > 1 and name not in swept:
+                swept.append(name)
+    return swept
 
 
 def status(result: RunResult) -> str:
@@ -36,18 +41,25 @@ def _target(result: RunResult) -> float:
     return result.spec.pulse_rate if result.spec.pulse_rate is not None else math.nan
 
 
+def refill_share(result: RunResult) -> float:
+    """The refill share of the thrust term the run used (its protocol's fluid setting)."""
+    return result.spec.params()[0].fluid.refill_thrust_share
+
+
 def write_csv(results: list[RunResult], path: Path) -> None:
     """Every run, every metric (SI), the failure if any."""
     swept = swept_names(results)
-    header = (["morphology", *swept, "target_pulse_rate", "voltage", "voltage_source", "status",
-               "failure_time", "failure_field", "failure_message"] + METRIC_FIELDS + ["wall_time"])
+    header = (["protocol", "morphology", *swept, "refill_thrust_share", "target_pulse_rate", "input", "voltage",
+               "voltage_source", "status", "failure_time", "failure_field", "failure_message"]
+              + METRIC_FIELDS + ["wall_time"])
     with open(path, "w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
         writer.writerow(header)
         for r in results:
             o = dict(r.spec.overrides)
             f = r.failure
-            row = [r.spec.morphology, *[o.get(n, "") for n in swept], _target(r), r.voltage, r.voltage_source,
+            row = [r.spec.protocol, r.spec.morphology, *[o.get(n, "") for n in swept], refill_share(r),
+                   _target(r), r.spec.input_label(), r.voltage, r.voltage_source,
                    "ok" if f is None else f.kind, f.time if f else "", f.field if f else "",
                    f.message if f else ""]
             row += [getattr(r.metrics, n) if r.metrics else "" for n in METRIC_FIELDS]
@@ -72,18 +84,29 @@ MARKDOWN_COLUMNS = [
 ]
 
 
+def _input(result: RunResult) -> str:
+    """The input column: the motor's voltage source, or the prescribed tension."""
+    if result.spec.protocol == "vehicle":
+        return f"motor, {result.voltage_source}"
+    return result.spec.input_label()
+
+
+def _cell(value: float, scale: float, fmt: str) -> str:
+    return "n/a" if math.isnan(value) else fmt.format(value * scale)   # NaN: e.g. no motor under tension
+
+
 def markdown_table(results: list[RunResult]) -> str:
     """The headline figures of every run as a Markdown table."""
     swept = swept_names(results)
-    head = ["morphology", *swept, "target (pps)", "voltage (V)", "voltage from",
+    head = ["protocol", "morphology", *swept, "refill share", "target (pps)", "input", "voltage (V)",
             *[h for h, *_ in MARKDOWN_COLUMNS], "status"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in results:
         o = dict(r.spec.overrides)
-        cells = [r.spec.morphology, *[str(o.get(n, "")) for n in swept],
-                 "" if r.spec.pulse_rate is None else f"{r.spec.pulse_rate:g}",
-                 "" if math.isnan(r.voltage) else f"{r.voltage:.3f}", r.voltage_source]
+        cells = [r.spec.protocol, r.spec.morphology, *[str(o.get(n, "")) for n in swept], f"{refill_share(r):g}",
+                 "" if r.spec.pulse_rate is None else f"{r.spec.pulse_rate:g}", _input(r),
+                 "" if math.isnan(r.voltage) else f"{r.voltage:.3f}"]
         for _, name, scale, fmt in MARKDOWN_COLUMNS:
-            cells.append(fmt.format(getattr(r.metrics, name) * scale) if r.metrics else "")
+            cells.append(_cell(getattr(r.metrics, name), scale, fmt) if r.metrics else "")
         lines.append("| " + " | ".join(cells + [status(r)]) + " |")
     return "\n".join(lines) + "\n"

@@ -1,10 +1,16 @@
 """One run of the study: a pure function of its RunSpec, returning a RunResult (or a failure record in it).
 
-``run(spec)`` builds the coupled vehicle, finds the voltage if the spec
-gives a pulse rate instead, runs for ``duration`` and evaluates the steady
-window. A shell divergence, an unreachable pulse rate or a run without a
-complete steady pulse is caught and reported in the result: a study never
-stops on one run.
+Two protocols. ``vehicle``: the coupled vehicle (motor, crank, cables,
+shell) at a constant voltage, root-found if the spec gives a pulse rate.
+``tension``: the shell alone under a prescribed tension at the spec's pulse
+rate (``tension.py``; the paper's own protocol, secs. 6 and 7).
+
+``simulate(spec)`` is the protocol-aware run from rest: the whole trace, and
+it raises on failure (the hook for an objective that compares a run with a
+measurement, e.g. a tension-driven fit to a measured trace). ``run(spec)``
+evaluates its steady window; a shell divergence, an unreachable pulse rate
+or a run without a complete steady pulse is caught and reported in the
+result: a study never stops on one run.
 """
 from __future__ import annotations
 
@@ -19,12 +25,15 @@ from cephalopod_sim.vehicle import CoupledVehicle, Trace
 from .cycles import NoSteadyPulses, pulse_boundaries
 from .metrics import Metrics, steady_metrics
 from .overrides import Value, apply_overrides
+from .tension import TensionInput, run_tension
 from .voltage import ProbeDiverged, UnreachablePulseRate, VoltageSearch, find_voltage
+
+PROTOCOLS = ("vehicle", "tension")
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """Everything a run depends on. Exactly one of ``voltage`` and ``pulse_rate`` is set."""
+    """Everything a run depends on. Exactly one of ``voltage`` and ``pulse_rate`` is set (under tension, the rate)."""
 
     morphology: str
     shell: ShellParams                           # the morphology's base parameters
@@ -40,8 +49,15 @@ class RunSpec:
     kappa: float = 0.05                          # regularisation of W_e's zero crossings (eq. 23)
     trace_pulses: int = 3                        # last complete pulses kept as the result's trace
     search: VoltageSearch = field(default_factory=VoltageSearch)
+    protocol: str = "vehicle"                    # one of PROTOCOLS
+    tension: TensionInput = field(default_factory=TensionInput)   # the tension protocol's input
 
     def __post_init__(self) -> None:
+        if self.protocol not in PROTOCOLS:
+            raise ValueError(f"protocol: {self.protocol!r}; one of {', '.join(PROTOCOLS)}")
+        if self.protocol == "tension" and self.pulse_rate is None:
+            raise ValueError("the tension protocol prescribes the tension at a pulse rate: "
+                             "give pulse_rate (1/s), not voltage")
         if (self.voltage is None) == (self.pulse_rate is None):
             raise ValueError("a run needs exactly one of voltage (V) and pulse_rate (1/s)")
         if self.voltage is not None and not math.isfinite(self.voltage):
@@ -57,10 +73,23 @@ class RunSpec:
         if not 1 <= self.trace_pulses <= 100:
             raise ValueError(f"trace_pulses: {self.trace_pulses!r} is outside [1, 100]")
 
+    def params(self) -> tuple[ShellParams, DriveParams]:
+        """(shell, drive) with the overrides applied (OverrideError, or ValueError for a shell the protocol
+        cannot drive)."""
+        shell, drive = apply_overrides(self.shell, self.drive, dict(self.overrides))
+        if self.protocol == "tension" and shell.actuation.mode != "tension":
+            raise ValueError(f"shell.actuation.mode: {shell.actuation.mode!r}; the tension protocol "
+                             f"prescribes the cable tension, so it needs 'tension'")
+        return shell, drive
+
     def vehicle(self) -> CoupledVehicle:
         """A fresh coupled vehicle at rest with the overrides applied."""
-        shell, drive = apply_overrides(self.shell, self.drive, dict(self.overrides))
+        shell, drive = self.params()
         return CoupledVehicle(shell, drive, n_nodes=self.n_nodes, coupling_step=self.coupling_step)
+
+    def input_label(self) -> str:
+        """What drives the run, in a few words (the motor's voltage is the result's)."""
+        return "motor" if self.protocol == "vehicle" else self.tension.label(self.params()[0])
 
 
 @dataclass
@@ -78,29 +107,43 @@ class RunResult:
     """The outcome of one run; ``metrics`` and ``trace`` are None when ``failure`` is set."""
 
     spec: RunSpec
-    voltage: float               # V used (nan if the root-find failed)
-    voltage_source: str          # "given", "root-find (n probes)" or "root-find probe" (it diverged)
+    voltage: float               # V used (nan if the root-find failed, and under the tension protocol)
+    voltage_source: str          # "given", "root-find (n probes)", "root-find probe" (it diverged);
+                                 # "" under the tension protocol
     metrics: Metrics | None
     trace: Trace | None          # the last ``spec.trace_pulses`` complete pulses
     failure: Failure | None
     wall_time: float             # s spent on this run (not part of the numbers compared in tests)
 
 
+def simulate(spec: RunSpec) -> tuple[Trace, float, str]:
+    """(trace from rest over ``spec.duration``, voltage, voltage source) of ``spec`` under its protocol.
+
+    Raises ShellDivergenceError, ProbeDiverged or UnreachablePulseRate; the
+    voltage is NaN and its source "" under the tension protocol.
+    """
+    if spec.protocol == "tension":
+        shell, _ = spec.params()
+        return (run_tension(shell, spec.tension, spec.pulse_rate, spec.duration, spec.coupling_step,
+                            spec.n_nodes), math.nan, "")
+    if spec.voltage is not None:
+        return spec.vehicle().run(spec.duration, spec.voltage), spec.voltage, "given"
+    found = find_voltage(spec.vehicle, spec.pulse_rate, spec.settle_time, spec.duration, spec.search)
+    trace = found.trace
+    rest = spec.duration - trace.t[-1]
+    if rest > 0.5 * spec.coupling_step:
+        trace = trace.then(found.vehicle.run(rest, found.voltage))
+    return trace, found.voltage, f"root-find ({found.probes} probes)"
+
+
 def run(spec: RunSpec) -> RunResult:
     """Run ``spec`` from rest and evaluate its steady window; failures are returned, not raised."""
     start = time.perf_counter()
-    voltage, source = (spec.voltage, "given") if spec.voltage is not None else (math.nan, "root-find")
+    voltage, source = math.nan, ""   # what a failure reports
+    if spec.protocol == "vehicle":
+        voltage, source = (spec.voltage, "given") if spec.voltage is not None else (math.nan, "root-find")
     try:
-        if spec.voltage is None:
-            found = find_voltage(spec.vehicle, spec.pulse_rate, spec.settle_time, spec.duration,
-                                 spec.search)
-            voltage, source = found.voltage, f"root-find ({found.probes} probes)"
-            vehicle, trace = found.vehicle, found.trace
-            rest = spec.duration - trace.t[-1]
-            if rest > 0.5 * spec.coupling_step:
-                trace = trace.then(vehicle.run(rest, voltage))
-        else:
-            trace = spec.vehicle().run(spec.duration, voltage)
+        trace, voltage, source = simulate(spec)
         metrics = steady_metrics(trace, spec.settle_time, spec.vehicle_mass, spec.kappa)
         b = pulse_boundaries(trace, spec.settle_time)
         kept = trace.window(b[max(0, len(b) - 1 - spec.trace_pulses)], b[-1] + 1)

@@ -2,6 +2,8 @@
 
     study --config src/cephalopod_study/config/paper_study.yaml
     study --config ... --sweep shell.material.young_modulus=50e3,60e3,70e3 --sweep voltage=5,6,7
+    study --config ... --protocol tension,vehicle          # the paper's prescribed tension beside the vehicle
+    study --config ... --protocol tension --tension-trace measured.csv --trace-timing own_period
     study --config ... --executor dask [--dask-address tcp://scheduler:8786]
     study --config ... --list-parameters
 
@@ -21,10 +23,11 @@ from pathlib import Path
 from tqdm import tqdm
 
 from . import plots, report
-from .config import ConfigError, StudyConfig, build_grid, load_config
+from .config import ConfigError, StudyConfig, build_grid, load_config, parse_protocols
 from .executors import Executor, make_executor
 from .overrides import OverrideError, parse_sweep
-from .runs import RunResult, RunSpec, run
+from .runs import PROTOCOLS, RunResult, RunSpec, run
+from .tension import TIMINGS, TensionInput
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -34,6 +37,14 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--sweep", action="append", default=[], metavar="NAME=V1,V2,...",
                         help="sweep a parameter (dotted shell./drive. name, voltage or pulse_rate); "
                              "repeat for a Cartesian grid")
+    parser.add_argument("--protocol", metavar="NAME[,NAME]",
+                        help="vehicle (motor-driven), tension (prescribed tension) or both, comma-separated; "
+                             "overrides the configuration's 'protocol'")
+    parser.add_argument("--tension-trace", type=Path, metavar="CSV",
+                        help="the tension protocol's input: a measured trace time_s,tension_N (default: the "
+                             "configuration's tension.file, else the half-sine)")
+    parser.add_argument("--trace-timing", choices=TIMINGS,
+                        help="a trace resampled to each pulse rate, or at its own period")
     parser.add_argument("--output", type=Path, help="output folder (default: the configuration's 'output')")
     parser.add_argument("--executor", choices=("pool", "serial", "dask"), default="pool")
     parser.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
@@ -49,11 +60,21 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 def grid(args: argparse.Namespace) -> tuple[StudyConfig, list[RunSpec]]:
     """The configuration and its grid of runs with the command line's sweeps and settings applied."""
     config = load_config(args.config)
+    if args.protocol is not None:
+        config.protocols = parse_protocols(args.protocol, "--protocol")
+    if args.tension_trace is not None or args.trace_timing is not None:
+        tension = config.tension
+        file = str(args.tension_trace) if args.tension_trace is not None else tension.file
+        try:
+            config.tension = TensionInput(file, args.trace_timing or tension.timing,
+                                          tension.pulses if file == tension.file else None)
+        except ValueError as exc:   # TraceError included
+            raise ConfigError(f"--tension-trace/--trace-timing: {exc}") from exc
     for key, value in (("duration", args.duration), ("settle_time", args.settle_time),
                        ("n_nodes", args.n_nodes)):
         if value is not None:
             config.run[key] = value
-    known = config.names()
+    known = config.names(PROTOCOLS)   # a name of the other protocol fails in build_grid, saying why
     sweeps = [parse_sweep(text, known) for text in args.sweep]
     return config, build_grid(config, sweeps)
 

@@ -124,7 +124,7 @@ def test_command_sweeps_and_writes_tables_and_figures(config_file, tmp_path, mak
     assert float(rows[1]["mean_speed"]) == single.metrics.mean_speed
     assert math.isclose(float(rows[1]["voltage"]), 8.0)
     printed = capsys.readouterr().out
-    assert "| modified | 200000.0 |" in printed
+    assert "| vehicle | modified | 200000.0 |" in printed
     assert (out / "results.md").read_text().count("| modified |") == 2
     assert (out / "efficiency_vs_pulse_rate.png").stat().st_size > 0
     assert len(list(out.glob("power_traces_*.png"))) == 2

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -30,12 +31,18 @@ class Recorder:
 
 
 def run_pulsed(params: ShellParams, rate: float | None = None, duration: float = 5.0, dt: float = 1e-3,
-               n_nodes: int | None = None, model: ShellModel | None = None) -> dict[str, np.ndarray]:
+               n_nodes: int | None = None, model: ShellModel | None = None,
+               tension: Callable[[float], float] | None = None) -> dict[str, np.ndarray]:
     """The nominal drive (half-sine tension, or stroke in stroke mode) held for dt, recorded every dt.
 
     The input is sampled at the start of each dt and held (zero-order hold), as a
-    driver stepping the shell at a fixed coupling step would do.
+    driver stepping the shell at a fixed coupling step would do. ``tension``
+    (N as a function of model time, s), if given, replaces the half-sine (tension
+    mode only); ``rate`` then still sets the contraction flag's period.
     """
+    if tension is not None and params.actuation.mode != "tension":
+        raise ValueError(f"tension: a tension input needs actuation.mode 'tension', "
+                         f"not {params.actuation.mode!r}")
     rate = params.nominal_drive.pulse_rate if rate is None else rate
     model = ShellModel(params, n_nodes) if model is None else model
     stroke_mode = params.actuation.mode == "stroke"
@@ -44,7 +51,7 @@ def run_pulsed(params: ShellParams, rate: float | None = None, duration: float =
     rec.record(model.outputs(), in_contraction(model.t, rate))
     steps = int(round(duration / dt))
     for _ in range(steps):
-        u = half_sine_pulse(model.t, amp, rate)
+        u = half_sine_pulse(model.t, amp, rate) if tension is None else tension(model.t)
         if stroke_mode:
             model.set_cable_stroke(u)
         else:

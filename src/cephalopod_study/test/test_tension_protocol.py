@@ -1,0 +1,147 @@
+"""The tension protocol: the paper's prescribed tension, equal to the shell's own runs; both protocols in one study."""
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+import yaml
+from cephalopod_sim.shell import ShellModel
+from cephalopod_sim.shell.run import run_pulsed
+
+from cephalopod_study.config import build_grid, load_config
+from cephalopod_study.runs import RunSpec, run, simulate
+from cephalopod_study.study import main
+from cephalopod_study.tension import TensionInput
+
+# (trace field, run_pulsed / ShellOutputs field)
+FIELDS = [("volume", "volume"), ("velocity", "velocity"), ("position", "position"),
+          ("thrust_power", "thrust_power"), ("elastic_power", "elastic_power"), ("tension", "cable_tension")]
+STIFF = {"young_modulus": 150e3}   # as conftest.STIFF: short coarse runs well away from the axis
+
+
+def assert_close(trace, reference: dict[str, np.ndarray], tol: float) -> None:
+    """Every field of ``trace`` equals ``reference`` to ``tol`` relative to the field's largest value."""
+    for ours, theirs in FIELDS:
+        ref = np.asarray(reference[theirs])
+        np.testing.assert_allclose(getattr(trace, ours), ref, rtol=0.0, atol=tol * np.max(np.abs(ref)),
+                                   err_msg=ours)
+
+
+def tension_spec(shells, drive, tension: TensionInput = TensionInput(), rate: float = 1.25,
+                 overrides: tuple = (), duration: float = 2.0) -> RunSpec:
+    return RunSpec("prototype", shells["prototype"], drive,
+                   (("shell.material.young_modulus", 150e3), ("shell.fluid.refill_thrust_share", 1.0), *overrides),
+                   pulse_rate=rate, duration=duration, settle_time=0.5, n_nodes=21, protocol="tension",
+                   tension=tension, trace_pulses=1)
+
+
+def write_trace(path, times, tensions) -> str:
+    path.write_text("time_s,tension_N\n" + "".join(f"{float(t)!r},{float(f)!r}\n" for t, f in zip(times, tensions)))
+    return str(path)
+
+
+def test_a_half_sine_run_is_run_pulsed(shells, drive):
+    spec = tension_spec(shells, drive, overrides=(("shell.nominal_drive.tension_amplitude", 40.0),))
+    trace, voltage, source = simulate(spec)
+    params = shells["prototype"].replace(material=STIFF, fluid={"refill_thrust_share": 1.0},
+                                         nominal_drive={"tension_amplitude": 40.0})
+    reference = run_pulsed(params, 1.25, 2.0, 1e-3, 21)
+    assert math.isnan(voltage) and source == ""
+    assert_close(trace, {k: v[1:] for k, v in reference.items()}, 1e-9)   # the same run, sample for sample
+    assert np.max(trace.tension) == pytest.approx(40.0, rel=1e-3)
+    # the contraction phase of the metrics is run_pulsed's own (the first half period)
+    np.testing.assert_array_equal(trace.crank_angle < math.pi, reference["contraction"][1:])
+
+
+def test_a_constant_trace_is_the_constant_tension_run(shells, drive, tmp_path):
+    file = write_trace(tmp_path / "constant.csv", [0.0, 0.3], [20.0, 20.0])
+    params = shells["prototype"].replace(material=STIFF, fluid={"refill_thrust_share": 1.0})
+    model, reference = ShellModel(params, 21), {name: [] for _, name in FIELDS}
+    for _ in range(1500):
+        model.set_cable_tension(20.0)
+        model.advance(1e-3)
+        out = model.outputs()
+        for name in reference:
+            reference[name].append(getattr(out, name))
+    reference = {k: np.array(v) for k, v in reference.items()}
+    for timing, rate in (("own_period", 1.0 / 0.3), ("resample", 0.8)):
+        trace, _, _ = simulate(tension_spec(shells, drive, TensionInput(file, timing), rate, duration=1.5))
+        assert_close(trace, reference, 1e-9)
+
+
+def test_a_sampled_half_sine_trace_plays_as_the_half_sine(shells, drive, tmp_path):
+    """A trace of the half-sine sampled every coupling step drives the half-sine run, at its own period or
+    resampled to another pulse rate."""
+    times = np.arange(801) * 1e-3   # one period at 1.25 pps
+    file = write_trace(tmp_path / "half_sine.csv", times,
+                       [50.4 * math.sin(2.0 * math.pi * 1.25 * t) if t < 0.4 else 0.0 for t in times])
+    tension = TensionInput(file, "own_period")
+    assert tension.pulses_per_period() == 1 and tension.own_rate == pytest.approx(1.25)
+    # at its own period every coupling step reads a sample; resampled, it is interpolated between samples
+    for timing, rate, tol in (("own_period", tension.own_rate, 1e-9), ("resample", 1.0, 1e-4),
+                              ("resample", 1.6, 1e-4)):
+        played, _, _ = simulate(tension_spec(shells, drive, TensionInput(file, timing), rate))
+        half_sine, _, _ = simulate(tension_spec(shells, drive, rate=rate))
+        assert_close(played, {theirs: getattr(half_sine, ours) for ours, theirs in FIELDS}, tol)
+
+
+@pytest.fixture
+def config_file(tmp_path, config_paths):
+    shell_configs, drive_config = config_paths
+    config = {"drive": str(drive_config), "morphologies": {"modified": str(shell_configs["modified"])},
+              "protocol": ["vehicle", "tension"], "pulse_rates": [1.0], "duration": 3.0, "settle_time": 1.0,
+              "n_nodes": 21, "trace_pulses": 1, "voltage_search": {"tolerance": 0.02, "max_probes": 8},
+              "overrides": {"shell.material.young_modulus": "150e3"}}
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(config))
+    return path
+
+
+def test_one_table_for_both_protocols_with_a_sweep(config_file, tmp_path, shells, drive):
+    out = tmp_path / "out"
+    assert main(["--config", str(config_file), "--executor", "serial", "--output", str(out),
+                 "--sweep", "shell.material.young_modulus=150e3,200e3"]) == 0
+    with open(out / "results.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [r["protocol"] for r in rows] == ["vehicle", "vehicle", "tension", "tension"]
+    assert [float(r["shell.material.young_modulus"]) for r in rows] == [150e3, 200e3] * 2
+    assert [float(r["refill_thrust_share"]) for r in rows] == [shells["modified"].fluid.refill_thrust_share] * 2 \
+        + [1.0] * 2
+    assert all(r["status"] == "ok" for r in rows)
+    assert all(math.isfinite(float(r["voltage"])) for r in rows[:2])
+    assert all(math.isnan(float(r["voltage"])) and r["input"] == "half-sine, F0 = 50.4 N" for r in rows[2:])
+    single = run(RunSpec("modified", shells["modified"], drive,
+                         (("shell.fluid.refill_thrust_share", 1.0), ("shell.material.young_modulus", 200e3)),
+                         pulse_rate=1.0, duration=3.0, settle_time=1.0, n_nodes=21, trace_pulses=1,
+                         protocol="tension"))
+    assert float(rows[3]["eta"]) == single.metrics.eta
+    assert float(rows[3]["contraction_volume"]) == single.metrics.contraction_volume
+    table = (out / "results.md").read_text()
+    assert table.count("| vehicle | modified |") == 2 and table.count("| tension | modified |") == 2
+    assert len(list(out.glob("power_traces_*.png"))) == 2 and (out / "efficiency_vs_pulse_rate.png").exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--protocol", "tension", "--sweep", "drive.cable.stiffness=4000"], "tension protocol prescribes"),
+    (["--protocol", "tension", "--sweep", "voltage=8"], "tension protocol prescribes"),
+    (["--protocol", "vehicle", "--sweep", "shell.nominal_drive.tension_amplitude=30"], "F0 of the tension"),
+    (["--protocol", "motor"], "one or more (no repeats) of vehicle, tension"),
+    (["--protocol", "tension", "--tension-trace", "missing.csv"], "missing.csv: cannot read"),
+])
+def test_bad_protocol_settings_are_rejected_before_running(config_file, tmp_path, args, message, capsys):
+    assert main(["--config", str(config_file), "--output", str(tmp_path / "x"), *args]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+
+
+def test_a_trace_at_its_own_period_is_one_run_at_its_rate(config_file, tmp_path):
+    data = yaml.safe_load(config_file.read_text())
+    data["tension"] = {"file": write_trace(tmp_path / "two.csv", [0.0, 0.2, 0.5, 0.7, 1.0], [0, 30, 0, 30, 0]),
+                       "timing": "own_period"}
+    config_file.write_text(yaml.safe_dump(data))
+    specs = build_grid(load_config(config_file), [])
+    assert [(s.protocol, s.pulse_rate) for s in specs] == [("vehicle", 1.0), ("tension", 2.0)]  # 2 pulses in 1 s
+    assert specs[1].input_label() == "trace two.csv, own period"
+    assert main(["--config", str(config_file), "--output", str(tmp_path / "x"), "--sweep", "pulse_rate=1,2"]) == 2
