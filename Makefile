@@ -4,7 +4,7 @@ SHELL := /bin/bash
 WS := ros2_ws
 IN_WS := source $(WS)/env.sh &&
 
-.PHONY: setup demo test bench bench-shell bench-system shell study clean
+.PHONY: setup demo test bench bench-shell bench-system shell study study-paper clean
 
 setup:
 	@$(WS)/bootstrap.sh
@@ -25,6 +25,9 @@ bench-system: setup   # BENCH_ARGS=--soak for the one-hour soak
 
 study: setup
 	@$(IN_WS) study --config src/cephalopod_study/config/paper_study.yaml
+
+study-paper: setup   # the paper's prescribed tension beside the vehicle -> docs/study/paper_protocol/
+	@$(IN_WS) study --config src/cephalopod_study/config/paper_protocol.yaml
 
 shell: setup
 	@bash --rcfile <(echo 'source ~/.bashrc 2>/dev/null; source $(WS)/env.sh; PS1="(cephalopod) $$PS1"') -i

@@ -1,7 +1,9 @@
 """Steady-state figures of a coupled run, pulse by pulse.
 
 A pulse is one crank revolution (``cycles.pulse_boundaries``); its
-contraction phase is the pull half turn, crank angle in [0, pi). The
+contraction phase is the pull half turn, crank angle in [0, pi). Under the
+tension protocol the input's pulse phase stands in the crank angle
+(``tension.py``): a pulse is one period, its first half the contraction. The
 efficiency figures are the shell package's (``cephalopod_sim.shell.efficiency``):
 eq. 23's eta with its regularised treatment of W_e's zero crossings, and the
 energy ratio (thrust work over elastic energy put in per pulse), evaluated
@@ -13,7 +15,8 @@ the treatment of the zero crossings matters for the run.
 later half of the pulses minus that of the earlier half.
 
 Cost of transport: mean electrical power / (vehicle mass * g * mean speed),
-dimensionless; negative when the vehicle swims backwards on average.
+dimensionless; negative when the vehicle swims backwards on average. It
+and the electrical power are NaN under the tension protocol (no motor).
 """
 from __future__ import annotations
 
