@@ -73,7 +73,8 @@ class StudyConfig:
     def names(self, protocols: tuple[str, ...] | None = None) -> dict[str, Any]:
         """Every parameter name overridable under ``protocols`` (default: the configured ones), valued in the
         first morphology."""
-        return parameter_names(next(iter(self.morphologies.values())), self.drive, protocols or self.protocols)
+        first = next(iter(self.morphologies.values()))
+        return parameter_names(first, self.drive, protocols or self.protocols)
 
     def overrides_of(self, protocol: str) -> dict[str, Value]:
         """The overrides of every run of ``protocol`` before the sweeps."""

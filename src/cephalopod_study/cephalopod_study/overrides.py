@@ -64,8 +64,9 @@ def check_name(name: str, known: dict[str, Any]) -> None:
         return
     if name.startswith(UNUSED):
         raise OverrideError(f"'{name}' is the shell's stand-alone calibration input; the rate axis is "
-                            f"pulse_rate, in the vehicle the drive sets the tension (sweep voltage or drive.*), and the "
-                            f"tension protocol's half-sine amplitude is {TENSION_AMPLITUDE}")
+                            f"pulse_rate, in the vehicle the drive sets the tension (sweep voltage or "
+                            f"drive.*), and the tension protocol's half-sine amplitude is "
+                            f"{TENSION_AMPLITUDE}")
     leaf = name.rsplit(".", 1)[-1]
     near = [k for k in known if k.rsplit(".", 1)[-1] == leaf]
     near += [k for k in difflib.get_close_matches(name, list(known), n=5, cutoff=0.6) if k not in near]

@@ -27,9 +27,10 @@ def curves(results: list[RunResult]) -> dict[str, dict[str, list[RunResult]]]:
     groups: dict[str, dict[str, list[RunResult]]] = {}
     for r in results:
         o = dict(r.spec.overrides)
-        values = [f"{n.rsplit('.', 1)[-1]}={o[n]:g}" if isinstance(o[n], float) else f"{n.rsplit('.', 1)[-1]}={o[n]}"
-                  for n in swept if n in o]
-        groups.setdefault(" ".join([r.spec.morphology, *values]), {}).setdefault(r.spec.protocol, []).append(r)
+        values = [f"{n.rsplit('.', 1)[-1]}={o[n]:g}" if isinstance(o[n], float)
+                  else f"{n.rsplit('.', 1)[-1]}={o[n]}" for n in swept if n in o]
+        label = " ".join([r.spec.morphology, *values])
+        groups.setdefault(label, {}).setdefault(r.spec.protocol, []).append(r)
     return groups
 
 
@@ -49,7 +50,7 @@ def _panel_title(r: RunResult) -> str:
 
 
 def power_traces(results: list[RunResult], out: Path) -> list[Path]:
-    """Per curve, W_e (blue) and W_t (red) over the kept steady pulses: a column per protocol, a row per run."""
+    """Per curve, W_e (blue) and W_t (red) over the kept pulses; a column per protocol, a row per run."""
     protocols = _protocols(results)
     paths = []
     for label, by_protocol in curves(results).items():

@@ -49,8 +49,8 @@ def refill_share(result: RunResult) -> float:
 def write_csv(results: list[RunResult], path: Path) -> None:
     """Every run, every metric (SI), the failure if any."""
     swept = swept_names(results)
-    header = (["protocol", "morphology", *swept, "refill_thrust_share", "target_pulse_rate", "input", "voltage",
-               "voltage_source", "status", "failure_time", "failure_field", "failure_message"]
+    header = (["protocol", "morphology", *swept, "refill_thrust_share", "target_pulse_rate", "input",
+               "voltage", "voltage_source", "status", "failure_time", "failure_field", "failure_message"]
               + METRIC_FIELDS + ["wall_time"])
     with open(path, "w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
@@ -103,7 +103,8 @@ def markdown_table(results: list[RunResult]) -> str:
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in results:
         o = dict(r.spec.overrides)
-        cells = [r.spec.protocol, r.spec.morphology, *[str(o.get(n, "")) for n in swept], f"{refill_share(r):g}",
+        cells = [r.spec.protocol, r.spec.morphology, *[str(o.get(n, "")) for n in swept],
+                 f"{refill_share(r):g}",
                  "" if r.spec.pulse_rate is None else f"{r.spec.pulse_rate:g}", _input(r),
                  "" if math.isnan(r.voltage) else f"{r.voltage:.3f}"]
         for _, name, scale, fmt in MARKDOWN_COLUMNS:

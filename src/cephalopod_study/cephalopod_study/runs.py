@@ -33,7 +33,7 @@ PROTOCOLS = ("vehicle", "tension")
 
 @dataclass(frozen=True)
 class RunSpec:
-    """Everything a run depends on. Exactly one of ``voltage`` and ``pulse_rate`` is set (tension: pulse_rate)."""
+    """Everything a run depends on. Exactly one of ``voltage`` and ``pulse_rate`` (tension: pulse_rate)."""
 
     morphology: str
     shell: ShellParams                           # the morphology's base parameters

@@ -1,4 +1,4 @@
-"""The tension protocol: the paper's prescribed tension, equal to the shell's own runs; both protocols in one study."""
+"""The tension protocol: the paper's prescribed tension is the shell's own run; both protocols, one study."""
 from __future__ import annotations
 
 import csv
@@ -9,6 +9,7 @@ import pytest
 import yaml
 from cephalopod_sim.shell import ShellModel
 from cephalopod_sim.shell.run import run_pulsed
+from cephalopod_sim.vehicle import CoupledVehicle
 
 from cephalopod_study.config import build_grid, load_config
 from cephalopod_study.runs import RunSpec, run, simulate
@@ -32,13 +33,15 @@ def assert_close(trace, reference: dict[str, np.ndarray], tol: float) -> None:
 def tension_spec(shells, drive, tension: TensionInput = TensionInput(), rate: float = 1.25,
                  overrides: tuple = (), duration: float = 2.0) -> RunSpec:
     return RunSpec("prototype", shells["prototype"], drive,
-                   (("shell.material.young_modulus", 150e3), ("shell.fluid.refill_thrust_share", 1.0), *overrides),
+                   (("shell.material.young_modulus", 150e3), ("shell.fluid.refill_thrust_share", 1.0),
+                    *overrides),
                    pulse_rate=rate, duration=duration, settle_time=0.5, n_nodes=21, protocol="tension",
                    tension=tension, trace_pulses=1)
 
 
 def write_trace(path, times, tensions) -> str:
-    path.write_text("time_s,tension_N\n" + "".join(f"{float(t)!r},{float(f)!r}\n" for t, f in zip(times, tensions)))
+    rows = "".join(f"{float(t)!r},{float(f)!r}\n" for t, f in zip(times, tensions))
+    path.write_text("time_s,tension_N\n" + rows)
     return str(path)
 
 
@@ -107,8 +110,8 @@ def test_one_table_for_both_protocols_with_a_sweep(config_file, tmp_path, shells
         rows = list(csv.DictReader(handle))
     assert [r["protocol"] for r in rows] == ["vehicle", "vehicle", "tension", "tension"]
     assert [float(r["shell.material.young_modulus"]) for r in rows] == [150e3, 200e3] * 2
-    assert [float(r["refill_thrust_share"]) for r in rows] == [shells["modified"].fluid.refill_thrust_share] * 2 \
-        + [1.0] * 2
+    vehicle_share = shells["modified"].fluid.refill_thrust_share
+    assert [float(r["refill_thrust_share"]) for r in rows] == [vehicle_share] * 2 + [1.0] * 2
     assert all(r["status"] == "ok" for r in rows)
     assert all(math.isfinite(float(r["voltage"])) for r in rows[:2])
     assert all(math.isnan(float(r["voltage"])) and r["input"] == "half-sine, F0 = 50.4 N" for r in rows[2:])
@@ -138,10 +141,25 @@ def test_bad_protocol_settings_are_rejected_before_running(config_file, tmp_path
 
 def test_a_trace_at_its_own_period_is_one_run_at_its_rate(config_file, tmp_path):
     data = yaml.safe_load(config_file.read_text())
-    data["tension"] = {"file": write_trace(tmp_path / "two.csv", [0.0, 0.2, 0.5, 0.7, 1.0], [0, 30, 0, 30, 0]),
-                       "timing": "own_period"}
+    file = write_trace(tmp_path / "two.csv", [0.0, 0.2, 0.5, 0.7, 1.0], [0, 30, 0, 30, 0])
+    data["tension"] = {"file": file, "timing": "own_period"}
     config_file.write_text(yaml.safe_dump(data))
     specs = build_grid(load_config(config_file), [])
-    assert [(s.protocol, s.pulse_rate) for s in specs] == [("vehicle", 1.0), ("tension", 2.0)]  # 2 pulses in 1 s
+    # 2 pulses in 1 s
+    assert [(s.protocol, s.pulse_rate) for s in specs] == [("vehicle", 1.0), ("tension", 2.0)]
     assert specs[1].input_label() == "trace two.csv, own period"
-    assert main(["--config", str(config_file), "--output", str(tmp_path / "x"), "--sweep", "pulse_rate=1,2"]) == 2
+    out = str(tmp_path / "x")
+    assert main(["--config", str(config_file), "--output", out, "--sweep", "pulse_rate=1,2"]) == 2
+
+
+def test_the_vehicle_tension_replayed_is_the_vehicle_shell(shells, drive, stiff, tmp_path):
+    """The protocols share the shell: a vehicle run's tension, replayed as a trace, is its shell run."""
+    shell, drv = stiff("prototype")
+    vehicle = CoupledVehicle(shell, drv, n_nodes=21).run(2.0, 8.0)
+    file = write_trace(tmp_path / "vehicle.csv", np.arange(len(vehicle.t)) * 1e-3, vehicle.tension)
+    tension = TensionInput(file, "resample")   # at its own rate: every step reads its own sample
+    spec = RunSpec("prototype", shells["prototype"], drive, (("shell.material.young_modulus", 150e3),),
+                   pulse_rate=tension.own_rate, duration=1.999, settle_time=0.5, n_nodes=21,
+                   protocol="tension", tension=tension)
+    replayed, _, _ = simulate(spec)
+    assert_close(replayed, {theirs: getattr(vehicle, ours)[:-1] for ours, theirs in FIELDS}, 1e-9)
