@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from cephalopod_common.parameters import build
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 
@@ -144,8 +145,8 @@ def load_config(path: str | Path) -> StudyConfig:
                                 "kappa", "trace_pulses") if k in data}
     if "voltage_search" in data:
         try:
-            run["search"] = VoltageSearch(**dict(data["voltage_search"]))
-        except (TypeError, ValueError) as exc:
+            run["search"] = build(VoltageSearch, data["voltage_search"], "voltage_search")
+        except ValueError as exc:
             raise ConfigError(f"{path}: voltage_search: {exc}") from exc
     output = (base / str(data["output"])).resolve() if data.get("output") else None
     protocols = parse_protocols(data.get("protocol", "vehicle"), f"{path}: protocol")

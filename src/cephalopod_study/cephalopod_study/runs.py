@@ -18,6 +18,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
+from cephalopod_common.parameters import ParameterError, Parameters, param
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellDivergenceError, ShellParams
 
@@ -32,8 +33,12 @@ PROTOCOLS = ("vehicle", "tension")
 
 
 @dataclass(frozen=True)
-class RunSpec:
-    """Everything a run depends on. Exactly one of ``voltage`` and ``pulse_rate`` (tension: pulse_rate)."""
+class RunSpec(Parameters):
+    """Everything a run depends on. Exactly one of ``voltage`` and ``pulse_rate`` (tension: pulse_rate).
+
+    The run settings are declared with their units and ranges (the parameter kit); the study YAML's keys
+    of the same names set them.
+    """
 
     morphology: str
     shell: ShellParams                           # the morphology's base parameters
@@ -41,37 +46,30 @@ class RunSpec:
     overrides: tuple[tuple[str, Value], ...] = ()  # dotted shell./drive. names (overrides.py)
     voltage: float | None = None                 # V, constant motor command
     pulse_rate: float | None = None              # 1/s, target: the voltage is root-found
-    duration: float = 10.0                       # s of simulated time
-    settle_time: float = 4.0                     # s before the steady window
+    duration: float = param(10.0, (1e-3, 1e5), "s", "run length, simulated time")
+    settle_time: float = param(4.0, (0.0, 1e5), "s", "start-up before the steady window (below duration)")
     n_nodes: int | None = None                   # None: the shell parameters' resolution
-    coupling_step: float = 1e-3                  # s
-    vehicle_mass: float = 0.3335                 # kg, whole vehicle (cost of transport)
-    kappa: float = 0.05                          # regularisation of W_e's zero crossings (eq. 23)
-    trace_pulses: int = 3                        # last complete pulses kept as the result's trace
+    coupling_step: float = param(1e-3, (1e-6, 0.1), "s", "coupling step of drive and shell")
+    vehicle_mass: float = param(0.3335, (1e-6, 1e3), "kg", "whole vehicle, for the cost of transport")
+    kappa: float = param(0.05, (0.0, 1e3), "", "regularisation of W_e's zero crossings (eq. 23)")
+    trace_pulses: int = param(3, (1, 100), "", "last complete pulses kept as the result's trace")
     search: VoltageSearch = field(default_factory=VoltageSearch)
-    protocol: str = "vehicle"                    # one of PROTOCOLS
+    protocol: str = param("vehicle", PROTOCOLS, "", "vehicle (motor-driven) or tension (prescribed)")
     tension: TensionInput = field(default_factory=TensionInput)   # the tension protocol's input
 
-    def __post_init__(self) -> None:
-        if self.protocol not in PROTOCOLS:
-            raise ValueError(f"protocol: {self.protocol!r}; one of {', '.join(PROTOCOLS)}")
+    def check(self) -> None:
         if self.protocol == "tension" and self.pulse_rate is None:
-            raise ValueError("the tension protocol prescribes the tension at a pulse rate: "
-                             "give pulse_rate (1/s), not voltage")
+            raise ParameterError("pulse_rate", "the tension protocol prescribes the tension at a pulse rate: "
+                                 "give pulse_rate (1/s), not voltage")
         if (self.voltage is None) == (self.pulse_rate is None):
-            raise ValueError("a run needs exactly one of voltage (V) and pulse_rate (1/s)")
+            raise ParameterError("voltage", "a run needs exactly one of voltage (V) and pulse_rate (1/s)")
         if self.voltage is not None and not math.isfinite(self.voltage):
-            raise ValueError(f"voltage: {self.voltage!r} V is not a finite number")
+            raise ParameterError("voltage", f"{self.voltage!r} V is not a finite number")
         if self.pulse_rate is not None and not 0.01 <= self.pulse_rate <= 20.0:
-            raise ValueError(f"pulse_rate: {self.pulse_rate!r} /s is outside its valid range [0.01, 20]")
-        if not 0.0 <= self.settle_time < self.duration:
-            raise ValueError(f"settle_time: {self.settle_time!r} s must lie in [0, duration = {self.duration!r} s)")
-        if not self.vehicle_mass > 0.0:
-            raise ValueError(f"vehicle_mass: {self.vehicle_mass!r} kg must be > 0")
-        if not self.kappa >= 0.0:
-            raise ValueError(f"kappa: {self.kappa!r} must be >= 0")
-        if not 1 <= self.trace_pulses <= 100:
-            raise ValueError(f"trace_pulses: {self.trace_pulses!r} is outside [1, 100]")
+            raise ParameterError("pulse_rate", f"{self.pulse_rate!r} is outside its valid range [0.01, 20] 1/s")
+        if not self.settle_time < self.duration:
+            raise ParameterError("settle_time", f"{self.settle_time!r} s must lie in [0, duration = "
+                                 f"{self.duration!r} s)")
 
     def params(self) -> tuple[ShellParams, DriveParams]:
         """(shell, drive) with the overrides applied (OverrideError, or ValueError for a shell the protocol

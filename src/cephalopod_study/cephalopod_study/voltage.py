@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from cephalopod_common.parameters import Parameters, param
 from cephalopod_sim.shell import ShellDivergenceError
 
 from cephalopod_sim.vehicle import CoupledVehicle, Trace
@@ -36,20 +37,12 @@ class ProbeDiverged(RuntimeError):
 
 
 @dataclass(frozen=True)
-class VoltageSearch:
+class VoltageSearch(Parameters):
     """Settings of the root-find."""
 
-    tolerance: float = 0.005     # 1, relative error of the pulse rate accepted
-    max_probes: int = 8
-    probe_pulses: int = 2        # complete pulses measured after the settling time
-
-    def __post_init__(self) -> None:
-        if not 1e-5 <= self.tolerance <= 0.2:
-            raise ValueError(f"voltage_search.tolerance: {self.tolerance!r} is outside [1e-05, 0.2]")
-        if not 2 <= self.max_probes <= 50:
-            raise ValueError(f"voltage_search.max_probes: {self.max_probes!r} is outside [2, 50]")
-        if not 1 <= self.probe_pulses <= 50:
-            raise ValueError(f"voltage_search.probe_pulses: {self.probe_pulses!r} is outside [1, 50]")
+    tolerance: float = param(0.005, (1e-5, 0.2), "", "relative error of the pulse rate accepted")
+    max_probes: int = param(8, (2, 50), "", "probe runs at the most")
+    probe_pulses: int = param(2, (1, 50), "", "complete pulses measured after the settling time")
 
 
 @dataclass
