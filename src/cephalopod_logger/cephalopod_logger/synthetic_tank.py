@@ -17,6 +17,8 @@ from typing import Sequence
 
 import numpy as np
 
+from .tank_data import TankData, write_tank_csv
+
 
 def velocity(t: np.ndarray, mean_velocity: float, amplitude: float, frequency: float,
              start_s: float) -> np.ndarray:
@@ -42,14 +44,10 @@ def write_csv(path: Path, duration_s: float = 10.0, fps: float = 25.0, mean_velo
     t = np.arange(int(round(duration_s * fps)) + 1) / fps
     x = displacement(t, mean_velocity, amplitude, frequency, start_s)
     x = x + np.random.default_rng(seed).normal(0.0, noise_m, t.size) if noise_m > 0 else x
-    header = "time_s,displacement_m" + (",current_A" if current_A is not None else "")
-    with open(path, "w") as handle:
-        handle.write(f"# synthetic tank data: V_mean={mean_velocity} m/s, A={amplitude} m/s, "
-                     f"f={frequency} Hz, start={start_s} s, {fps} fps\n{header}\n")
-        for ti, xi in zip(t, x):
-            extra = f",{current_A:.4f}" if current_A is not None else ""
-            handle.write(f"{ti:.4f},{xi:.7f}{extra}\n")
-    return path
+    current = np.full(t.size, current_A) if current_A is not None else None
+    return write_tank_csv(path, TankData(t, x, current),
+                          f"synthetic tank data: V_mean={mean_velocity} m/s, A={amplitude} m/s, "
+                          f"f={frequency} Hz, start={start_s} s, {fps} fps")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -152,13 +152,10 @@ def compare(tank: Series, run: Series, tank_zero: float, run_zero: float,
     t_run = Series(run.time - run_zero, run.value)
     lo = max(window[0], t_tank.time[0], t_run.time[0])
     hi = min(window[1], t_tank.time[-1], t_run.time[-1])
-    inside = (t_tank.time >= lo) & (t_tank.time <= hi)
-    if inside.sum() < 3:
+    frames, v_star, v = overlap(t_tank, t_run, (lo, hi))
+    if frames.size < 3:
         raise ValueError(f"the aligned run and tank data overlap on {max(0.0, hi - lo):.3f} s "
                          f"([{lo:.3f}, {hi:.3f}] s): too short to compare")
-    frames = t_tank.time[inside]
-    v_star = t_tank.value[inside]
-    v = _resample(t_run, frames)
     mean_star = float(v_star.mean())
     if abs(mean_star) < 1e-12:
         raise ValueError("the tank's mean velocity is 0 in the window: e is undefined")
@@ -172,16 +169,23 @@ def compare(tank: Series, run: Series, tank_zero: float, run_zero: float,
         rms_error=float(np.sqrt(np.mean((v - v_star) ** 2))),
         phase_lag_s=lag_s, phase_lag_deg=360.0 * lag_s / period if np.isfinite(period) else 0.0,
         period_s=period, window_s=(float(lo), float(hi)), offset_s=run_zero - tank_zero,
-        samples=int(inside.sum()))
+        samples=int(frames.size))
     return result, t_tank, t_run
+
+
+def overlap(tank: Series, run: Series, window: tuple[float, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The tank frames within ``window`` (aligned time), the tank's values there and the run's interpolated.
+
+    Both series are in aligned time (as :func:`compare` returns them).
+    """
+    inside = (tank.time >= window[0]) & (tank.time <= window[1])
+    frames = tank.time[inside]
+    return frames, tank.value[inside], _resample(run, frames)
 
 
 def compare_current(result: Comparison, tank_current: Series, run_current: Series) -> None:
     """Add the current metrics (aligned series) on the velocity's window."""
-    lo, hi = result.window_s
-    inside = (tank_current.time >= lo) & (tank_current.time <= hi)
-    i_star = tank_current.value[inside]
-    i_run = _resample(run_current, tank_current.time[inside])
+    _, i_star, i_run = overlap(tank_current, run_current, result.window_s)
     result.mean_current_tank, result.mean_current_run = float(i_star.mean()), float(i_run.mean())
     result.current_error = (abs(result.mean_current_run - result.mean_current_tank)
                             / abs(result.mean_current_tank) if result.mean_current_tank else None)

@@ -116,3 +116,14 @@ def savgol_velocity(data: TankData, window: int, order: int) -> np.ndarray:
     if window > len(data.time):
         raise ValueError(f"savgol window {window} is longer than the data ({len(data.time)} frames)")
     return savgol_filter(data.displacement, window, order, deriv=1, delta=data.frame_interval)
+
+
+def write_tank_csv(path: str | Path, data: TankData, comment: str = "") -> Path:
+    """Write ``data`` in the tank CSV format (``comment`` as ``#`` lines before the header); return the path."""
+    header = "time_s,displacement_m" + (",current_A" if data.current is not None else "")
+    lines = [f"# {line}" for line in comment.splitlines()] + [header]
+    for k, (t, x) in enumerate(zip(data.time, data.displacement)):
+        extra = f",{data.current[k]:.4f}" if data.current is not None else ""
+        lines.append(f"{t:.4f},{x:.7f}{extra}")
+    Path(path).write_text("\n".join(lines) + "\n")
+    return Path(path)
