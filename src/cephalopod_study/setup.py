@@ -23,6 +23,7 @@ setup(
     entry_points={
         "console_scripts": [
             "study = cephalopod_study.study:main",
+            "identify = cephalopod_study.identify.cli:main",
         ],
     },
 )
