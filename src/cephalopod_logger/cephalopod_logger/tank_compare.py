@@ -173,7 +173,8 @@ def compare(tank: Series, run: Series, tank_zero: float, run_zero: float,
     return result, t_tank, t_run
 
 
-def overlap(tank: Series, run: Series, window: tuple[float, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def overlap(tank: Series, run: Series,
+            window: tuple[float, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The tank frames within ``window`` (aligned time), the tank's values there and the run's interpolated.
 
     Both series are in aligned time (as :func:`compare` returns them).

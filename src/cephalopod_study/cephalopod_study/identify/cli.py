@@ -9,12 +9,13 @@ and the checkpoint evaluations.jsonl (an interrupted run started again with
 the same command resumes from it; --fresh discards it). Exit status 0, or 2
 for an invalid command line or set-up.
 """
+
 from __future__ import annotations
 
 import argparse
 import sys
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from ..executors import make_executor
@@ -27,17 +28,31 @@ from .solver import CheckpointMismatch
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="identify", description=__doc__.split("\n\n")[0],
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--config", required=True, type=Path, help="identification YAML (cephalopod_study.identify.problem)")
-    parser.add_argument("--fit", action="append", default=[], metavar="NAME=LOW:HIGH",
-                        help="fit a parameter (dotted name as study --sweep) within bounds; repeatable")
+    parser = argparse.ArgumentParser(
+        prog="identify",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--config", required=True, type=Path, help="identification YAML (cephalopod_study.identify.problem)"
+    )
+    parser.add_argument(
+        "--fit",
+        action="append",
+        default=[],
+        metavar="NAME=LOW:HIGH",
+        help="fit a parameter (dotted name as study --sweep) within bounds; repeatable",
+    )
     parser.add_argument("--output", type=Path, default=Path("identify_output"), help="output folder")
     parser.add_argument("--executor", choices=("pool", "serial", "dask"), default="pool")
     parser.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
-    parser.add_argument("--dask-address", help="scheduler of a running Dask cluster (default: a local cluster)")
+    parser.add_argument(
+        "--dask-address", help="scheduler of a running Dask cluster (default: a local cluster)"
+    )
     parser.add_argument("--seed", type=int, help="seed of the random starts (solver.seed)")
-    parser.add_argument("--starts", type=int, help="searches: 1 from the start values, more add random starts")
+    parser.add_argument(
+        "--starts", type=int, help="searches: 1 from the start values, more add random starts"
+    )
     parser.add_argument("--max-evaluations", type=int, help="trial points per start (solver.max_evaluations)")
     parser.add_argument("--fresh", action="store_true", help="discard the output folder's checkpoint")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -47,8 +62,11 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
-    solver = {k: v for k, v in (("seed", args.seed), ("starts", args.starts),
-                                ("max_evaluations", args.max_evaluations)) if v is not None}
+    solver = {
+        k: v
+        for k, v in (("seed", args.seed), ("starts", args.starts), ("max_evaluations", args.max_evaluations))
+        if v is not None
+    }
     try:
         problem = load_problem(args.config, args.fit, solver)
         executor = make_executor(args.executor, args.workers, args.dask_address)
@@ -69,23 +87,31 @@ def main(argv: list[str] | None = None) -> int:
         print(f"identify: error: {exc}", file=sys.stderr)
         return 2
     wall = time.perf_counter() - start
-    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    provenance = (f"Command: `identify {' '.join(argv)}`  \nCheckout `{_git('describe', '--always', '--dirty')}`, "
-                  f"{stamp}; problem fingerprint `{problem.fingerprint()}`  \nWall time {wall:.0f} s on {workers} "
-                  f"{args.executor} worker(s); {outcome.evaluated} points evaluated, {outcome.resumed} from the "
-                  f"checkpoint.\n")
+    stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    provenance = (
+        f"Command: `identify {' '.join(argv)}`  \nCheckout `{_git('describe', '--always', '--dirty')}`, "
+        f"{stamp}; problem fingerprint `{problem.fingerprint()}`  \nWall time {wall:.0f} s on {workers} "
+        f"{args.executor} worker(s); {outcome.evaluated} points evaluated, {outcome.resumed} from the "
+        f"checkpoint.\n"
+    )
     values, comments = written_values(outcome)
-    header = (f"Identified by `identify {' '.join(argv)}` ({stamp}, fingerprint {problem.fingerprint()}),\n"
-              f"from {', '.join(str(r.csv) for r in problem.recordings)}; report: {out.resolve() / 'report.md'}")
-    files = write_configs(out / "identified", problem.shell_path, problem.drive_path, values, comments, header)
+    header = (
+        f"Identified by `identify {' '.join(argv)}` ({stamp}, fingerprint {problem.fingerprint()}),\n"
+        f"from {', '.join(str(r.csv) for r in problem.recordings)}; report: {out.resolve() / 'report.md'}"
+    )
+    files = write_configs(
+        out / "identified", problem.shell_path, problem.drive_path, values, comments, header
+    )
     pictures = figures(outcome, out)
     write_json(outcome, out / "result.json", wall)
     write_history(outcome, out / "history.csv")
     report = markdown(outcome, provenance, pictures)
     (out / "report.md").write_text(report, encoding="utf-8")
     print(report.split("## Correlation")[0].rstrip())
-    print(f"\nwrote {', '.join(str(f) for f in files.values())}; report {out / 'report.md'}; "
-          f"{wall:.1f} s wall time")
+    print(
+        f"\nwrote {', '.join(str(f) for f in files.values())}; report {out / 'report.md'}; "
+        f"{wall:.1f} s wall time"
+    )
     return 0
 
 

@@ -12,6 +12,7 @@ stay; every identified value's line carries a provenance comment (or says
 why the value was kept). Each file is read back with the model's own loader
 and checked to hold the identified values.
 """
+
 from __future__ import annotations
 
 import re
@@ -22,7 +23,6 @@ from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 from ..overrides import DRIVE, SHELL, parameter_names
-
 
 
 def study_template() -> Path:
@@ -67,15 +67,24 @@ def set_values(text: str, values: dict[str, tuple[float, str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_configs(out: Path, shell_path: Path, drive_path: Path, values: dict[str, float],
-                  comments: dict[str, str], header: str) -> dict[str, Path]:
+def write_configs(
+    out: Path,
+    shell_path: Path,
+    drive_path: Path,
+    values: dict[str, float],
+    comments: dict[str, str],
+    header: str,
+) -> dict[str, Path]:
     """Write shell.yaml, driver.yaml and study.yaml into ``out``; return their paths."""
     out.mkdir(parents=True, exist_ok=True)
     prefix = "# " + header.replace("\n", "\n# ") + "\n"
     files = {}
     for kind, source, target in ((SHELL, shell_path, "shell.yaml"), (DRIVE, drive_path, "driver.yaml")):
-        mine = {name[len(kind) + 1:]: (values[name], comments[name]) for name in values
-                if name.startswith(kind + ".")}
+        mine = {
+            name[len(kind) + 1 :]: (values[name], comments[name])
+            for name in values
+            if name.startswith(kind + ".")
+        }
         path = out / target
         path.write_text(prefix + set_values(source.read_text(encoding="utf-8"), mine), encoding="utf-8")
         files[kind] = path
@@ -88,7 +97,9 @@ def write_configs(out: Path, shell_path: Path, drive_path: Path, values: dict[st
     study = yaml.safe_load(template.read_text(encoding="utf-8"))
     study.update(drive="driver.yaml", morphologies={"identified": "shell.yaml"}, output="study")
     files["study"] = out / "study.yaml"
-    files["study"].write_text(prefix + f"# The paper study ({template.name}) on the identified vehicle:\n"
-                              f"#   study --config {files['study']}\n" + yaml.safe_dump(study, sort_keys=False),
-                              encoding="utf-8")
+    files["study"].write_text(
+        prefix + f"# The paper study ({template.name}) on the identified vehicle:\n"
+        f"#   study --config {files['study']}\n" + yaml.safe_dump(study, sort_keys=False),
+        encoding="utf-8",
+    )
     return files

@@ -14,11 +14,13 @@ Read from a YAML file (paths relative to it; SI units)::
 
 The command line's ``--fit NAME=LOW:HIGH`` adds or replaces a parameter.
 """
+
 from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import asdict, dataclass, field, replace
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -42,10 +44,10 @@ class ProblemError(ValueError):
 class Weights:
     """Weights of the objective's terms (docs/IDENTIFY.md, eq. I1)."""
 
-    mean_speed: float = 1.0    # the paper's error e on the mean speed, per recording
-    waveform: float = 1.0      # RMS of the smoothed, aligned velocity, relative to |mean V*|
-    contraction: float = 1.0   # contraction volume per pulse, relative, where measured
-    current: float = 0.5       # RMS of the motor current, relative to |mean I*|, where recorded
+    mean_speed: float = 1.0  # the paper's error e on the mean speed, per recording
+    waveform: float = 1.0  # RMS of the smoothed, aligned velocity, relative to |mean V*|
+    contraction: float = 1.0  # contraction volume per pulse, relative, where measured
+    current: float = 0.5  # RMS of the motor current, relative to |mean I*|, where recorded
 
     def __post_init__(self) -> None:
         for name, value in asdict(self).items():
@@ -57,51 +59,69 @@ class Weights:
 class Settings:
     """How a recording is simulated and compared."""
 
-    n_nodes: int | None = None       # shell nodes (None: the shell YAML's)
-    coupling_step: float = 1e-3      # s
-    savgol_window: int = 11          # frames, as tank_compare --window
-    savgol_order: int = 3            # as tank_compare --order
-    align: str = "start"             # tank_compare's alignment: "start" or "xcorr"
-    start_threshold: float = 0.002   # m, start of motion (tank_compare --start-threshold)
-    max_lag: float = 5.0             # s, xcorr search (tank_compare --max-lag)
-    refine_frames: float = 2.0       # frames: the alignment is refined to sub-frame within +- this
-    lead_time: float = 3.0           # s simulated beyond the recording (the model's own start of motion)
-    contraction_after: float = 2.0   # s of model time: contraction = mean over the complete pulses after it
-    vehicle_mass: float = 0.3335     # kg, for the study's steady metrics
+    n_nodes: int | None = None  # shell nodes (None: the shell YAML's)
+    coupling_step: float = 1e-3  # s
+    savgol_window: int = 11  # frames, as tank_compare --window
+    savgol_order: int = 3  # as tank_compare --order
+    align: str = "start"  # tank_compare's alignment: "start" or "xcorr"
+    start_threshold: float = 0.002  # m, start of motion (tank_compare --start-threshold)
+    max_lag: float = 5.0  # s, xcorr search (tank_compare --max-lag)
+    refine_frames: float = 2.0  # frames: the alignment is refined to sub-frame within +- this
+    lead_time: float = 3.0  # s simulated beyond the recording (the model's own start of motion)
+    contraction_after: float = 2.0  # s of model time: contraction = mean over the complete pulses after it
+    vehicle_mass: float = 0.3335  # kg, for the study's steady metrics
 
     def __post_init__(self) -> None:
         if self.align not in ("start", "xcorr"):
             raise ProblemError(f"settings.align: {self.align!r}; one of start, xcorr")
-        checks = (("savgol_window", 3, 101), ("savgol_order", 1, 10), ("start_threshold", 1e-5, 0.1),
-                  ("max_lag", 1e-3, 100.0), ("refine_frames", 0.0, 10.0), ("lead_time", 0.5, 60.0),
-                  ("contraction_after", 0.0, 1e3), ("coupling_step", 1e-5, 0.01), ("vehicle_mass", 1e-3, 1e3))
+        checks = (
+            ("savgol_window", 3, 101),
+            ("savgol_order", 1, 10),
+            ("start_threshold", 1e-5, 0.1),
+            ("max_lag", 1e-3, 100.0),
+            ("refine_frames", 0.0, 10.0),
+            ("lead_time", 0.5, 60.0),
+            ("contraction_after", 0.0, 1e3),
+            ("coupling_step", 1e-5, 0.01),
+            ("vehicle_mass", 1e-3, 1e3),
+        )
         for name, lo, hi in checks:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
                 raise ProblemError(f"settings.{name}: {value!r} is outside [{lo:g}, {hi:g}]")
         if self.savgol_window % 2 == 0 or self.savgol_order >= self.savgol_window:
-            raise ProblemError(f"settings.savgol_window {self.savgol_window} must be odd and above "
-                               f"savgol_order {self.savgol_order}")
+            raise ProblemError(
+                f"settings.savgol_window {self.savgol_window} must be odd and above "
+                f"savgol_order {self.savgol_order}"
+            )
 
 
 @dataclass(frozen=True)
 class Solver:
     """Settings of the least-squares search (docs/IDENTIFY.md, "Optimiser")."""
 
-    max_evaluations: int = 30    # trial points per start (Jacobian points not counted)
-    diff_step: float = 0.01      # forward-difference step, relative to the start value
-    xtol: float = 1e-3           # relative change of the scaled parameters that stops the search
-    ftol: float = 1e-4           # relative change of the cost that stops the search
-    starts: int = 1              # 1: from the shipped calibration; more: also seeded random starts in the bounds
+    max_evaluations: int = 30  # trial points per start (Jacobian points not counted)
+    diff_step: float = 0.01  # forward-difference step, relative to the start value
+    xtol: float = 1e-3  # relative change of the scaled parameters that stops the search
+    ftol: float = 1e-4  # relative change of the cost that stops the search
+    starts: int = 1  # 1: from the shipped calibration; more: also seeded random starts in the bounds
     seed: int = 0
-    rcond: float = 1e-3          # singular values below rcond * the largest are flat directions
-    max_relative_sd: float = 0.1   # a parameter whose 1-sd uncertainty exceeds this share is not identified
+    rcond: float = 1e-3  # singular values below rcond * the largest are flat directions
+    max_relative_sd: float = 0.1  # a parameter whose 1-sd uncertainty exceeds this share is not identified
     strong_correlation: float = 0.9  # |rho| above this is reported as a trade-off
 
     def __post_init__(self) -> None:
-        checks = (("max_evaluations", 1, 1000), ("diff_step", 1e-5, 0.2), ("xtol", 1e-8, 0.1),
-                  ("ftol", 1e-10, 0.1), ("starts", 1, 100), ("seed", 0, 2 ** 32 - 1), ("rcond", 1e-12, 0.5),
-                  ("max_relative_sd", 1e-4, 10.0), ("strong_correlation", 0.0, 1.0))
+        checks = (
+            ("max_evaluations", 1, 1000),
+            ("diff_step", 1e-5, 0.2),
+            ("xtol", 1e-8, 0.1),
+            ("ftol", 1e-10, 0.1),
+            ("starts", 1, 100),
+            ("seed", 0, 2**32 - 1),
+            ("rcond", 1e-12, 0.5),
+            ("max_relative_sd", 1e-4, 10.0),
+            ("strong_correlation", 0.0, 1.0),
+        )
         for name, lo, hi in checks:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
@@ -115,8 +135,8 @@ class Recording:
     name: str
     csv: Path
     data: TankData
-    voltage: float                      # V, constant motor voltage of the run
-    contraction_volume: float | None    # m^3 per pulse, measured, else None
+    voltage: float  # V, constant motor voltage of the run
+    contraction_volume: float | None  # m^3 per pulse, measured, else None
 
 
 @dataclass(frozen=True)
@@ -130,7 +150,7 @@ class FitParameter:
 
     @property
     def scale(self) -> float:
-        """The unit of the scaled parameter p = value / scale: the start value (the bounds' span if it is 0)."""
+        """The unit of the scaled parameter p = value / scale: the start value (the bounds' span for 0)."""
         return abs(self.start) if self.start != 0.0 else self.high - self.low
 
 
@@ -163,16 +183,28 @@ class Problem:
         return np.array([q.start / q.scale for q in self.parameters])
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        return (np.array([q.low / q.scale for q in self.parameters]),
-                np.array([q.high / q.scale for q in self.parameters]))
+        return (
+            np.array([q.low / q.scale for q in self.parameters]),
+            np.array([q.high / q.scale for q in self.parameters]),
+        )
 
     def fingerprint(self) -> str:
         """Hash of everything the evaluations depend on (a checkpoint is reused only if it matches)."""
         digest = hashlib.sha256()
-        digest.update(json.dumps([asdict(self.shell), asdict(self.drive), asdict(self.weights),
-                                  asdict(self.settings), [asdict(q) for q in self.parameters],
-                                  [(r.name, r.voltage, r.contraction_volume) for r in self.recordings]],
-                                 sort_keys=True, default=str).encode())
+        digest.update(
+            json.dumps(
+                [
+                    asdict(self.shell),
+                    asdict(self.drive),
+                    asdict(self.weights),
+                    asdict(self.settings),
+                    [asdict(q) for q in self.parameters],
+                    [(r.name, r.voltage, r.contraction_volume) for r in self.recordings],
+                ],
+                sort_keys=True,
+                default=str,
+            ).encode()
+        )
         for r in self.recordings:
             for array in (r.data.time, r.data.displacement, r.data.current):
                 if array is not None:
@@ -189,11 +221,12 @@ def parse_fit(text: str) -> tuple[str, float, float]:
             raise ValueError
         return name.strip(), float(low), float(high)
     except ValueError:
-        raise ProblemError(f"--fit {text!r}: expected NAME=LOW:HIGH, e.g. shell.material.young_modulus=40e3:90e3") \
-            from None
+        raise ProblemError(
+            f"--fit {text!r}: expected NAME=LOW:HIGH, e.g. shell.material.young_modulus=40e3:90e3"
+        ) from None
 
 
-def load_problem(path: str | Path, fits: list[str] = (), solver: dict[str, Any] | None = None) -> Problem:
+def load_problem(path: str | Path, fits: Sequence[str] = (), solver: dict[str, Any] | None = None) -> Problem:
     """Read and check an identification YAML; ``fits`` (``NAME=LOW:HIGH``) add or replace parameters."""
     path = Path(path)
     try:
@@ -233,12 +266,25 @@ def load_problem(path: str | Path, fits: list[str] = (), solver: dict[str, Any] 
     if len({r.name for r in recordings}) != len(recordings):
         raise ProblemError(f"{path}: recordings: names must be unique, got {[r.name for r in recordings]}")
     reference = {str(k): float(v) for k, v in dict(data.get("reference") or {}).items()}
-    return Problem(path, shell_path, drive_path, shell, drive, recordings, parameters, check, weights, settings,
-                   solver_settings, reference)
+    return Problem(
+        path,
+        shell_path,
+        drive_path,
+        shell,
+        drive,
+        recordings,
+        parameters,
+        check,
+        weights,
+        settings,
+        solver_settings,
+        reference,
+    )
 
 
-def _parameter(path: Path, name: str, bounds: Any, known: dict[str, Any], shell: ShellParams,
-               drive: DriveParams) -> FitParameter:
+def _parameter(
+    path: Path, name: str, bounds: Any, known: dict[str, Any], shell: ShellParams, drive: DriveParams
+) -> FitParameter:
     """A FitParameter from the shipped value; a checked one (``bounds`` None) gets its validity range."""
     try:
         check_name(name, known)
@@ -254,8 +300,10 @@ def _parameter(path: Path, name: str, bounds: Any, known: dict[str, Any], shell:
         raise ProblemError(f"{path}: parameters: {name}: bounds must be [low, high], got {bounds!r}")
     low, high = float(bounds[0]), float(bounds[1])
     if not low < start < high:
-        raise ProblemError(f"{path}: parameters: {name}: the bounds [{low:g}, {high:g}] must contain the "
-                           f"start value {start:g} (the shipped calibration) strictly inside")
+        raise ProblemError(
+            f"{path}: parameters: {name}: the bounds [{low:g}, {high:g}] must contain the "
+            f"start value {start:g} (the shipped calibration) strictly inside"
+        )
     for value in (low, high):
         try:
             apply_overrides(shell, drive, {name: value})
@@ -284,8 +332,3 @@ def _recording(path: Path, base: Path, i: int, item: Any) -> Recording:
         raise ProblemError(f"{where}: contraction_volume {volume!r} m^3 is outside [1e-07, 0.01]")
     name = str(item.get("name") or csv.stem)
     return Recording(name, csv, data, voltage, None if volume is None else float(volume))
-
-
-def with_solver(problem: Problem, **changes: Any) -> Problem:
-    """A copy of ``problem`` with solver settings changed."""
-    return replace(problem, solver=replace(problem.solver, **changes))

@@ -1,4 +1,5 @@
 """The report of an identification: result.json, report.md, history.csv and the figures (matplotlib, Agg)."""
+
 from __future__ import annotations
 
 import json
@@ -9,11 +10,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from .pipeline import Outcome  # noqa: E402
-from .uncertainty import Identifiability  # noqa: E402
+from .pipeline import Outcome
+from .uncertainty import Identifiability
 
 
 def written_values(outcome: Outcome) -> tuple[dict[str, float], dict[str, str]]:
@@ -25,12 +26,16 @@ def written_values(outcome: Outcome) -> tuple[dict[str, float], dict[str, str]]:
         value, sd = float(fit.values[j]), float(fit.sd[j])
         if fit.identified[j]:
             values[q.name] = value
-            comments[q.name] = (f"IDENTIFIED by identify from {names}: {value:.4g} +/- {sd:.2g} (1 sd); "
-                                f"start {q.start:g}, bounds [{q.low:g}, {q.high:g}]")
+            comments[q.name] = (
+                f"IDENTIFIED by identify from {names}: {value:.4g} +/- {sd:.2g} (1 sd); "
+                f"start {q.start:g}, bounds [{q.low:g}, {q.high:g}]"
+            )
         else:
             values[q.name] = q.start
-            comments[q.name] = (f"NOT IDENTIFIED by identify from {names} ({fit.flags[j]}): kept at the start "
-                                f"value; the fit ended at {value:.4g}")
+            comments[q.name] = (
+                f"NOT IDENTIFIED by identify from {names} ({fit.flags[j]}): kept at the start "
+                f"value; the fit ended at {value:.4g}"
+            )
     return values, comments
 
 
@@ -39,30 +44,56 @@ def _number(x: float) -> float | None:
 
 
 def _identifiability_json(ident: Identifiability) -> dict:
-    return {"names": ident.names, "values": ident.values.tolist(), "sd": [_number(x) for x in ident.sd],
-            "identified": ident.identified, "flags": ident.flags, "sigma": ident.sigma,
-            "singular_values": ident.singular_values.tolist(), "flat": ident.flat,
-            "correlation": [[_number(x) for x in row] for row in ident.correlation]}
+    return {
+        "names": ident.names,
+        "values": ident.values.tolist(),
+        "sd": [_number(x) for x in ident.sd],
+        "identified": ident.identified,
+        "flags": ident.flags,
+        "sigma": ident.sigma,
+        "singular_values": ident.singular_values.tolist(),
+        "flat": ident.flat,
+        "correlation": [[_number(x) for x in row] for row in ident.correlation],
+    }
 
 
 def _fit_json(fit) -> dict:
-    return {"error": _number(fit.error), "rms": _number(fit.rms), "contraction": _number(fit.contraction),
-            "current_rms": _number(fit.current_rms), "mean_model": _number(fit.mean_model),
-            "mean_tank": _number(fit.mean_tank), "offset": _number(fit.offset), "failure": fit.failure}
+    return {
+        "error": _number(fit.error),
+        "rms": _number(fit.rms),
+        "contraction": _number(fit.contraction),
+        "current_rms": _number(fit.current_rms),
+        "mean_model": _number(fit.mean_model),
+        "mean_tank": _number(fit.mean_tank),
+        "offset": _number(fit.offset),
+        "failure": fit.failure,
+    }
 
 
 def write_json(outcome: Outcome, path: Path, wall: float) -> None:
     p = outcome.problem
     data = {
-        "fingerprint": p.fingerprint(), "wall_time_s": wall, "cost": outcome.best.cost,
-        "message": outcome.best.message, "evaluations": len(outcome.history),
-        "resumed": outcome.resumed, "evaluated": outcome.evaluated,
-        "start": {q.name: q.start for q in p.parameters}, "values": outcome.values(),
+        "fingerprint": p.fingerprint(),
+        "wall_time_s": wall,
+        "cost": outcome.best.cost,
+        "message": outcome.best.message,
+        "evaluations": len(outcome.history),
+        "resumed": outcome.resumed,
+        "evaluated": outcome.evaluated,
+        "start": {q.name: q.start for q in p.parameters},
+        "values": outcome.values(),
         "fitted": _identifiability_json(outcome.fitted),
         "extended": _identifiability_json(outcome.extended) if outcome.extended else None,
-        "recordings": [{"name": r.name, "voltage": r.voltage, "contraction_volume": r.contraction_volume,
-                        "before": _fit_json(b), "after": _fit_json(a)}
-                       for r, b, a in zip(p.recordings, outcome.before, outcome.after)],
+        "recordings": [
+            {
+                "name": r.name,
+                "voltage": r.voltage,
+                "contraction_volume": r.contraction_volume,
+                "before": _fit_json(b),
+                "after": _fit_json(a),
+            }
+            for r, b, a in zip(p.recordings, outcome.before, outcome.after)
+        ],
     }
     path.write_text(json.dumps(data, indent=2), encoding="utf-8")
 
@@ -74,8 +105,16 @@ def write_history(outcome: Outcome, path: Path) -> None:
     rows = [",".join(head)]
     for k, e in enumerate(outcome.history):
         values = p.values(e.p)
-        rows.append(",".join([str(k), f"{e.cost:.6g}", *[f"{values[n]:.6g}" for n in p.names],
-                              *[f"{f['error']:.5f}" if f["error"] is not None else "nan" for f in e.fits]]))
+        rows.append(
+            ",".join(
+                [
+                    str(k),
+                    f"{e.cost:.6g}",
+                    *[f"{values[n]:.6g}" for n in p.names],
+                    *[f"{f['error']:.5f}" if f["error"] is not None else "nan" for f in e.fits],
+                ]
+            )
+        )
     path.write_text("\n".join(rows) + "\n", encoding="utf-8")
 
 
@@ -87,15 +126,21 @@ def _ml(x: float | None) -> str:
     return f"{1e6 * x:.1f}" if x is not None and math.isfinite(x) else "-"
 
 
-def _identifiability_table(ident: Identifiability, start: dict[str, float], reference: dict[str, float]) -> str:
+def _identifiability_table(
+    ident: Identifiability, start: dict[str, float], reference: dict[str, float]
+) -> str:
     ref = any(n in reference for n in ident.names)
-    head = "| parameter | start | identified | 1 sd | rel. sd | identified? | notes |" + (" true | error |" if ref
-                                                                                            else "")
+    head = "| parameter | start | identified | 1 sd | rel. sd | identified? | notes |" + (
+        " true | error |" if ref else ""
+    )
     rows = [head, "|" + "---|" * (head.count("|") - 1)]
     for j, name in enumerate(ident.names):
         v, sd = ident.values[j], ident.sd[j]
-        row = (f"| `{name}` | {start.get(name, v):.5g} | {v:.5g} | {sd:.2g} | "
-               f"{_pct(ident.relative_sd[j])} | {'yes' if ident.identified[j] else '**no**'} | {ident.flags[j]} |")
+        row = (
+            f"| `{name}` | {start.get(name, v):.5g} | {v:.5g} | {sd:.2g} | "
+            f"{_pct(ident.relative_sd[j])} | {'yes' if ident.identified[j] else '**no**'} | "
+            f"{ident.flags[j]} |"
+        )
         if ref:
             true = reference.get(name)
             row += f" {true:.5g} | {_pct((v - true) / true)} |" if true else " - | - |"
@@ -116,30 +161,51 @@ def markdown(outcome: Outcome, provenance: str, figures: list[Path]) -> str:
     """report.md: the parameters, the before/after table, the correlations, the convergence, the figures."""
     p = outcome.problem
     start = {q.name: q.start for q in p.parameters + p.check}
-    parts = [f"# Identification from {len(p.recordings)} tank recording(s)\n", provenance,
-             f"Result: cost {outcome.history[0].cost:.4g} -> {outcome.best.cost:.4g} in {len(outcome.history)} "
-             f"trial points ({len(outcome.starts)} start(s)); {outcome.best.message}; residual s = "
-             f"{outcome.fitted.sigma:.3g}.\n",
-             "## Parameters\n", _identifiability_table(outcome.fitted, start, p.reference) + "\n",
-             "Uncertainties: 1 sd from the Jacobian at the optimum (docs/IDENTIFY.md, eq. I6-I8); the waveform's "
-             "frames are not independent after smoothing, so read them as optimistic.\n",
-             "## Before and after\n",
-             "| recording | voltage (V) | e before | e after | RMS before (m/s) | RMS after (m/s) | contraction "
-             "measured / before / after (mL) | current RMS before / after (A) |",
-             "|---|---|---|---|---|---|---|---|"]
+    parts = [
+        f"# Identification from {len(p.recordings)} tank recording(s)\n",
+        provenance,
+        (
+            f"Result: cost {outcome.history[0].cost:.4g} -> {outcome.best.cost:.4g} in "
+            f"{len(outcome.history)} "
+            f"trial points ({len(outcome.starts)} start(s)); {outcome.best.message}; residual s = "
+            f"{outcome.fitted.sigma:.3g}.\n"
+        ),
+        "## Parameters\n",
+        _identifiability_table(outcome.fitted, start, p.reference) + "\n",
+        (
+            "Uncertainties: 1 sd from the Jacobian at the optimum (docs/IDENTIFY.md, eq. I6-I8), given the "
+            "parameters not fitted; the waveform's frames are not independent after smoothing, so read "
+            "them as "
+            "optimistic.\n"
+        ),
+        "## Before and after\n",
+        (
+            "| recording | voltage (V) | e before | e after | RMS before (m/s) | RMS after (m/s) | "
+            "contraction "
+            "measured / before / after (mL) | current RMS before / after (A) |"
+        ),
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for r, b, a in zip(p.recordings, outcome.before, outcome.after):
         currents = f"{b.current_rms:.3f} / {a.current_rms:.3f}" if math.isfinite(a.current_rms) else "-"
-        parts.append(f"| {r.name} | {r.voltage:.4g} | {_pct(b.error)} | {_pct(a.error)} | {b.rms:.4f} | "
-                     f"{a.rms:.4f} | {_ml(r.contraction_volume)} / {_ml(b.contraction)} / {_ml(a.contraction)} "
-                     f"| {currents} |")
+        parts.append(
+            f"| {r.name} | {r.voltage:.4g} | {_pct(b.error)} | {_pct(a.error)} | {b.rms:.4f} | "
+            f"{a.rms:.4f} | {_ml(r.contraction_volume)} / {_ml(b.contraction)} / {_ml(a.contraction)} "
+            f"| {currents} |"
+        )
     parts += ["", "## Correlation of the fitted parameters\n", _correlation_table(outcome.fitted) + "\n"]
     if outcome.extended is not None:
-        parts += ["## Identifiability with the checked parameters (at the optimum, not fitted)\n",
-                  "If these parameters were fitted too, from the same data:\n",
-                  _identifiability_table(outcome.extended, start, p.reference) + "\n",
-                  _correlation_table(outcome.extended) + "\n"]
-    parts += ["## Convergence\n", "| trial point | cost | " + " | ".join(p.names) + " |",
-              "|---|---|" + "---|" * len(p.names)]
+        parts += [
+            "## Identifiability with the checked parameters (at the optimum, not fitted)\n",
+            "If these parameters were fitted too, from the same data:\n",
+            _identifiability_table(outcome.extended, start, p.reference) + "\n",
+            _correlation_table(outcome.extended) + "\n",
+        ]
+    parts += [
+        "## Convergence\n",
+        "| trial point | cost | " + " | ".join(p.names) + " |",
+        "|---|---|" + "---|" * len(p.names),
+    ]
     for k, e in enumerate(outcome.history):
         values = p.values(e.p)
         parts.append(f"| {k} | {e.cost:.5g} | " + " | ".join(f"{values[n]:.5g}" for n in p.names) + " |")
@@ -173,8 +239,13 @@ def figures(outcome: Outcome, out: Path) -> list[Path]:
         fig, ax = plt.subplots(figsize=(8, 3.6))
         for fit, style, label in ((b, "--", "model, start"), (a, "-", "model, identified")):
             if fit.series is not None:
-                ax.plot(fit.series[0], fit.series[2], style, lw=1.4,
-                        label=f"{label}: e = {_pct(fit.error)}, RMS {fit.rms:.4f} m/s")
+                ax.plot(
+                    fit.series[0],
+                    fit.series[2],
+                    style,
+                    lw=1.4,
+                    label=f"{label}: e = {_pct(fit.error)}, RMS {fit.rms:.4f} m/s",
+                )
         series = a.series or b.series
         if series is not None:
             ax.plot(series[0], series[1], "o", ms=2.2, color="k", label="tank V* (Savitzky-Golay)")

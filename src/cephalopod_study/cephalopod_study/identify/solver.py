@@ -1,4 +1,4 @@
-"""The search: bounded least squares (scipy's trust-region reflective) with a parallel finite-difference Jacobian.
+"""The search: bounded least squares (trust-region reflective) with a parallel finite-difference Jacobian.
 
 Why this optimiser (docs/IDENTIFY.md, "Optimiser"): the objective is a sum
 of squared residuals of a deterministic model, 3 to 7 parameters, seconds
@@ -16,14 +16,15 @@ search is deterministic, so a resumed run asks for the same points and
 takes them from the checkpoint until it passes where the interrupted one
 stopped.
 """
+
 from __future__ import annotations
 
 import json
 import math
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -42,9 +43,9 @@ class CheckpointMismatch(ValueError):
 class Evaluation:
     """One parameter point: its residuals and the per-recording figures."""
 
-    p: np.ndarray                 # scaled parameters (value / FitParameter.scale)
+    p: np.ndarray  # scaled parameters (value / FitParameter.scale)
     residuals: np.ndarray
-    fits: list[dict]              # per recording: error, rms, contraction, current_rms, failure
+    fits: list[dict]  # per recording: error, rms, contraction, current_rms, failure
 
     @property
     def cost(self) -> float:
@@ -59,7 +60,7 @@ class Start:
     p: np.ndarray
     cost: float
     message: str
-    history: list[Evaluation] = field(default_factory=list)   # trial points in the order asked
+    history: list[Evaluation] = field(default_factory=list)  # trial points in the order asked
 
 
 def _key(parameters: Sequence[FitParameter], p: np.ndarray) -> str:
@@ -81,34 +82,48 @@ class Evaluator:
             head = json.loads(lines[0]) if lines else {}
             if head.get("fingerprint") != fingerprint:
                 raise CheckpointMismatch(
-                    f"{checkpoint} holds the evaluations of another problem (fingerprint {head.get('fingerprint')}, "
-                    f"this one {fingerprint}): choose another --output or pass --fresh")
+                    f"{checkpoint} holds the evaluations of another problem "
+                    f"(fingerprint {head.get('fingerprint')}, "
+                    f"this one {fingerprint}): choose another --output or pass --fresh"
+                )
             for line in lines[1:]:
                 try:
                     item = json.loads(line)
-                except json.JSONDecodeError:   # the last line of an interrupted write
+                except json.JSONDecodeError:  # the last line of an interrupted write
                     continue
-                self.cache[item["key"]] = Evaluation(np.array(item["p"]), np.array(item["residuals"]), item["fits"])
+                self.cache[item["key"]] = Evaluation(
+                    np.array(item["p"]), np.array(item["residuals"]), item["fits"]
+                )
         else:
             checkpoint.write_text(json.dumps({"fingerprint": fingerprint}) + "\n", encoding="utf-8")
         self.resumed = len(self.cache)
-        self.bar = tqdm(total=0, desc=f"identify ({executor.workers} workers)", unit="run", disable=not progress,
-                        file=sys.stderr)
+        self.bar = tqdm(
+            total=0,
+            desc=f"identify ({executor.workers} workers)",
+            unit="run",
+            disable=not progress,
+            file=sys.stderr,
+        )
 
     def tasks(self, values: dict[str, float], keep_series: bool = False) -> list[Task]:
         """One Task per recording at the SI ``values``."""
         p = self.problem
-        return [Task(p.shell, p.drive, tuple(values.items()), r, p.settings, p.weights, keep_series)
-                for r in p.recordings]
+        return [
+            Task(p.shell, p.drive, tuple(values.items()), r, p.settings, p.weights, keep_series)
+            for r in p.recordings
+        ]
 
-    def batch(self, points: list[np.ndarray], parameters: list[FitParameter] | None = None) -> list[Evaluation]:
+    def batch(
+        self, points: list[np.ndarray], parameters: list[FitParameter] | None = None
+    ) -> list[Evaluation]:
         """The evaluations of ``points`` (scaled vectors of ``parameters``, default the fitted ones)."""
         parameters = parameters or self.problem.parameters
         keys = [_key(parameters, p) for p in points]
         todo = list(dict.fromkeys(k for k in keys if k not in self.cache))
         index = {k: keys.index(k) for k in todo}
-        tasks = [(k, task) for k in todo
-                 for task in self.tasks(self.problem.values(points[index[k]], parameters))]
+        tasks = [
+            (k, task) for k in todo for task in self.tasks(self.problem.values(points[index[k]], parameters))
+        ]
         fits: dict[str, list[RecordingFit | None]] = {k: [None] * len(self.problem.recordings) for k in todo}
         self.bar.total += len(tasks)
         self.bar.refresh()
@@ -122,13 +137,23 @@ class Evaluator:
         return [self.cache[k] for k in keys]
 
     def _store(self, key: str, p: np.ndarray, fits: list[RecordingFit]) -> None:
-        evaluation = Evaluation(np.asarray(p, float), np.concatenate([f.residuals for f in fits]),
-                                [summary(f) for f in fits])
+        evaluation = Evaluation(
+            np.asarray(p, float), np.concatenate([f.residuals for f in fits]), [summary(f) for f in fits]
+        )
         self.cache[key] = evaluation
         self.evaluated += 1
         with self.checkpoint.open("a", encoding="utf-8") as handle:
-            handle.write(json.dumps({"key": key, "p": evaluation.p.tolist(),
-                                     "residuals": evaluation.residuals.tolist(), "fits": evaluation.fits}) + "\n")
+            handle.write(
+                json.dumps(
+                    {
+                        "key": key,
+                        "p": evaluation.p.tolist(),
+                        "residuals": evaluation.residuals.tolist(),
+                        "fits": evaluation.fits,
+                    }
+                )
+                + "\n"
+            )
         best = min(e.cost for e in self.cache.values())
         self.bar.set_postfix(best_cost=f"{best:.4g}", refresh=False)
 
@@ -138,14 +163,28 @@ class Evaluator:
 
 def summary(fit: RecordingFit) -> dict:
     """The figures of a RecordingFit that the checkpoint keeps (JSON; NaN as None)."""
+
     def number(x: float) -> float | None:
         return None if not math.isfinite(x) else float(x)
-    return {"error": number(fit.error), "rms": number(fit.rms), "contraction": number(fit.contraction),
-            "current_rms": number(fit.current_rms), "offset": number(fit.offset), "failure": fit.failure}
+
+    return {
+        "error": number(fit.error),
+        "rms": number(fit.rms),
+        "contraction": number(fit.contraction),
+        "current_rms": number(fit.current_rms),
+        "offset": number(fit.offset),
+        "failure": fit.failure,
+    }
 
 
-def jacobian(evaluator: Evaluator, p: np.ndarray, step: float, parameters: list[FitParameter],
-             bounds: tuple[np.ndarray, np.ndarray], central: bool = False) -> np.ndarray:
+def jacobian(
+    evaluator: Evaluator,
+    p: np.ndarray,
+    step: float,
+    parameters: list[FitParameter],
+    bounds: tuple[np.ndarray, np.ndarray],
+    central: bool = False,
+) -> np.ndarray:
     """Finite-difference Jacobian of the residuals at ``p``: all points in one parallel batch.
 
     Forward differences of ``step`` (scaled units), backward where the
@@ -159,8 +198,12 @@ def jacobian(evaluator: Evaluator, p: np.ndarray, step: float, parameters: list[
         columns.append((step, -step) if central and up and down else (step, 0.0) if up else (0.0, -step))
     points = [p] + [_moved(p, j, h) for j, pair in enumerate(columns) for h in pair]
     done = evaluator.batch(points, parameters)
-    return np.column_stack([(done[1 + 2 * j].residuals - done[2 + 2 * j].residuals) / (a - b)
-                            for j, (a, b) in enumerate(columns)])
+    return np.column_stack(
+        [
+            (done[1 + 2 * j].residuals - done[2 + 2 * j].residuals) / (a - b)
+            for j, (a, b) in enumerate(columns)
+        ]
+    )
 
 
 def _moved(p: np.ndarray, j: int, h: float) -> np.ndarray:
@@ -191,6 +234,16 @@ def search(evaluator: Evaluator, p0: np.ndarray) -> Start:
     def jac(p: np.ndarray) -> np.ndarray:
         return jacobian(evaluator, p, solver.diff_step, problem.parameters, bounds)
 
-    result = least_squares(residuals, p0, jac=jac, bounds=bounds, method="trf", x_scale=1.0,
-                           xtol=solver.xtol, ftol=solver.ftol, gtol=1e-10, max_nfev=solver.max_evaluations)
+    result = least_squares(
+        residuals,
+        p0,
+        jac=jac,
+        bounds=bounds,
+        method="trf",
+        x_scale=1.0,
+        xtol=solver.xtol,
+        ftol=solver.ftol,
+        gtol=1e-10,
+        max_nfev=solver.max_evaluations,
+    )
     return Start(p0, result.x, float(result.cost), str(result.message), history)

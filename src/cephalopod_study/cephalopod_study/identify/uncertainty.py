@@ -10,6 +10,7 @@ is identified when it lies in no flat direction and its 1-sd uncertainty is
 at most ``max_relative_sd`` of its value; pairs with |rho| above
 ``strong_correlation`` are reported as trade-offs.
 """
+
 from __future__ import annotations
 
 import math
@@ -17,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-FLAT_SHARE = 0.1   # share of a parameter's squared weight in flat directions that makes it unidentified
+FLAT_SHARE = 0.1  # share of a parameter's squared weight in flat directions that makes it unidentified
 
 
 @dataclass
@@ -25,14 +26,14 @@ class Identifiability:
     """Per parameter: value, 1-sd uncertainty, flags; and the correlation matrix."""
 
     names: list[str]
-    values: np.ndarray             # SI
-    sd: np.ndarray                 # SI, 1 standard deviation (inf in a flat direction)
-    correlation: np.ndarray        # n x n (nan where undefined)
-    singular_values: np.ndarray    # of the scaled Jacobian, descending
-    flat: list[list[tuple[str, float]]]   # per flat direction: (name, component) of its main parameters
+    values: np.ndarray  # SI
+    sd: np.ndarray  # SI, 1 standard deviation (inf in a flat direction)
+    correlation: np.ndarray  # n x n (nan where undefined)
+    singular_values: np.ndarray  # of the scaled Jacobian, descending
+    flat: list[list[tuple[str, float]]]  # per flat direction: (name, component) of its main parameters
     identified: list[bool]
-    flags: list[str]               # why not identified / trade-offs ("" when none)
-    sigma: float                   # s, residual standard deviation
+    flags: list[str]  # why not identified / trade-offs ("" when none)
+    sigma: float  # s, residual standard deviation
 
     @property
     def relative_sd(self) -> np.ndarray:
@@ -40,15 +41,23 @@ class Identifiability:
             return np.abs(self.sd / self.values)
 
 
-def analyse(names: list[str], values: np.ndarray, scales: np.ndarray, jac: np.ndarray, residuals: np.ndarray,
-            rcond: float = 1e-3, max_relative_sd: float = 0.1, strong_correlation: float = 0.9) -> Identifiability:
+def analyse(
+    names: list[str],
+    values: np.ndarray,
+    scales: np.ndarray,
+    jac: np.ndarray,
+    residuals: np.ndarray,
+    rcond: float = 1e-3,
+    max_relative_sd: float = 0.1,
+    strong_correlation: float = 0.9,
+) -> Identifiability:
     """Identifiability of the parameters whose scaled Jacobian (p = value / scale) is ``jac``."""
     m, n = jac.shape
     sigma = math.sqrt(float(residuals @ residuals) / max(m - n, 1))
     _, s, vt = np.linalg.svd(jac, full_matrices=False)
     good = s > rcond * s[0] if s[0] > 0 else np.zeros(n, bool)
     v = vt.T
-    cov = sigma ** 2 * (v[:, good] / s[good] ** 2) @ v[:, good].T
+    cov = sigma**2 * (v[:, good] / s[good] ** 2) @ v[:, good].T
     in_flat = np.sum(v[:, ~good] ** 2, axis=1) > FLAT_SHARE
     sd_scaled = np.where(in_flat, np.inf, np.sqrt(np.clip(np.diag(cov), 0.0, None)))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -56,8 +65,10 @@ def analyse(names: list[str], values: np.ndarray, scales: np.ndarray, jac: np.nd
         correlation = cov / np.outer(d, d)
     correlation[in_flat, :] = np.nan
     correlation[:, in_flat] = np.nan
-    flat = [[(names[j], float(v[j, k])) for j in np.argsort(-np.abs(v[:, k])) if abs(v[j, k]) > 0.3]
-            for k in np.flatnonzero(~good)]
+    flat = [
+        [(names[j], float(v[j, k])) for j in np.argsort(-np.abs(v[:, k])) if abs(v[j, k]) > 0.3]
+        for k in np.flatnonzero(~good)
+    ]
     sd = sd_scaled * scales
     rel = np.abs(sd / values) if np.all(values != 0) else sd_scaled
     identified, flags = [], []
@@ -72,4 +83,6 @@ def analyse(names: list[str], values: np.ndarray, scales: np.ndarray, jac: np.nd
                 notes.append(f"trades against {other} (rho = {correlation[j, i]:+.2f})")
         identified.append(not in_flat[j] and bool(rel[j] <= max_relative_sd))
         flags.append("; ".join(notes))
-    return Identifiability(names, np.asarray(values, float), sd, correlation, s, flat, identified, flags, sigma)
+    return Identifiability(
+        names, np.asarray(values, float), sd, correlation, s, flat, identified, flags, sigma
+    )
