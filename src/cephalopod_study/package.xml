@@ -9,6 +9,8 @@
 
   <exec_depend>cephalopod_sim</exec_depend>
   <exec_depend>cephalopod_driver</exec_depend>
+  <exec_depend>cephalopod_logger</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

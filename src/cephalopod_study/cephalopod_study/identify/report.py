@@ -51,6 +51,7 @@ def _identifiability_json(ident: Identifiability) -> dict:
         "identified": ident.identified,
         "flags": ident.flags,
         "sigma": ident.sigma,
+        "dof": ident.dof,
         "singular_values": ident.singular_values.tolist(),
         "flat": ident.flat,
         "correlation": [[_number(x) for x in row] for row in ident.correlation],
@@ -161,6 +162,9 @@ def markdown(outcome: Outcome, provenance: str, figures: list[Path]) -> str:
     """report.md: the parameters, the before/after table, the correlations, the convergence, the figures."""
     p = outcome.problem
     start = {q.name: q.start for q in p.parameters + p.check}
+    few = ""
+    if outcome.fitted.dof < 10:
+        few = " (**too few for the uncertainties: read the correlations only**)"
     parts = [
         f"# Identification from {len(p.recordings)} tank recording(s)\n",
         provenance,
@@ -168,7 +172,8 @@ def markdown(outcome: Outcome, provenance: str, figures: list[Path]) -> str:
             f"Result: cost {outcome.history[0].cost:.4g} -> {outcome.best.cost:.4g} in "
             f"{len(outcome.history)} "
             f"trial points ({len(outcome.starts)} start(s)); {outcome.best.message}; residual s = "
-            f"{outcome.fitted.sigma:.3g}.\n"
+            f"{outcome.fitted.sigma:.3g} with {outcome.fitted.dof} residual degrees of freedom"
+            f"{few}.\n"
         ),
         "## Parameters\n",
         _identifiability_table(outcome.fitted, start, p.reference) + "\n",

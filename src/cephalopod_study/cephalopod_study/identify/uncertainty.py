@@ -33,7 +33,8 @@ class Identifiability:
     flat: list[list[tuple[str, float]]]  # per flat direction: (name, component) of its main parameters
     identified: list[bool]
     flags: list[str]  # why not identified / trade-offs ("" when none)
-    sigma: float  # s, residual standard deviation
+    sigma: float  # s, residual standard deviation (eq. I6)
+    dof: int  # m - n, residual degrees of freedom (s means little when they are few)
 
     @property
     def relative_sd(self) -> np.ndarray:
@@ -84,5 +85,5 @@ def analyse(
         identified.append(not in_flat[j] and bool(rel[j] <= max_relative_sd))
         flags.append("; ".join(notes))
     return Identifiability(
-        names, np.asarray(values, float), sd, correlation, s, flat, identified, flags, sigma
+        names, np.asarray(values, float), sd, correlation, s, flat, identified, flags, sigma, m - n
     )
