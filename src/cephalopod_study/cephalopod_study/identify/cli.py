@@ -86,6 +86,10 @@ def main(argv: list[str] | None = None) -> int:
     except CheckpointMismatch as exc:
         print(f"identify: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"identify: interrupted; the evaluations so far are in {checkpoint}: the same command resumes",
+              file=sys.stderr)
+        return 130
     wall = time.perf_counter() - start
     stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     provenance = (
