@@ -8,6 +8,7 @@ calibration and must find the moved values.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 
@@ -17,6 +18,7 @@ from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 from cephalopod_study.identify.cli import main
 from cephalopod_study.identify.configs import set_values
+from cephalopod_study.identify.objective import RecordingFit, Task, evaluate
 from cephalopod_study.identify.problem import ProblemError, load_problem
 from cephalopod_study.identify.synthetic import make_recordings, write_setup
 from cephalopod_study.overrides import parameter_names
@@ -186,3 +188,22 @@ def test_set_values_keeps_comments_and_adds_missing_keys():
         "crank": {"max_stroke": 0.02},
     }
     assert "# head" in new and "# kept" in new and "young_modulus: 1.5e-05  # new" in new
+
+
+@pytest.mark.parametrize("align", ["start", "xcorr"])
+def test_both_alignments_find_the_true_parameters_closer_than_the_shipped_ones(synthetic, align):
+    _, setup, truth = synthetic
+    problem = load_problem(setup)
+    settings = dataclasses.replace(problem.settings, align=align)
+    recording = problem.recordings[0]
+
+    def fit(values: dict[str, float]) -> RecordingFit:
+        return evaluate(
+            Task(problem.shell, problem.drive, tuple(values.items()), recording, settings, problem.weights)
+        )
+
+    true, shipped = fit(truth), fit({})
+    assert not true.failure and not shipped.failure
+    assert true.error < 0.01 and shipped.error > 0.1
+    assert true.rms < 0.5 * shipped.rms
+    assert true.residuals.size == shipped.residuals.size

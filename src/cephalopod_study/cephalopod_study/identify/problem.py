@@ -150,8 +150,10 @@ class FitParameter:
 
     @property
     def scale(self) -> float:
-        """The unit of the scaled parameter p = value / scale: the start value (the bounds' span for 0)."""
-        return abs(self.start) if self.start != 0.0 else self.high - self.low
+        """The unit of the scaled parameter p = value / scale: |start|, else the bounds' span, else 1."""
+        if self.start != 0.0:
+            return abs(self.start)
+        return self.high - self.low if np.isfinite(self.high - self.low) else 1.0
 
 
 @dataclass

@@ -77,9 +77,13 @@ class Evaluator:
         self.cache: dict[str, Evaluation] = {}
         self.evaluated = 0
         fingerprint = problem.fingerprint()
-        if checkpoint.exists():
-            lines = checkpoint.read_text(encoding="utf-8").splitlines()
-            head = json.loads(lines[0]) if lines else {}
+        text = checkpoint.read_text(encoding="utf-8") if checkpoint.exists() else ""
+        lines = text.splitlines()
+        if lines:
+            try:
+                head = json.loads(lines[0])
+            except json.JSONDecodeError:
+                head = {}
             if head.get("fingerprint") != fingerprint:
                 raise CheckpointMismatch(
                     f"{checkpoint} holds the evaluations of another problem "
@@ -94,6 +98,9 @@ class Evaluator:
                 self.cache[item["key"]] = Evaluation(
                     np.array(item["p"]), np.array(item["residuals"]), item["fits"]
                 )
+            if not text.endswith("\n"):  # a line cut by the interruption: the next one starts afresh
+                with checkpoint.open("a", encoding="utf-8") as handle:
+                    handle.write("\n")
         else:
             checkpoint.write_text(json.dumps({"fingerprint": fingerprint}) + "\n", encoding="utf-8")
         self.resumed = len(self.cache)
