@@ -24,6 +24,7 @@ setup(
     entry_points={
         "console_scripts": [
             "study = cephalopod_study.study:main",
+            "identify = cephalopod_study.identify.cli:main",
         ],
     },
 )
