@@ -3,7 +3,7 @@
 For 63, 125 and 250 nodes, with the calibrated defaults (config/prototype.yaml)
 under the nominal half-sine tension at 1.12 pps, stepped like the simulation
 node does (tension set and advance(1 ms) per coupling step):
-- real-time factor (simulated s per wall s) of ShellModel (numba RHS, ROS2
+- real-time factor (simulated s per wall s) of ShellModel (numba RHS, ROS34PW2
   Rosenbrock-W, banded Jacobian), advance only and advance + outputs();
 - the same for a straightforward reference, run for a short interval: the
   same equations in plain Python/numpy (the numba kernel's ``.py_func``)
@@ -33,6 +33,7 @@ from numba import njit  # noqa: E402
 
 from .shell import ShellModel, ShellParams  # noqa: E402
 from .shell import kernels as k  # noqa: E402
+from .shell import slots  # noqa: E402
 from .shell import integrator as integ  # noqa: E402
 from .shell.drive import half_sine_pulse  # noqa: E402
 
@@ -61,8 +62,8 @@ def _dense_jacobian(model: ShellModel) -> np.ndarray:
     n3 = q.size
     Kq, Kv = np.zeros((n3, 11)), np.zeros((n3, 11))
     scratch = [np.zeros(n3) for _ in range(3)]
-    integ.jacobian(q, v, model._P, *model._geo, np.zeros(k.N_G), Kq, Kv, scratch[0], scratch[1],
-                   np.zeros(k.N_D), scratch[2])
+    integ.jacobian(q, v, model._P, *model._geo, np.zeros(len(slots.G)), Kq, Kv, scratch[0], scratch[1],
+                   np.zeros(len(slots.D)), scratch[2])
     A = np.zeros((2 * n3, 2 * n3))
     A[:n3, n3:] = np.eye(n3)
     p = integ.HALF_BAND
@@ -95,14 +96,14 @@ def reference_rtf(params: ShellParams, n: int, n_steps: int) -> tuple[float, flo
     q, v = model.state
     P = model._P.copy()
     geo = model._geo
-    G, D = np.zeros(k.N_G), np.zeros(k.N_D)
+    G, D = np.zeros(len(slots.G)), np.zeros(len(slots.D))
     a1, a2 = np.zeros_like(q), np.zeros_like(q)
     f = k.rhs.py_func
     amp, rate = params.nominal_drive.tension_amplitude, params.nominal_drive.pulse_rate
     t = 0.0
     start = time.perf_counter()
     for _ in range(n_steps):
-        P[k.P_TENSION] = half_sine_pulse(t, amp, rate)
+        P[slots.P.TENSION] = half_sine_pulse(t, amp, rate)
         f(q, v, P, *geo, G, False, a1, D)
         q1, v1 = q + h * v, v + h * a1
         f(q1, v1, P, *geo, G, False, a2, D)
@@ -126,12 +127,12 @@ def _rhs_loop(calls, q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G,
 @njit(cache=True)
 def _heun_loop(n_steps, h, amp, rate, q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX):
     """The explicit reference with the compiled right-hand side (same scheme as ``reference_rtf``)."""
-    G, D = np.zeros(k.N_G), np.zeros(k.N_D)
+    G, D = np.zeros(len(slots.G)), np.zeros(len(slots.D))
     a1, a2 = np.zeros_like(q), np.zeros_like(q)
     t = 0.0
     for _ in range(n_steps):
         phase = (t * rate) % 1.0
-        P[k.P_TENSION] = amp * np.sin(2.0 * np.pi * phase) if phase < 0.5 else 0.0
+        P[slots.P.TENSION] = amp * np.sin(2.0 * np.pi * phase) if phase < 0.5 else 0.0
         k.rhs(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, False, a1, D)
         q1, v1 = q + h * v, v + h * a1
         k.rhs(q1, v1, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, False, a2, D)
@@ -157,7 +158,7 @@ def rhs_cost(params: ShellParams, n: int, calls: int, python: bool) -> float:
     model = ShellModel(params, n)
     q, v = model.state
     v = v + 1e-3
-    G, D, a = np.zeros(k.N_G), np.zeros(k.N_D), np.zeros_like(q)
+    G, D, a = np.zeros(len(slots.G)), np.zeros(len(slots.D)), np.zeros_like(q)
     if not python:
         _rhs_loop(1, q, v, model._P, *model._geo, G, a, D)
         start = time.perf_counter()

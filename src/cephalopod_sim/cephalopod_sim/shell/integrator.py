@@ -31,7 +31,11 @@ Why this method:
   with Kq = da/dq, Kv = da/dv of half bandwidth 5 (nodes i-1..i+1 couple),
   formed by finite differences with column colouring (18 evaluations) and
   factorised without pivoting (M (I - g h Kv - g^2 h^2 Kq) = M + g h C + g^2 h^2 K
-  is symmetric positive definite about stable states).
+  is symmetric positive definite about stable states); the factor keeps the
+  reciprocal pivots, so each stage solve is multiplications only.
+
+The state, tolerance and diagnostics vectors are indexed by the named slots of
+slots.py (ST, TOL, D).
 """
 from __future__ import annotations
 
@@ -40,7 +44,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .kernels import D_DISS, D_PAXIAL, D_PCABLE, G_V, N_D, N_G, rhs, global_quantities
+from .kernels import global_quantities, rhs
+from .slots import ST, TOL, D, G
 
 # ROS34PW2 (Rang & Angermann 2005), Hairer's convention
 GAMMA = 4.3586652150845900e-01
@@ -64,7 +69,8 @@ CT = np.tril(np.diag(np.full(4, 1.0 / GAMMA)) - _GINV, -1)
 MT = B_COEF @ _GINV
 ET = E_COEF @ _GINV
 N_WORK = 16
-SCALAR_SLOTS = (2, 8, 9, 10)   # state slots of the position, dissipated energy, cable and axial work
+# state slots integrated with the method's A = 0 scheme, from the global speed and the stage powers
+SCALAR_SLOTS = (ST.position, ST.dissipated_energy, ST.cable_work, ST.axial_load_work)
 HALF_BAND = 5
 
 # status codes returned by ``integrate``
@@ -72,15 +78,15 @@ OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME = 0, 1, 2, 3, 4, 5
 
 
 @njit(cache=True)
-def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, Kq, Kv, a0, a1, D, qp):
+def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, Kq, Kv, a0, a1, Dv, qp):
     """Banded Kq = da/dq, Kv = da/dv (global couplings frozen), by coloured finite differences.
 
     Kq[i, p + j - i] holds d a_i / d y_j for |i - j| <= p = HALF_BAND.
     """
     n3 = q.shape[0]
     p = HALF_BAND
-    global_quantities(q, v, G)
-    rhs(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, True, a0, D)
+    global_quantities(q, v, Gv)
+    rhs(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, True, a0, Dv)
     for which in range(2):
         base = q if which == 0 else v
         K = Kq if which == 0 else Kv
@@ -92,9 +98,9 @@ def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, Kq, Kv,
                 col = 3 * j + dof
                 qp[col] += 1e-7 * max(abs(base[col]), 1e-2)
             if which == 0:
-                rhs(qp, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, True, a1, D)
+                rhs(qp, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, True, a1, Dv)
             else:
-                rhs(q, qp, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, True, a1, D)
+                rhs(q, qp, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, True, a1, Dv)
             for j in range(node0, n3 // 3, 3):
                 col = 3 * j + dof
                 inv = 1.0 / (qp[col] - base[col])
@@ -105,8 +111,8 @@ def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, Kq, Kv,
 
 
 @njit(cache=True)
-def factor(Kq, Kv, gh, S):
-    """S = I - gh Kv - gh^2 Kq in band storage, LU-factorised in place (no pivoting)."""
+def factor(Kq, Kv, gh, S, dinv):
+    """S = I - gh Kv - gh^2 Kq in band storage, LU-factorised in place (no pivoting); dinv = 1 / pivots."""
     n3 = Kq.shape[0]
     p = HALF_BAND
     for i in range(n3):
@@ -117,6 +123,7 @@ def factor(Kq, Kv, gh, S):
         piv = S[k, p]
         if piv == 0.0 or not math.isfinite(piv):
             return False
+        dinv[k] = 1.0 / piv
         for i in range(k + 1, min(n3, k + p + 1)):
             f = S[i, p + k - i] / piv
             S[i, p + k - i] = f
@@ -126,58 +133,64 @@ def factor(Kq, Kv, gh, S):
 
 
 @njit(cache=True)
-def _stage(Kq, S, gh, rq, rv, kq, kv, tmp):
+def _stage(Kq, S, dinv, gh, rq, rv, kq, kv):
     """k = (I - gh A)^-1 (rq, rv) for A = [[0, I], [Kq, Kv]]: kv = S^-1 (rv + gh Kq rq), kq = rq + gh kv.
 
-    The product with Kq, the forward and the backward substitution are fused in two passes.
+    The product with Kq, the forward and the backward substitution are fused in two passes; the
+    interior rows run fixed-length loops (unrolled by the compiler), the first and last p rows
+    the clipped ones.
     """
     n3 = rq.shape[0]
     p = HALF_BAND
     for i in range(n3):
         acc = 0.0
-        for j in range(max(0, i - p), min(n3, i + p + 1)):
-            acc += Kq[i, p + j - i] * rq[j]
-        acc = rv[i] + gh * acc
-        for j in range(max(0, i - p), i):
-            acc -= S[i, p + j - i] * kv[j]
+        if p <= i < n3 - p:
+            for d in range(2 * p + 1):
+                acc += Kq[i, d] * rq[i - p + d]
+            acc = rv[i] + gh * acc
+            for d in range(p):
+                acc -= S[i, d] * kv[i - p + d]
+        else:
+            for j in range(max(0, i - p), min(n3, i + p + 1)):
+                acc += Kq[i, p + j - i] * rq[j]
+            acc = rv[i] + gh * acc
+            for j in range(max(0, i - p), i):
+                acc -= S[i, p + j - i] * kv[j]
         kv[i] = acc
     for i in range(n3 - 1, -1, -1):
         acc = kv[i]
-        for j in range(i + 1, min(n3, i + p + 1)):
-            acc -= S[i, p + j - i] * kv[j]
-        kv[i] = acc / S[i, p]
+        for d in range(1, min(p, n3 - 1 - i) + 1):
+            acc -= S[i, p + d] * kv[i + d]
+        kv[i] = acc * dinv[i]
         kq[i] = rq[i] + gh * kv[i]
 
 
 @njit(cache=True)
 def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX,
               Kq, Kv, S, tol, work):
-    """Advance (q, v) in place from state[0] to t_end with ROS34PW2 and adaptive steps.
+    """Advance (q, v) in place from state[ST.t] to t_end with ROS34PW2 and adaptive steps.
 
-    state = [t, h, position, steps_since_jacobian, need_jacobian, accepted, rejected, jacobians,
-             dissipated energy, cable work, axial-load work, h of the factorised S]
-            (the position and the energy integrals are the method with A = 0: its explicit
-            third-order Runge-Kutta scheme, on the stage values)
-    tol = [rtol, atol_pos, atol_angle, atol_vel, atol_rate, max_step, min_step, jac_every,
-           max_speed, min_radius]
-    work: (N_WORK, 3N) scratch.
+    state: slots.ST (the position and the energy integrals are the method with A = 0: its
+           explicit third-order Runge-Kutta scheme, on the stage values);
+    tol: slots.TOL;
+    work: (N_WORK, 3N) scratch; its last row keeps the reciprocal pivots of S between calls.
     (q, v) are only overwritten by an accepted state that passed the divergence
-    guards: on a non-OK status they hold the last good state, at time state[0].
+    guards: on a non-OK status they hold the last good state, at time state[ST.t].
     Returns a status code (OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME).
     """
     n3 = q.shape[0]
-    rtol = tol[0]
-    G = np.zeros(N_G)
-    D = np.zeros(N_D)
+    rtol = tol[TOL.rtol]
+    Gv = np.zeros(len(G))
+    Dv = np.zeros(len(D))
     kq = work[0:4]
     kv = work[4:8]
     ys_q, ys_v = work[8], work[9]
     gq, gv = work[10], work[11]
     rq, rv = work[12], work[13]
     acc = work[14]
-    tmp = work[15]
-    t = state[0]
-    h = state[1]
+    dinv = work[15]
+    t = state[ST.t]
+    h = state[ST.h]
     while t < t_end:
         last = False
         if t + h >= t_end - 1e-12 * max(1.0, abs(t_end)):
@@ -185,20 +198,20 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
             last = True
         elif t + 1.5 * h > t_end:
             h = 0.5 * (t_end - t)
-        if state[4] > 0.5:
-            jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, Kq, Kv,
-                     acc, tmp, D, ys_q)
-            state[3] = 0.0
-            state[4] = 0.0
-            state[7] += 1.0
-            state[11] = -1.0
+        if state[ST.need_jacobian] > 0.5:
+            jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, Kq, Kv,
+                     acc, rq, Dv, ys_q)
+            state[ST.since_jacobian] = 0.0
+            state[ST.need_jacobian] = 0.0
+            state[ST.jacobians] += 1.0
+            state[ST.h_factored] = -1.0
         # W = I - GAMMA h_f A is reused while h_f / h stays within [0.8, 1.25]: that is the
         # W-method with the matrix (h_f / h) A, of the same order (module docstring)
-        if not (0.8 * h <= state[11] <= 1.25 * h):
-            if not factor(Kq, Kv, GAMMA * h, S):
+        if not (0.8 * h <= state[ST.h_factored] <= 1.25 * h):
+            if not factor(Kq, Kv, GAMMA * h, S, dinv):
                 return NAN
-            state[11] = h
-        ghf = GAMMA * state[11]
+            state[ST.h_factored] = h
+        ghf = GAMMA * state[ST.h_factored]
         scal = np.zeros((4, 4))          # stage increments of position, dissipation, cable, axial work
         for i in range(4):
             for k in range(n3):
@@ -215,12 +228,12 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
                 ys_v[k] = sv
                 gq[k] = cq
                 gv[k] = cv
-            rhs(ys_q, ys_v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, False, acc, D)
+            rhs(ys_q, ys_v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, False, acc, Dv)
             for k in range(n3):
                 rq[k] = GAMMA * (h * ys_v[k] + gq[k])
                 rv[k] = GAMMA * (h * acc[k] + gv[k])
-            _stage(Kq, S, ghf, rq, rv, kq[i], kv[i], tmp)
-            src = (G[G_V], D[D_DISS], D[D_PCABLE], D[D_PAXIAL])
+            _stage(Kq, S, dinv, ghf, rq, rv, kq[i], kv[i])
+            src = (Gv[G.V], Dv[D.dissipation], Dv[D.cable_power], Dv[D.axial_power])
             for m in range(4):
                 u = GAMMA * h * src[m]
                 for j in range(i):
@@ -241,8 +254,8 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
             if not (math.isfinite(qn) and math.isfinite(vn)):
                 finite = False
             dof = k % 3
-            aq = tol[2] if dof == 2 else tol[1]
-            av = tol[4] if dof == 2 else tol[3]
+            aq = tol[TOL.atol_angle] if dof == 2 else tol[TOL.atol_position]
+            av = tol[TOL.atol_rate] if dof == 2 else tol[TOL.atol_velocity]
             sq = aq + rtol * max(abs(q[k]), abs(qn))
             sv = av + rtol * max(abs(v[k]), abs(vn))
             err = max(err, abs(dq) / sq, abs(dv) / sv)
@@ -253,7 +266,7 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
         if err <= 1.0:
             status = _check(ys_q, ys_v, tol)
             if status != OK:
-                state[1] = h
+                state[ST.h] = h
                 return status
             t = t_end if last else t + h
             for m in range(4):
@@ -264,27 +277,27 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
             for k in range(n3):
                 q[k] = ys_q[k]
                 v[k] = ys_v[k]
-            state[0] = t
-            state[5] += 1.0
-            state[3] += 1.0
-            if state[3] >= tol[7]:
-                state[4] = 1.0
+            state[ST.t] = t
+            state[ST.accepted] += 1.0
+            state[ST.since_jacobian] += 1.0
+            if state[ST.since_jacobian] >= tol[TOL.jacobian_every]:
+                state[ST.need_jacobian] = 1.0
             fac = min(0.9 * max(err, 1e-10) ** (-1.0 / 3.0), 2.0)
             hn = h * fac
             if last:   # a step cut to land on t_end: do not let it shrink the next one
-                hn = max(hn, state[1] * min(fac, 1.0))
-            h = min(hn, tol[5])
+                hn = max(hn, state[ST.h] * min(fac, 1.0))
+            h = min(hn, tol[TOL.max_step])
         else:
-            state[6] += 1.0
-            if state[3] > 0.0:
-                state[4] = 1.0            # stale Jacobian: refresh before shrinking much
+            state[ST.rejected] += 1.0
+            if state[ST.since_jacobian] > 0.0:
+                state[ST.need_jacobian] = 1.0            # stale Jacobian: refresh before shrinking much
                 h *= 0.5
             else:
                 h *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
-            if h < tol[6]:
-                state[1] = h
+            if h < tol[TOL.min_step]:
+                state[ST.h] = h
                 return UNDERFLOW
-        state[1] = h
+        state[ST.h] = h
     return OK
 
 
@@ -296,9 +309,9 @@ def _check(q, v, tol):
         if not (math.isfinite(q[k]) and math.isfinite(v[k])):
             return NAN
     for i in range(n):
-        if q[3 * i] < tol[9]:
+        if q[3 * i] < tol[TOL.min_radius]:
             return AXIS
-        if v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] > tol[8] * tol[8]:
+        if v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] > tol[TOL.max_speed] * tol[TOL.max_speed]:
             return SPEED
     U = 0.0
     for e in range(n - 1):

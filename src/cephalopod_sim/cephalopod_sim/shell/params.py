@@ -57,6 +57,7 @@ class FluidParams:
     nozzle_loss_coefficient: float = 0.8  # C_f
     nozzle_area: float = math.pi * 0.008 ** 2  # m^2, A_n
     refill_thrust_share: float = 0.88     # share of -rho_w C_f U_dot|U_dot|/A_n kept while U_dot > 0
+    nozzle_laminar_resistance: float = 0.0  # Pa s/m^3, R_lam of a laminar nozzle loss (worked example)
 
 
 @dataclass
@@ -191,6 +192,7 @@ class ShellParams:
         _range("fluid.nozzle_loss_coefficient", f.nozzle_loss_coefficient, 0.0, 10.0)
         _range("fluid.nozzle_area", f.nozzle_area, 1e-8, 1.0)
         _range("fluid.refill_thrust_share", f.refill_thrust_share, 0.0, 1.0)
+        _range("fluid.nozzle_laminar_resistance", f.nozzle_laminar_resistance, 0.0, 1e12)
         _choice("actuation.mode", a.mode, ACTUATION_MODES)
         _range("actuation.cable_stiffness", a.cable_stiffness, 0.0, 1e8)
         for name in ("fa_minus", "fb_minus", "l_minus", "fa_plus", "fb_plus", "l_plus"):

@@ -6,12 +6,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .drive import half_sine_pulse, in_contraction
-from .model import ShellModel, ShellOutputs
+from .model import ShellModel
+from .outputs import SCALAR_NAMES, ShellOutputs
 from .params import ShellParams
 
-TRACE_FIELDS = ("t", "volume", "volume_rate", "velocity", "position", "thrust", "drag", "added_mass_force",
-                "thrust_power", "elastic_power", "cable_tension", "attachment_displacement",
-                "attachment_velocity", "elastic_energy", "kinetic_energy", "dissipation")
+TRACE_FIELDS = SCALAR_NAMES   # every scalar output (outputs.py)
 
 
 @dataclass

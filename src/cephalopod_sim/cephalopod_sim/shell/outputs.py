@@ -1,0 +1,63 @@
+"""The shell's scalar outputs, each declared once (docs/MODEL.md, "Adding a load term").
+
+``SCALAR_OUTPUTS`` is the one table: from it come the diagnostics layout ``D`` the compiled kernels
+fill (kernels.py), the fields of ``ShellOutputs``, the recorded traces (run.py) and the generic
+``diagnostics`` of cephalopod_msgs/MantleState (ros_messages.py), which the study tables and the
+bag export read by name. A new output is one row here plus the line of compiled code that writes
+``D[D.<name>]``.
+"""
+from __future__ import annotations
+
+from dataclasses import field, make_dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+
+class Output(NamedTuple):
+    """One scalar output: its name, SI unit and meaning."""
+
+    name: str
+    unit: str
+    doc: str
+
+
+SCALAR_OUTPUTS: tuple[Output, ...] = (
+    Output("t", "s", "model time"),
+    Output("volume", "m^3", "inner volume U"),
+    Output("volume_rate", "m^3/s", "U_dot"),
+    Output("velocity", "m/s", "swimming velocity V (area-weighted z_dot)"),
+    Output("position", "m", "integral of V"),
+    Output("thrust", "N", "eq. 18 (with the refill share)"),
+    Output("drag", "N", "eq. 16"),
+    Output("added_mass_force", "N", "-B rho U_m V_dot (eq. 17, summed)"),
+    Output("thrust_power", "W", "W_t = thrust * V (sec. 7)"),
+    Output("elastic_power", "W", "W_e = d/dt of the elastic energy (sec. 7)"),
+    Output("cable_tension", "N", "total bundle tension acting"),
+    Output("attachment_displacement", "m", "mean over the band of r0 - r (inward positive)"),
+    Output("attachment_velocity", "m/s", "its rate"),
+    Output("elastic_energy", "J", "stored elastic energy"),
+    Output("kinetic_energy", "J", "kinetic energy (with the added mass)"),
+    Output("dissipation", "W", "viscous power (>= 0)"),
+    Output("dissipated_energy", "J", "integral of the viscous power since reset"),
+    Output("cable_work", "J", "work of the cable load since reset"),
+    Output("axial_load_work", "J", "work of thrust, drag and the external axial force since reset"),
+    Output("nozzle_laminar_force", "N", "laminar nozzle loss -A_n R_lam U_dot (worked example, MODEL.md)"),
+)
+SCALAR_NAMES: tuple[str, ...] = tuple(o.name for o in SCALAR_OUTPUTS)
+
+
+def _outputs_class() -> type:
+    doc = ("Per-step outputs (SI). Signs: +z forward (apex first); forces along +z.\n\n"
+           + "\n".join(f"{o.name} ({o.unit}): {o.doc}" for o in SCALAR_OUTPUTS)
+           + "\nr (m), z (m): node radii and altitudes")
+    fields = [(name, float) for name in SCALAR_NAMES]
+    fields += [("r", np.ndarray, field(default_factory=lambda: np.zeros(0))),
+               ("z", np.ndarray, field(default_factory=lambda: np.zeros(0)))]
+    cls = make_dataclass("ShellOutputs", fields)
+    cls.__module__ = __name__
+    cls.__doc__ = doc
+    return cls
+
+
+ShellOutputs = _outputs_class()

@@ -1,0 +1,239 @@
+"""The load terms of the discretised shell, one compiled kernel per term, each beside its equation.
+
+``kernels.rhs`` composes them; each can also be called on its own (tests). Conventions: q, v
+are the interleaved (r, z, theta) nodal positions and rates, P the parameter vector (layout
+``kernels.P``), G the global quantities (``kernels.G``), D the diagnostics (``kernels.D``),
+``a`` the nodal generalised forces, accumulated in place (divided by the lumped masses last,
+in ``apply_masses``). Discretisation: kernels.py.
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .slots import D, G, P
+
+
+@njit(cache=True)
+def internal_resultants(q, v, Pv, r0e, lam0, bet0, mu0, sin0, dX, a, Dv, diagnostics):
+    """Elastic and viscous resultants of eq. 11 from the strains of eq. 2 and their rates (eq. 5).
+
+    Per element (midpoint strains, staggered grid): lambda = cos(theta) r' + sin(theta) z',
+    beta = cos(theta) z' - sin(theta) r', mu = theta'; e11 = (lambda^2 + beta^2 - lambda0^2 - beta0^2)/2,
+    e22 = r/r0 - 1 (Biot) or (r^2/r0^2 - 1)/2 (Green, the paper's), d11 = mu0 lambda0 - mu lambda,
+    d22 = (r0 sin theta0 - r sin theta)/r0^2. N11 = 2C(e11 + nu e22) + 2Cv(e11_dot + nu e22_dot),
+    N22, M11 = 2CJ(d11 + nu d22) + ..., M22 likewise, H = 2hG (beta - beta0) + 2h upsilon beta_dot.
+    The nodal loads are the exact gradient of the discrete St Venant-Kirchhoff energy (and of the
+    Kelvin-Voigt dissipation function): N_X = dpsi/dlambda, H = dpsi/dbeta, M_X = dpsi/dmu,
+    N_phi/r0 = dpsi/dr, cos(theta) M_phi/r0 = dpsi/dtheta. With ``diagnostics`` it writes the
+    elastic energy, the elastic power W_e and the viscous dissipation to Dv.
+    """
+    n = q.shape[0] // 3
+    C, Cv, nu, J = Pv[P.C], Pv[P.CV], Pv[P.NU], Pv[P.J]
+    g2h, v2h = Pv[P.G2H], Pv[P.V2H]
+    biot = Pv[P.HOOP] > 0.5
+    energy = 0.0
+    power = 0.0
+    diss = 0.0
+    idX = 1.0 / dX
+    for e in range(n - 1):
+        ia, ib = 3 * e, 3 * e + 3
+        rp = (q[ib] - q[ia]) * idX
+        zp = (q[ib + 1] - q[ia + 1]) * idX
+        th = 0.5 * (q[ia + 2] + q[ib + 2])
+        c = math.cos(th)
+        s = math.sin(th)
+        lam = c * rp + s * zp                     # eq. 2
+        bet = c * zp - s * rp
+        mu = (q[ib + 2] - q[ia + 2]) * idX
+        re = 0.5 * (q[ia] + q[ib])
+        rpd = (v[ib] - v[ia]) * idX
+        zpd = (v[ib + 1] - v[ia + 1]) * idX
+        thd = 0.5 * (v[ia + 2] + v[ib + 2])
+        mud = (v[ib + 2] - v[ia + 2]) * idX
+        red = 0.5 * (v[ia] + v[ib])
+        lamd = c * rpd + s * zpd + thd * bet      # eq. 5 (exact, from positions)
+        betd = c * zpd - s * rpd - thd * lam
+        R0 = r0e[e]
+        iR0 = 1.0 / R0
+        iR02 = iR0 * iR0
+        # strains (sec. 3.3), reference values from the discretised profile
+        e11 = 0.5 * (lam * lam + bet * bet - lam0[e] * lam0[e] - bet0[e] * bet0[e])
+        e11d = lam * lamd + bet * betd
+        if biot:
+            e22 = re * iR0 - 1.0
+            de22 = iR0
+        else:
+            e22 = 0.5 * (re * re * iR02 - 1.0)
+            de22 = re * iR02
+        e22d = de22 * red
+        d11 = mu0[e] * lam0[e] - mu * lam
+        d11d = -(mud * lam + mu * lamd)
+        d22 = (R0 * sin0[e] - re * s) * iR02
+        d22d = -(red * s + re * c * thd) * iR02
+        sh = bet - bet0[e]
+        # resultants of eq. 11: elastic + Kelvin-Voigt
+        n11e = 2.0 * C * (e11 + nu * e22)
+        n22e = 2.0 * C * (e22 + nu * e11)
+        m11e = 2.0 * C * J * (d11 + nu * d22)
+        m22e = 2.0 * C * J * (d22 + nu * d11)
+        n11v = 2.0 * Cv * (e11d + nu * e22d)
+        n22v = 2.0 * Cv * (e22d + nu * e11d)
+        m11v = 2.0 * Cv * J * (d11d + nu * d22d)
+        m22v = 2.0 * Cv * J * (d22d + nu * d11d)
+        n11 = n11e + n11v
+        n22 = n22e + n22v
+        m11 = m11e + m11v
+        m22 = m22e + m22v
+        hs = g2h * sh + v2h * betd
+        p_lam = n11 * lam - m11 * mu              # N_X
+        p_bet = n11 * bet + hs                    # H
+        p_mu = -m11 * lam                         # M_X
+        p_re = n22 * de22 - m22 * s * iR02       # N_phi / r0
+        p_th = -m22 * re * c * iR02 + p_lam * bet - p_bet * lam
+        w = 2.0 * math.pi * R0 * dX               # reference area of the element
+        fr = w * (p_lam * c - p_bet * s) * idX    # d(energy)/d(r_b) from lambda, beta
+        fz = w * (p_lam * s + p_bet * c) * idX
+        a[ia] += fr - 0.5 * w * p_re
+        a[ib] += -fr - 0.5 * w * p_re
+        a[ia + 1] += fz
+        a[ib + 1] -= fz
+        a[ia + 2] += w * p_mu * idX - 0.5 * w * p_th
+        a[ib + 2] += -w * p_mu * idX - 0.5 * w * p_th
+        if diagnostics:
+            psi = C * (e11 * e11 + 2.0 * nu * e11 * e22 + e22 * e22
+                       + J * (d11 * d11 + 2.0 * nu * d11 * d22 + d22 * d22)) + 0.5 * g2h * sh * sh
+            energy += w * psi
+            power += w * (n11e * e11d + n22e * e22d + m11e * d11d + m22e * d22d + g2h * sh * betd)
+            diss += w * (n11v * e11d + n22v * e22d + m11v * d11d + m22v * d22d + v2h * betd * betd)
+    if diagnostics:
+        Dv[D.elastic_energy] = energy
+        Dv[D.elastic_power] = power
+        Dv[D.dissipation] = diss
+
+
+@njit(cache=True)
+def cable_load(q, v, Pv, r0, band, a, Dv):
+    """Cable actuation over the band (eq. 19): radial, inward, F_i = F band_i (weights summing to 1).
+
+    In stroke mode the bundle is a unilateral spring, F_i = k band_i max(stroke - (r0_i - r_i), 0).
+    Writes the tension acting, the band's mean displacement r0 - r and its rate, and the cable's power.
+    """
+    n = q.shape[0] // 3
+    tension = 0.0
+    att = 0.0
+    attv = 0.0
+    pcable = 0.0
+    stroke_mode = Pv[P.MODE] > 0.5
+    for i in range(n):
+        if band[i] > 0.0:
+            di = r0[i] - q[3 * i]
+            att += band[i] * di
+            attv -= band[i] * v[3 * i]
+            if stroke_mode:
+                slack = Pv[P.STROKE] - di
+                fi = Pv[P.KCAB] * band[i] * slack if slack > 0.0 else 0.0
+            else:
+                fi = Pv[P.TENSION] * band[i]
+            tension += fi
+            pcable -= fi * v[3 * i]
+            a[3 * i] -= fi
+    Dv[D.cable_tension] = tension
+    Dv[D.attachment_displacement] = att
+    Dv[D.attachment_velocity] = attv
+    Dv[D.cable_power] = pcable
+
+
+@njit(cache=True)
+def jet_thrust(Gv, Pv):
+    """Thrust and refill, eq. 18: -rho_w C_f U_dot |U_dot| / A_n (N, +z forward).
+
+    While U_dot > 0 (refill) only the share P.REFILL of it acts (model notes: the refill enters
+    through side valves; 1 is the paper's form).
+    """
+    Ud = Gv[G.UDOT]
+    thrust = -Pv[P.RHOW] * Pv[P.CF] * Ud * abs(Ud) / Pv[P.AN]
+    if Ud > 0.0:
+        thrust *= Pv[P.REFILL]
+    return thrust
+
+
+@njit(cache=True)
+def drag_force(Gv, Pv):
+    """Drag, eq. 16: -rho_w C_d A_ref V |V| / 2 with A_ref = pi max(r)^2 (N)."""
+    V = Gv[G.V]
+    return -0.5 * Pv[P.RHOW] * Pv[P.CD] * Gv[G.AREF] * V * abs(V)
+
+
+@njit(cache=True)
+def nozzle_laminar_force(Gv, Pv):
+    """Worked example (docs/MODEL.md, "Adding a load term"): a laminar nozzle loss, -A_n R_lam U_dot (N).
+
+    A Hagen-Poiseuille pressure loss dp = R_lam Q across the nozzle (Q = -U_dot the jet flow rate)
+    acting on the nozzle area A_n. Not in the paper; R_lam = 0 (fluid.nozzle_laminar_resistance)
+    switches it off.
+    """
+    return -Pv[P.AN] * Pv[P.RLAM] * Gv[G.UDOT]
+
+
+@njit(cache=True)
+def spread_axial_load(q, v, F, Gv, a):
+    """An axial force F (N) spread on the mantle by area, eq. 15 rubbed uniformly on A_m; its power (W)."""
+    n = q.shape[0] // 3
+    scale = F / Gv[G.AM]
+    power = 0.0
+    for e in range(n - 1):
+        ae = math.pi * (q[3 * e] + q[3 * e + 3]) * (q[3 * e + 1] - q[3 * e + 4])
+        a[3 * e + 1] += 0.5 * ae * scale
+        a[3 * e + 4] += 0.5 * ae * scale
+        power += 0.5 * ae * scale * (v[3 * e + 1] + v[3 * e + 4])
+    return power
+
+
+@njit(cache=True)
+def boundary_loads(q, Pv, r0, a):
+    """Boundary resultants of eq. 21 (per unit rim length): the natural boundary conditions of the weak form.
+
+    At X = 0 (sign -1) and X = L (sign +1): N_X = fa, H = fb along the director frame, -M_X = l.
+    """
+    n = q.shape[0] // 3
+    for end in range(2):
+        i = 0 if end == 0 else n - 1
+        sign = -1.0 if end == 0 else 1.0
+        fa = Pv[P.FAM] if end == 0 else Pv[P.FAP]
+        fb = Pv[P.FBM] if end == 0 else Pv[P.FBP]
+        tq = Pv[P.LM] if end == 0 else Pv[P.LP]
+        th = q[3 * i + 2]
+        ring = 2.0 * math.pi * r0[i]
+        a[3 * i] += sign * ring * (fa * math.cos(th) - fb * math.sin(th))
+        a[3 * i + 1] += sign * ring * (fa * math.sin(th) + fb * math.cos(th))
+        a[3 * i + 2] -= sign * ring * tq
+
+
+@njit(cache=True)
+def apply_masses(v, minv, a, Dv):
+    """Loads to accelerations by the lumped masses; writes the kinetic energy.
+
+    The translational masses carry the added mass of eq. 17, (1 + B) m_i (model.py, _setup); the
+    rotational ones 2 rho h J per area (model notes).
+    """
+    kin = 0.0
+    for k in range(a.shape[0]):
+        kin += 0.5 * v[k] * v[k] / minv[k]
+        a[k] *= minv[k]
+    Dv[D.kinetic_energy] = kin
+
+
+@njit(cache=True)
+def added_mass_force(q, a, Gv, Pv):
+    """Added-mass force of eq. 17, -B rho U_m V_dot (N), with V_dot the area-weighted mean of z_ddot.
+
+    It acts through the (1 + B) translational masses (``apply_masses``); this is its reported value.
+    """
+    n = q.shape[0] // 3
+    vdot = 0.0
+    for e in range(n - 1):
+        ae = math.pi * (q[3 * e] + q[3 * e + 3]) * (q[3 * e + 1] - q[3 * e + 4])
+        vdot += 0.5 * ae * (a[3 * e + 1] + a[3 * e + 4])
+    return -Pv[P.B] * Pv[P.MSHELL] * (vdot / Gv[G.AM])
