@@ -31,8 +31,9 @@ Why this method:
   with Kq = da/dq, Kv = da/dv of half bandwidth 5 (nodes i-1..i+1 couple),
   formed by finite differences with column colouring (18 evaluations) and
   factorised without pivoting (M (I - g h Kv - g^2 h^2 Kq) = M + g h C + g^2 h^2 K
-  is symmetric positive definite about stable states); the factor keeps the
-  reciprocal pivots, so each stage solve is multiplications only.
+  is symmetric positive definite about stable states) as a block-tridiagonal
+  matrix of the nodes' 3x3 blocks, with the inverses of the diagonal blocks
+  kept: each stage solve is short independent 3x3 products, multiplications only.
 
 The state, tolerance and diagnostics vectors are indexed by the named slots of
 slots.py (ST, TOL, D).
@@ -68,7 +69,7 @@ AT = np.tril(np.column_stack([A_COEF, np.zeros(4)]) @ _GINV, -1)
 CT = np.tril(np.diag(np.full(4, 1.0 / GAMMA)) - _GINV, -1)
 MT = B_COEF @ _GINV
 ET = E_COEF @ _GINV
-N_WORK = 16
+N_WORK = 15
 # state slots integrated with the method's A = 0 scheme, from the global speed and the stage powers
 SCALAR_SLOTS = (ST.position, ST.dissipated_energy, ST.cable_work, ST.axial_load_work)
 HALF_BAND = 5
@@ -111,58 +112,113 @@ def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, Kq, Kv
 
 
 @njit(cache=True)
-def factor(Kq, Kv, gh, S, dinv):
-    """S = I - gh Kv - gh^2 Kq in band storage, LU-factorised in place (no pivoting); dinv = 1 / pivots."""
-    n3 = Kq.shape[0]
-    p = HALF_BAND
-    for i in range(n3):
-        for d in range(2 * p + 1):
-            S[i, d] = -gh * Kv[i, d] - gh * gh * Kq[i, d]
-        S[i, p] += 1.0
-    for k in range(n3):
-        piv = S[k, p]
-        if piv == 0.0 or not math.isfinite(piv):
-            return False
-        dinv[k] = 1.0 / piv
-        for i in range(k + 1, min(n3, k + p + 1)):
-            f = S[i, p + k - i] / piv
-            S[i, p + k - i] = f
-            for j in range(k + 1, min(n3, k + p + 1)):
-                S[i, p + j - i] -= f * S[k, p + j - k]
+def _entry(Kq, Kv, gh, i, o, r, c):
+    """Entry (r, c) of the 3x3 block (node i, node i + o) of W = I - gh Kv - gh^2 Kq (band storage)."""
+    row = 3 * i + r
+    d = HALF_BAND + 3 * o + c - r
+    w = -gh * Kv[row, d] - gh * gh * Kq[row, d]
+    if o == 0 and r == c:
+        w += 1.0
+    return w
+
+
+@njit(cache=True)
+def _inverse3(A, out):
+    """out (9, row-major) = A^-1 for a 3x3 A by cofactors; False if A is singular or not finite."""
+    c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]
+    c01 = A[1, 2] * A[2, 0] - A[1, 0] * A[2, 2]
+    c02 = A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]
+    det = A[0, 0] * c00 + A[0, 1] * c01 + A[0, 2] * c02
+    if det == 0.0 or not math.isfinite(det):
+        return False
+    inv = 1.0 / det
+    out[0] = c00 * inv
+    out[1] = (A[0, 2] * A[2, 1] - A[0, 1] * A[2, 2]) * inv
+    out[2] = (A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]) * inv
+    out[3] = c01 * inv
+    out[4] = (A[0, 0] * A[2, 2] - A[0, 2] * A[2, 0]) * inv
+    out[5] = (A[0, 2] * A[1, 0] - A[0, 0] * A[1, 2]) * inv
+    out[6] = c02 * inv
+    out[7] = (A[0, 1] * A[2, 0] - A[0, 0] * A[2, 1]) * inv
+    out[8] = (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]) * inv
     return True
 
 
 @njit(cache=True)
-def _stage(Kq, S, dinv, gh, rq, rv, kq, kv):
-    """k = (I - gh A)^-1 (rq, rv) for A = [[0, I], [Kq, Kv]]: kv = S^-1 (rv + gh Kq rq), kq = rq + gh kv.
+def factor(Kq, Kv, gh, S):
+    """Block LU (no pivoting) of W = I - gh Kv - gh^2 Kq, block tridiagonal in the nodes' 3x3 blocks.
 
-    The product with Kq, the forward and the backward substitution are fused in two passes; the
-    interior rows run fixed-length loops (unrolled by the compiler), the first and last p rows
-    the clipped ones.
+    With D_i, L_i, U_i the diagonal, lower and upper blocks of node i: D'_0 = D_0,
+    D'_i = D_i - (L_i D'_{i-1}^-1) U_{i-1}. S[i] keeps L_i D'_{i-1}^-1 (entries 0-8),
+    D'_i^-1 (9-17) and U_i (18-26), row-major. False if a block is singular.
+    """
+    n = Kq.shape[0] // 3
+    Dp = np.empty((3, 3))
+    Lb = np.empty((3, 3))
+    for i in range(n):
+        for r in range(3):
+            for c in range(3):
+                Dp[r, c] = _entry(Kq, Kv, gh, i, 0, r, c)
+                S[i, 18 + 3 * r + c] = _entry(Kq, Kv, gh, i, 1, r, c) if i < n - 1 else 0.0
+                Lb[r, c] = _entry(Kq, Kv, gh, i, -1, r, c) if i > 0 else 0.0
+        for r in range(3):
+            for c in range(3):
+                acc = 0.0
+                if i > 0:
+                    for m in range(3):
+                        acc += Lb[r, m] * S[i - 1, 9 + 3 * m + c]
+                S[i, 3 * r + c] = acc
+        if i > 0:
+            for r in range(3):
+                for c in range(3):
+                    acc = 0.0
+                    for m in range(3):
+                        acc += S[i, 3 * r + m] * S[i - 1, 18 + 3 * m + c]
+                    Dp[r, c] -= acc
+        if not _inverse3(Dp, S[i, 9:18]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _stage(Kq, S, gh, rq, rv, kq, kv):
+    """k = (I - gh A)^-1 (rq, rv) for A = [[0, I], [Kq, Kv]]: kv = W^-1 (rv + gh Kq rq), kq = rq + gh kv.
+
+    The product with Kq (band storage; fixed-length loops on the interior rows) and the forward
+    block substitution y_i = b_i - (L_i D'_{i-1}^-1) y_{i-1} share one pass; the backward one,
+    x_i = D'_i^-1 (y_i - U_i x_{i+1}), is the second (factors of ``factor``).
     """
     n3 = rq.shape[0]
+    n = n3 // 3
     p = HALF_BAND
-    for i in range(n3):
-        acc = 0.0
-        if p <= i < n3 - p:
-            for d in range(2 * p + 1):
-                acc += Kq[i, d] * rq[i - p + d]
-            acc = rv[i] + gh * acc
-            for d in range(p):
-                acc -= S[i, d] * kv[i - p + d]
-        else:
-            for j in range(max(0, i - p), min(n3, i + p + 1)):
-                acc += Kq[i, p + j - i] * rq[j]
-            acc = rv[i] + gh * acc
-            for j in range(max(0, i - p), i):
-                acc -= S[i, p + j - i] * kv[j]
-        kv[i] = acc
-    for i in range(n3 - 1, -1, -1):
-        acc = kv[i]
-        for d in range(1, min(p, n3 - 1 - i) + 1):
-            acc -= S[i, p + d] * kv[i + d]
-        kv[i] = acc * dinv[i]
-        kq[i] = rq[i] + gh * kv[i]
+    for i in range(n):
+        for r in range(3):
+            row = 3 * i + r
+            acc = 0.0
+            if p <= row < n3 - p:
+                for d in range(2 * p + 1):
+                    acc += Kq[row, d] * rq[row - p + d]
+            else:
+                for j in range(max(0, row - p), min(n3, row + p + 1)):
+                    acc += Kq[row, p + j - row] * rq[j]
+            b = rv[row] + gh * acc
+            if i > 0:
+                b -= S[i, 3 * r] * kv[row - r - 3] + S[i, 3 * r + 1] * kv[row - r - 2] \
+                    + S[i, 3 * r + 2] * kv[row - r - 1]
+            kv[row] = b
+    for i in range(n - 1, -1, -1):
+        k0 = 3 * i
+        y0, y1, y2 = kv[k0], kv[k0 + 1], kv[k0 + 2]
+        if i < n - 1:
+            x0, x1, x2 = kv[k0 + 3], kv[k0 + 4], kv[k0 + 5]
+            y0 -= S[i, 18] * x0 + S[i, 19] * x1 + S[i, 20] * x2
+            y1 -= S[i, 21] * x0 + S[i, 22] * x1 + S[i, 23] * x2
+            y2 -= S[i, 24] * x0 + S[i, 25] * x1 + S[i, 26] * x2
+        kv[k0] = S[i, 9] * y0 + S[i, 10] * y1 + S[i, 11] * y2
+        kv[k0 + 1] = S[i, 12] * y0 + S[i, 13] * y1 + S[i, 14] * y2
+        kv[k0 + 2] = S[i, 15] * y0 + S[i, 16] * y1 + S[i, 17] * y2
+        for r in range(3):
+            kq[k0 + r] = rq[k0 + r] + gh * kv[k0 + r]
 
 
 @njit(cache=True)
@@ -173,7 +229,7 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
     state: slots.ST (the position and the energy integrals are the method with A = 0: its
            explicit third-order Runge-Kutta scheme, on the stage values);
     tol: slots.TOL;
-    work: (N_WORK, 3N) scratch; its last row keeps the reciprocal pivots of S between calls.
+    S: (N, 27) block factors of W (``factor``); work: (N_WORK, 3N) scratch.
     (q, v) are only overwritten by an accepted state that passed the divergence
     guards: on a non-OK status they hold the last good state, at time state[ST.t].
     Returns a status code (OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME).
@@ -188,7 +244,6 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
     gq, gv = work[10], work[11]
     rq, rv = work[12], work[13]
     acc = work[14]
-    dinv = work[15]
     t = state[ST.t]
     h = state[ST.h]
     while t < t_end:
@@ -208,7 +263,7 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
         # W = I - GAMMA h_f A is reused while h_f / h stays within [0.8, 1.25]: that is the
         # W-method with the matrix (h_f / h) A, of the same order (module docstring)
         if not (0.8 * h <= state[ST.h_factored] <= 1.25 * h):
-            if not factor(Kq, Kv, GAMMA * h, S, dinv):
+            if not factor(Kq, Kv, GAMMA * h, S):
                 return NAN
             state[ST.h_factored] = h
         ghf = GAMMA * state[ST.h_factored]
@@ -232,7 +287,7 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
             for k in range(n3):
                 rq[k] = GAMMA * (h * ys_v[k] + gq[k])
                 rv[k] = GAMMA * (h * acc[k] + gv[k])
-            _stage(Kq, S, dinv, ghf, rq, rv, kq[i], kv[i])
+            _stage(Kq, S, ghf, rq, rv, kq[i], kv[i])
             src = (Gv[G.V], Dv[D.dissipation], Dv[D.cable_power], Dv[D.axial_power])
             for m in range(4):
                 u = GAMMA * h * src[m]

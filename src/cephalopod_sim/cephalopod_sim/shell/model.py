@@ -77,7 +77,7 @@ class ShellModel:
         bw = 2 * integ.HALF_BAND + 1
         self._Kq = np.zeros((n3, bw))
         self._Kv = np.zeros((n3, bw))
-        self._S = np.zeros((n3, bw))
+        self._S = np.zeros((g.n, 27))
         self._work = np.zeros((integ.N_WORK, n3))
         self._a, self._G, self._D = np.zeros(n3), np.zeros(len(G)), np.zeros(len(D))
         self._geo = (g.r0, g.r0e, g.lam0, g.bet0, g.mu0, g.sin0, g.band, self._minv, g.dX)
