@@ -3,10 +3,10 @@
 For 63, 125 and 250 nodes, with the calibrated defaults (config/prototype.yaml)
 under the nominal half-sine tension at 1.12 pps, stepped like the simulation
 node does (tension set and advance(1 ms) per coupling step):
-- real-time factor (simulated s per wall s) of ShellModel (numba RHS, ROS34PW2
+- real-time factor (simulated s per CPU s) of ShellModel (numba RHS, ROS34PW2
   Rosenbrock-W, banded Jacobian), advance only and advance + outputs();
 - the same for a straightforward reference, run for a short interval: the
-  same equations in plain Python/numpy (the numba kernel's ``.py_func``)
+  same equations in plain Python/numpy (the kernels' ``.py_func``: ``pure_python``)
   with the paper's explicit second-order scheme (Heun) at its
   stability-limited step (0.9 x the limit from the eigenvalues of the
   linearisation at rest);
@@ -14,8 +14,12 @@ node does (tension set and advance(1 ms) per coupling step):
   one timed inside a compiled loop, without Python's call overhead); and,
   to separate the gain of the method from the gain of compilation, the
   explicit scheme with the compiled right-hand side.
-Figures are wall-clock timings (noisy on a shared machine); the "CPU time"
-column divides by the process CPU time instead, what one dedicated core gives.
+The real-time factors are by process CPU time (what one dedicated core gives;
+the machine may be shared), the wall-clock one beside them. The cost exponent
+is the least-squares slope of log(CPU s per simulated s, with outputs) against
+log(nodes). The machine's own yardstick comes first: the CPU time of a plain
+Python loop of 10^7 additions inside a function, so that figures from
+different days and machines can be scaled.
 """
 from __future__ import annotations
 
@@ -26,6 +30,7 @@ for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MK
 
 import argparse  # noqa: E402
 import time  # noqa: E402
+import types  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -54,6 +59,25 @@ def implicit_rtf(params: ShellParams, n: int, duration: float, with_outputs: boo
             model.outputs()
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     return model.t / wall, model.t / cpu, model.statistics["accepted"]
+
+
+def pure_python(func):
+    """``func``'s plain-Python body, calling the plain-Python bodies of the compiled kernels it calls."""
+    py = func.py_func
+    env = dict(py.__globals__)
+    for name in py.__code__.co_names:
+        if hasattr(env.get(name), "py_func"):
+            env[name] = pure_python(env[name])
+    return types.FunctionType(py.__code__, env, py.__name__, py.__defaults__, py.__closure__)
+
+
+def python_yardstick() -> float:
+    """CPU seconds of a plain Python loop of 10^7 additions (the machine's speed today)."""
+    cpu = time.process_time()
+    total = 0
+    for i in range(10_000_000):
+        total += i
+    return time.process_time() - cpu
 
 
 def _dense_jacobian(model: ShellModel) -> np.ndarray:
@@ -90,7 +114,7 @@ def heun_stable_step(model: ShellModel) -> float:
 
 
 def reference_rtf(params: ShellParams, n: int, n_steps: int) -> tuple[float, float]:
-    """Explicit Heun in plain Python/numpy (rhs.py_func) at 0.9 x its stable step; (rtf, step)."""
+    """Explicit Heun in plain Python/numpy (``pure_python(rhs)``) at 0.9 x its stable step; (rtf, step)."""
     model = ShellModel(params, n)
     h = 0.9 * heun_stable_step(model)
     q, v = model.state
@@ -98,10 +122,10 @@ def reference_rtf(params: ShellParams, n: int, n_steps: int) -> tuple[float, flo
     geo = model._geo
     G, D = np.zeros(len(slots.G)), np.zeros(len(slots.D))
     a1, a2 = np.zeros_like(q), np.zeros_like(q)
-    f = k.rhs.py_func
+    f = pure_python(k.rhs)
     amp, rate = params.nominal_drive.tension_amplitude, params.nominal_drive.pulse_rate
     t = 0.0
-    start = time.perf_counter()
+    start = time.process_time()
     for _ in range(n_steps):
         P[slots.P.TENSION] = half_sine_pulse(t, amp, rate)
         f(q, v, P, *geo, G, False, a1, D)
@@ -109,10 +133,10 @@ def reference_rtf(params: ShellParams, n: int, n_steps: int) -> tuple[float, flo
         f(q1, v1, P, *geo, G, False, a2, D)
         q, v = q + 0.5 * h * (v + v1), v + 0.5 * h * (a1 + a2)
         t += h
-    wall = time.perf_counter() - start
+    cpu = time.process_time() - start
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
         raise RuntimeError(f"the explicit reference diverged at {n} nodes with h = {h:.3g} s")
-    return t / wall, h
+    return t / cpu, h
 
 
 @njit(cache=True)
@@ -148,27 +172,27 @@ def compiled_explicit_rtf(params: ShellParams, n: int, h: float, n_steps: int) -
     args = (params.nominal_drive.tension_amplitude, params.nominal_drive.pulse_rate, q, v, model._P.copy(),
             *model._geo)
     _heun_loop(1, h, *args)
-    start = time.perf_counter()
+    start = time.process_time()
     t = _heun_loop(n_steps, h, *args)
-    return t / (time.perf_counter() - start)
+    return t / (time.process_time() - start)
 
 
 def rhs_cost(params: ShellParams, n: int, calls: int, python: bool) -> float:
-    """Seconds per right-hand-side call (numba kernel in a compiled loop, or its plain-Python .py_func)."""
+    """CPU seconds per right-hand-side call (numba kernel in a compiled loop, or plain Python)."""
     model = ShellModel(params, n)
     q, v = model.state
     v = v + 1e-3
     G, D, a = np.zeros(len(slots.G)), np.zeros(len(slots.D)), np.zeros_like(q)
     if not python:
         _rhs_loop(1, q, v, model._P, *model._geo, G, a, D)
-        start = time.perf_counter()
+        start = time.process_time()
         _rhs_loop(calls, q, v, model._P, *model._geo, G, a, D)
-        return (time.perf_counter() - start) / calls
-    f = k.rhs.py_func
-    start = time.perf_counter()
+        return (time.process_time() - start) / calls
+    f = pure_python(k.rhs)
+    start = time.process_time()
     for _ in range(calls):
         f(q, v, model._P, *model._geo, G, False, a, D)
-    return (time.perf_counter() - start) / calls
+    return (time.process_time() - start) / calls
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -183,30 +207,38 @@ def main(argv: list[str] | None = None) -> None:
     nodes = [int(x) for x in args.nodes.split(",")]
     implicit_rtf(params, 16, 0.01, True)          # compile (cached) before timing
     print(f"shell benchmark, single thread (numba/BLAS threads = 1), config {args.config}")
+    print(f"machine yardstick: a Python loop of 10^7 additions takes {python_yardstick():.2f} s CPU time")
     print(f"nominal drive: F0 = {params.nominal_drive.tension_amplitude:g} N half-sine at "
           f"{params.nominal_drive.pulse_rate:g} pps, coupling step {COUPLING_STEP * 1e3:g} ms; "
           f"implicit runs {args.duration:g} s simulated (best of {args.repeat}), "
           f"reference {args.reference_steps} explicit steps")
-    print("(wall-clock figures; noisy on a shared machine)")
-    head = (f"{'nodes':>5} | {'RTF implicit':>12} | {'(CPU time)':>10} | {'RTF impl.+out':>13} | {'steps/s':>7} | "
+    head = (f"{'nodes':>5} | {'RTF impl. CPU':>13} | {'impl.+out CPU':>13} | {'(wall)':>6} | {'steps/s':>7} | "
             f"{'explicit dt':>11} | {'RTF explicit':>12} | {'ratio':>8} | {'RHS numba':>9} | {'RHS numpy':>9} | "
             f"{'RTF expl.+numba':>15}")
     print(head)
     print("-" * len(head))
+    cost = []
     for n in nodes:
         runs = [implicit_rtf(params, n, args.duration, False) for _ in range(args.repeat)]
-        rtf, rtf_cpu, accepted = max(runs)
-        rtf_out = max(implicit_rtf(params, n, args.duration, True)[0] for _ in range(args.repeat))
+        rtf_cpu = max(r[1] for r in runs)
+        accepted = runs[0][2]
+        out = [implicit_rtf(params, n, args.duration, True) for _ in range(args.repeat)]
+        rtf_out_cpu, rtf_out_wall = max(r[1] for r in out), max(r[0] for r in out)
+        cost.append(1.0 / rtf_out_cpu)
         rtf_ref, h_ref = reference_rtf(params, n, args.reference_steps)
         c_nb = rhs_cost(params, n, 20000, False)
         c_py = rhs_cost(params, n, 30, True)
         rtf_cx = compiled_explicit_rtf(params, n, h_ref, 20 * args.reference_steps)
-        print(f"{n:>5} | {rtf:>12.1f} | {rtf_cpu:>10.1f} | {rtf_out:>13.1f} | {accepted / args.duration:>7.0f} | "
-              f"{h_ref:>9.2e} s | {rtf_ref:>12.2e} | {rtf / rtf_ref:>8.0f} | {c_nb * 1e6:>6.1f} us | "
-              f"{c_py * 1e6:>6.0f} us | {rtf_cx:>15.2e}", flush=True)
-    print("RTF: simulated seconds per wall second (paper's MATLAB: 1/204 = 4.9e-3 at ~63 nodes).")
-    print("RTF implicit: ShellModel, advance(1 ms) per step; impl.+out: also outputs() every step; "
-          "ratio: RTF implicit / RTF explicit (plain Python/numpy reference).")
+        print(f"{n:>5} | {rtf_cpu:>13.1f} | {rtf_out_cpu:>13.1f} | {rtf_out_wall:>6.1f} | "
+              f"{accepted / args.duration:>7.0f} | {h_ref:>9.2e} s | {rtf_ref:>12.2e} | {rtf_cpu / rtf_ref:>8.0f} | "
+              f"{c_nb * 1e6:>6.1f} us | {c_py * 1e6:>6.0f} us | {rtf_cx:>15.2e}", flush=True)
+    if len(nodes) > 1:
+        slope = np.polyfit(np.log(nodes), np.log(cost), 1)[0]
+        print(f"cost exponent: CPU time per simulated second ~ nodes^{slope:.2f} (with outputs, {nodes})")
+    print("RTF: simulated seconds per CPU second (paper's MATLAB: 1/204 = 4.9e-3 at ~63 nodes); (wall): the "
+          "same with outputs, per wall second.")
+    print("RTF impl.: ShellModel, advance(1 ms) per step; +out: also outputs() every step; ratio: RTF impl. / "
+          "RTF explicit (plain Python/numpy reference); RHS: one call; all by CPU time but (wall).")
 
 
 if __name__ == "__main__":
