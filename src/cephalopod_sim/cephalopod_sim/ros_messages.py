@@ -11,10 +11,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from cephalopod_msgs.msg import MantleState
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker
+
+from cephalopod_msgs.msg import MantleState
+
+from .shell.outputs import SCALAR_NAMES
 
 MERIDIANS = 8   # meridian lines of the wireframe
 HOOPS = 6       # hoop circles of the wireframe
@@ -33,6 +36,8 @@ def mantle_state(out, header: Header) -> MantleState:
         attachment_displacement=float(out.attachment_displacement),
         attachment_velocity=float(out.attachment_velocity),
         r=np.asarray(out.r, dtype=float).tolist(), z=np.asarray(out.z, dtype=float).tolist(),
+        diagnostic_names=list(SCALAR_NAMES),
+        diagnostic_values=[float(getattr(out, name)) for name in SCALAR_NAMES],
     )
 
 

@@ -15,7 +15,7 @@ and ``cable/tension``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Callable
 
 import numpy as np
@@ -23,6 +23,7 @@ from cephalopod_driver.coupling import advance_shell, band_state, drive_answer
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 
 from .shell import ShellModel, ShellOutputs, ShellParams
+from .shell.outputs import SCALAR_NAMES
 
 Voltage = float | Callable[[float], float]
 # Trace fields taken from the drive's output and from the shell's, by the same name.
@@ -35,7 +36,8 @@ class Trace:
     """Time series of a coupled run, one sample per coupling step (SI units).
 
     Sample k is the state at ``t[k]``, the end of step k; ``voltage`` is the
-    terminal voltage over that step.
+    terminal voltage over that step. ``shell`` holds every scalar output of the
+    shell (shell/outputs.py) by name, those above included.
     """
 
     t: np.ndarray              # s
@@ -50,6 +52,7 @@ class Trace:
     position: np.ndarray       # m
     thrust_power: np.ndarray   # W, W_t
     elastic_power: np.ndarray  # W, W_e
+    shell: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def electrical_power(self) -> np.ndarray:
@@ -58,12 +61,15 @@ class Trace:
 
     def window(self, start: int, stop: int) -> "Trace":
         """The samples [start, stop) as a new Trace (copies)."""
-        return Trace(**{f.name: getattr(self, f.name)[start:stop].copy() for f in fields(self)})
+        data = {f.name: getattr(self, f.name)[start:stop].copy() for f in fields(self) if f.name != "shell"}
+        return Trace(**data, shell={k: v[start:stop].copy() for k, v in self.shell.items()})
 
     def then(self, later: "Trace") -> "Trace":
         """This trace followed by ``later`` (a continuation of the same run)."""
-        return Trace(**{f.name: np.concatenate([getattr(self, f.name), getattr(later, f.name)])
-                        for f in fields(self)})
+        data = {f.name: np.concatenate([getattr(self, f.name), getattr(later, f.name)])
+                for f in fields(self) if f.name != "shell"}
+        shell = {k: np.concatenate([v, later.shell[k]]) for k, v in self.shell.items() if k in later.shell}
+        return Trace(**data, shell=shell)
 
 
 class CoupledVehicle:
@@ -109,11 +115,14 @@ class CoupledVehicle:
             raise ValueError(f"duration: {duration!r} s must cover at least one coupling step "
                              f"({self.coupling_step} s)")
         command = voltage if callable(voltage) else (lambda _t, v=float(voltage): v)
-        data = {f.name: np.empty(n) for f in fields(Trace)}
+        data = {name: np.empty(n) for name in DRIVE_FIELDS + SHELL_FIELDS}
+        shell = {name: np.empty(n) for name in SCALAR_NAMES}
         for k in range(n):
             drive, out = self.step(command(self.t))
             for name in DRIVE_FIELDS:
                 data[name][k] = getattr(drive, name)
-            for name in SHELL_FIELDS:
-                data[name][k] = getattr(out, name)
-        return Trace(**data)
+            for name in SCALAR_NAMES:
+                shell[name][k] = getattr(out, name)
+        for name in SHELL_FIELDS:
+            data[name] = shell[name]
+        return Trace(**data, shell=shell)

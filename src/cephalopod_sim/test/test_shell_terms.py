@@ -112,3 +112,22 @@ def test_a_negative_laminar_resistance_is_refused_by_name() -> None:
     from cephalopod_sim.shell import ParameterError
     with pytest.raises(ParameterError, match="fluid.nozzle_laminar_resistance"):
         ShellModel(ShellParams().replace(fluid={"nozzle_laminar_resistance": -1.0}))
+
+
+def test_every_declared_output_reaches_mantle_state_and_the_vehicle_trace() -> None:
+    from cephalopod_driver.model import DriveParams
+    from std_msgs.msg import Header
+
+    from cephalopod_sim.ros_messages import mantle_state
+    from cephalopod_sim.vehicle import CoupledVehicle
+
+    vehicle = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=31)
+    trace = vehicle.run(0.02, 6.0)
+    assert set(trace.shell) == set(SCALAR_NAMES)
+    assert np.array_equal(trace.shell["velocity"], trace.velocity) and len(trace.shell["thrust"]) == 20
+    assert set(trace.window(5, 10).shell) == set(SCALAR_NAMES)
+    out = vehicle.shell.outputs()
+    msg = mantle_state(out, Header())
+    values = dict(zip(msg.diagnostic_names, msg.diagnostic_values))
+    assert list(msg.diagnostic_names) == list(SCALAR_NAMES)
+    assert values["nozzle_laminar_force"] == 0.0 and values["thrust"] == out.thrust == msg.thrust
