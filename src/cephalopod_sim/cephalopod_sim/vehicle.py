@@ -15,7 +15,7 @@ and ``cable/tension``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, make_dataclass
 from typing import Callable
 
 import numpy as np
@@ -32,12 +32,12 @@ SHELL_FIELDS = ("t", "volume", "volume_rate", "velocity", "position", "thrust_po
 
 
 @dataclass
-class Trace:
+class _Trace:
     """Time series of a coupled run, one sample per coupling step (SI units).
 
     Sample k is the state at ``t[k]``, the end of step k; ``voltage`` is the
-    terminal voltage over that step. ``shell`` holds every scalar output of the
-    shell (shell/outputs.py) by name, those above included.
+    terminal voltage over that step. ``Trace`` adds a field for every other
+    scalar output of the shell (shell/outputs.py), empty unless recorded.
     """
 
     t: np.ndarray              # s
@@ -52,7 +52,6 @@ class Trace:
     position: np.ndarray       # m
     thrust_power: np.ndarray   # W, W_t
     elastic_power: np.ndarray  # W, W_e
-    shell: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def electrical_power(self) -> np.ndarray:
@@ -61,15 +60,19 @@ class Trace:
 
     def window(self, start: int, stop: int) -> "Trace":
         """The samples [start, stop) as a new Trace (copies)."""
-        data = {f.name: getattr(self, f.name)[start:stop].copy() for f in fields(self) if f.name != "shell"}
-        return Trace(**data, shell={k: v[start:stop].copy() for k, v in self.shell.items()})
+        return Trace(**{f.name: getattr(self, f.name)[start:stop].copy() for f in fields(self)})
 
     def then(self, later: "Trace") -> "Trace":
         """This trace followed by ``later`` (a continuation of the same run)."""
-        data = {f.name: np.concatenate([getattr(self, f.name), getattr(later, f.name)])
-                for f in fields(self) if f.name != "shell"}
-        shell = {k: np.concatenate([v, later.shell[k]]) for k, v in self.shell.items() if k in later.shell}
-        return Trace(**data, shell=shell)
+        return Trace(**{f.name: np.concatenate([getattr(self, f.name), getattr(later, f.name)])
+                        for f in fields(self)})
+
+
+Trace = make_dataclass("Trace", [(name, np.ndarray, field(default_factory=lambda: np.zeros(0)))
+                                 for name in SCALAR_NAMES if name not in SHELL_FIELDS], bases=(_Trace,))
+Trace.__doc__ = _Trace.__doc__
+Trace.__module__ = __name__
+SHELL_TRACE_FIELDS = tuple(f.name for f in fields(Trace) if f.name in SCALAR_NAMES)
 
 
 class CoupledVehicle:
@@ -115,14 +118,11 @@ class CoupledVehicle:
             raise ValueError(f"duration: {duration!r} s must cover at least one coupling step "
                              f"({self.coupling_step} s)")
         command = voltage if callable(voltage) else (lambda _t, v=float(voltage): v)
-        data = {name: np.empty(n) for name in DRIVE_FIELDS + SHELL_FIELDS}
-        shell = {name: np.empty(n) for name in SCALAR_NAMES}
+        data = {f.name: np.empty(n) for f in fields(Trace)}
         for k in range(n):
             drive, out = self.step(command(self.t))
             for name in DRIVE_FIELDS:
                 data[name][k] = getattr(drive, name)
-            for name in SCALAR_NAMES:
-                shell[name][k] = getattr(out, name)
-        for name in SHELL_FIELDS:
-            data[name] = shell[name]
-        return Trace(**data, shell=shell)
+            for name in SHELL_TRACE_FIELDS:
+                data[name][k] = getattr(out, name)
+        return Trace(**data)

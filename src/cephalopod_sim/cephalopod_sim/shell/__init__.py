@@ -5,7 +5,8 @@
     model.set_cable_tension(10.0); model.advance(1e-3); out = model.outputs()
 """
 from .errors import ParameterError, ShellDivergenceError
-from .model import ShellModel, ShellOutputs
+from .model import ShellModel
+from .outputs import ShellOutputs
 from .params import ShellParams
 
 __all__ = ["ParameterError", "ShellDivergenceError", "ShellModel", "ShellOutputs", "ShellParams"]
