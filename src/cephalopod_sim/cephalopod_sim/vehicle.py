@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields, make_dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 from cephalopod_driver.coupling import advance_shell, band_state, drive_answer
@@ -58,20 +58,23 @@ class _Trace:
         """Electrical power into the motor terminals, voltage * current (W)."""
         return self.voltage * self.current
 
-    def window(self, start: int, stop: int) -> "Trace":
+    def window(self, start: int, stop: int) -> _Trace:
         """The samples [start, stop) as a new Trace (copies)."""
         return Trace(**{f.name: getattr(self, f.name)[start:stop].copy() for f in fields(self)})
 
-    def then(self, later: "Trace") -> "Trace":
+    def then(self, later: _Trace) -> _Trace:
         """This trace followed by ``later`` (a continuation of the same run)."""
         return Trace(**{f.name: np.concatenate([getattr(self, f.name), getattr(later, f.name)])
                         for f in fields(self)})
 
 
-Trace = make_dataclass("Trace", [(name, np.ndarray, field(default_factory=lambda: np.zeros(0)))
-                                 for name in SCALAR_NAMES if name not in SHELL_FIELDS], bases=(_Trace,))
-Trace.__doc__ = _Trace.__doc__
-Trace.__module__ = __name__
+if TYPE_CHECKING:
+    Trace = _Trace
+else:
+    Trace = make_dataclass("Trace", [(name, np.ndarray, field(default_factory=lambda: np.zeros(0)))
+                                     for name in SCALAR_NAMES if name not in SHELL_FIELDS], bases=(_Trace,))
+    Trace.__doc__ = _Trace.__doc__
+    Trace.__module__ = __name__
 SHELL_TRACE_FIELDS = tuple(f.name for f in fields(Trace) if f.name in SCALAR_NAMES)
 
 

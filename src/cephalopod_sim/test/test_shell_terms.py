@@ -6,9 +6,7 @@ import math
 
 import numpy as np
 import pytest
-
-from cephalopod_sim.shell import ShellModel, ShellOutputs, ShellParams
-from cephalopod_sim.shell import terms
+from cephalopod_sim.shell import ShellModel, ShellOutputs, ShellParams, terms
 from cephalopod_sim.shell.outputs import SCALAR_NAMES
 from cephalopod_sim.shell.run import Recorder
 from cephalopod_sim.shell.slots import D, G
@@ -116,10 +114,9 @@ def test_a_negative_laminar_resistance_is_refused_by_name() -> None:
 
 def test_every_declared_output_reaches_mantle_state_and_the_vehicle_trace() -> None:
     from cephalopod_driver.model import DriveParams
-    from std_msgs.msg import Header
-
     from cephalopod_sim.ros_messages import mantle_state
     from cephalopod_sim.vehicle import CoupledVehicle
+    from std_msgs.msg import Header
 
     vehicle = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=31)
     trace = vehicle.run(0.02, 6.0)

@@ -9,7 +9,7 @@ bag export read by name. A new output is one row here plus the line of compiled 
 from __future__ import annotations
 
 from dataclasses import field, make_dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -51,7 +51,7 @@ def _outputs_class() -> type:
     doc = ("Per-step outputs (SI). Signs: +z forward (apex first); forces along +z.\n\n"
            + "\n".join(f"{o.name} ({o.unit}): {o.doc}" for o in SCALAR_OUTPUTS)
            + "\nr (m), z (m): node radii and altitudes")
-    fields = [(name, float) for name in SCALAR_NAMES]
+    fields: list[Any] = [(name, float) for name in SCALAR_NAMES]
     fields += [("r", np.ndarray, field(default_factory=lambda: np.zeros(0))),
                ("z", np.ndarray, field(default_factory=lambda: np.zeros(0)))]
     cls = make_dataclass("ShellOutputs", fields)
@@ -60,4 +60,15 @@ def _outputs_class() -> type:
     return cls
 
 
-ShellOutputs = _outputs_class()
+if TYPE_CHECKING:
+    class ShellOutputs:
+        """What type checkers see of the generated dataclass: float fields by name, the profile r and z."""
+
+        r: np.ndarray
+        z: np.ndarray
+
+        def __init__(self, *args: Any, **kwargs: Any) -> None: ...
+
+        def __getattr__(self, name: str) -> float: ...
+else:
+    ShellOutputs = _outputs_class()
