@@ -223,21 +223,21 @@ def _stage(Kq, S, gh, rq, rv, kq, kv):
 
 @njit(cache=True)
 def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX,
-              Kq, Kv, S, tol, work):
+              Kq, Kv, S, tol, work, Gv, Dv):
     """Advance (q, v) in place from state[ST.t] to t_end with ROS34PW2 and adaptive steps.
 
     state: slots.ST (the position and the energy integrals are the method with A = 0: its
            explicit third-order Runge-Kutta scheme, on the stage values);
     tol: slots.TOL;
-    S: (N, 27) block factors of W (``factor``); work: (N_WORK, 3N) scratch.
+    S: (N, 27) block factors of W (``factor``); work: (N_WORK, 3N) scratch; Gv, Dv: scratch for
+    the global quantities and diagnostics (slots.G, slots.D), overwritten. Nothing is allocated per step.
     (q, v) are only overwritten by an accepted state that passed the divergence
     guards: on a non-OK status they hold the last good state, at time state[ST.t].
     Returns a status code (OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME).
     """
     n3 = q.shape[0]
     rtol = tol[TOL.rtol]
-    Gv = np.zeros(len(G))
-    Dv = np.zeros(len(D))
+    scal = np.empty((4, 4))          # stage increments of position, dissipation, cable, axial work
     kq = work[0:4]
     kv = work[4:8]
     ys_q, ys_v = work[8], work[9]
@@ -267,7 +267,6 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
                 return NAN
             state[ST.h_factored] = h
         ghf = GAMMA * state[ST.h_factored]
-        scal = np.zeros((4, 4))          # stage increments of position, dissipation, cable, axial work
         for i in range(4):
             for k in range(n3):
                 sq = q[k]

@@ -89,7 +89,7 @@ def rhs(q, v, Pv, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, freeze, a,
     """Accelerations a (3N, interleaved r, z, theta) of the discrete eq. 10/20: the sum of the load terms.
 
     With ``freeze`` the global couplings G (U_dot, V, A_m, A_ref) are taken as
-    given and the energy diagnostics are skipped (for the banded Jacobian);
+    given and the energy and added-mass diagnostics are skipped (for the banded Jacobian);
     otherwise G is computed from (q, v). Dv receives the diagnostics the
     terms write (slots.D).
     """
@@ -108,7 +108,8 @@ def rhs(q, v, Pv, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, freeze, a,
     Dv[D.axial_power] = spread_axial_load(q, v, thrust + drag + laminar + Pv[P.FAXIAL], Gv, a)
     boundary_loads(q, Pv, r0, a)
     apply_masses(v, minv, a, Dv)
-    Dv[D.added_mass_force] = added_mass_force(q, a, Gv, Pv)
+    if not freeze:
+        Dv[D.added_mass_force] = added_mass_force(q, a, Gv, Pv)
 
 
 @njit(cache=True)

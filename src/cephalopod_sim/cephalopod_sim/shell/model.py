@@ -145,7 +145,7 @@ class ShellModel:
         if dt == 0.0:
             return
         status = integ.integrate(self._q, self._v, self._state, self.t + dt, self._P, *self._geo,
-                                 self._Kq, self._Kv, self._S, self._tol, self._work)
+                                 self._Kq, self._Kv, self._S, self._tol, self._work, self._G, self._D)
         if status != integ.OK:   # (q, v, t) hold the last good state; the failed step is not taken
             field, text = _STATUS_FIELD[status]
             raise ShellDivergenceError(self.t, field, text + f" in the step from t = {self.t:.6f} s")
