@@ -212,9 +212,9 @@ def main(argv: list[str] | None = None) -> None:
           f"{params.nominal_drive.pulse_rate:g} pps, coupling step {COUPLING_STEP * 1e3:g} ms; "
           f"implicit runs {args.duration:g} s simulated (best of {args.repeat}), "
           f"reference {args.reference_steps} explicit steps")
-    head = (f"{'nodes':>5} | {'RTF impl. CPU':>13} | {'impl.+out CPU':>13} | {'(wall)':>6} | {'steps/s':>7} | "
-            f"{'explicit dt':>11} | {'RTF explicit':>12} | {'ratio':>8} | {'RHS numba':>9} | {'RHS numpy':>9} | "
-            f"{'RTF expl.+numba':>15}")
+    head = (f"{'nodes':>5} | {'RTF impl. CPU':>13} | {'impl.+out CPU':>13} | {'(wall)':>6} | "
+            f"{'steps/s':>7} | {'explicit dt':>11} | {'RTF explicit':>12} | {'ratio':>8} | "
+            f"{'RHS numba':>9} | {'RHS numpy':>9} | {'RTF expl.+numba':>15}")
     print(head)
     print("-" * len(head))
     cost = []
@@ -230,15 +230,17 @@ def main(argv: list[str] | None = None) -> None:
         c_py = rhs_cost(params, n, 30, True)
         rtf_cx = compiled_explicit_rtf(params, n, h_ref, 20 * args.reference_steps)
         print(f"{n:>5} | {rtf_cpu:>13.1f} | {rtf_out_cpu:>13.1f} | {rtf_out_wall:>6.1f} | "
-              f"{accepted / args.duration:>7.0f} | {h_ref:>9.2e} s | {rtf_ref:>12.2e} | {rtf_cpu / rtf_ref:>8.0f} | "
-              f"{c_nb * 1e6:>6.1f} us | {c_py * 1e6:>6.0f} us | {rtf_cx:>15.2e}", flush=True)
+              f"{accepted / args.duration:>7.0f} | {h_ref:>9.2e} s | {rtf_ref:>12.2e} | "
+              f"{rtf_cpu / rtf_ref:>8.0f} | {c_nb * 1e6:>6.1f} us | {c_py * 1e6:>6.0f} us | {rtf_cx:>15.2e}",
+              flush=True)
     if len(nodes) > 1:
         slope = np.polyfit(np.log(nodes), np.log(cost), 1)[0]
         print(f"cost exponent: CPU time per simulated second ~ nodes^{slope:.2f} (with outputs, {nodes})")
-    print("RTF: simulated seconds per CPU second (paper's MATLAB: 1/204 = 4.9e-3 at ~63 nodes); (wall): the "
-          "same with outputs, per wall second.")
-    print("RTF impl.: ShellModel, advance(1 ms) per step; +out: also outputs() every step; ratio: RTF impl. / "
-          "RTF explicit (plain Python/numpy reference); RHS: one call; all by CPU time but (wall).")
+    print("RTF: simulated seconds per CPU second (paper's MATLAB: 1/204 = 4.9e-3 at ~63 nodes); "
+          "(wall): the same with outputs, per wall second.")
+    print("RTF impl.: ShellModel, advance(1 ms) per step; +out: also outputs() every step; "
+          "ratio: RTF impl. / RTF explicit (plain Python/numpy reference); RHS: one call; "
+          "all by CPU time but (wall).")
 
 
 if __name__ == "__main__":

@@ -46,8 +46,8 @@ def test_laminar_nozzle_loss_matches_the_hand_calculation() -> None:
     assert d_off[D.nozzle_laminar_force] == 0.0
     assert abs(expected) > 0.1 * abs(d_on[D.thrust])          # a visible effect, not a rounding
     p, grid = on.params, on.grid
-    node_mass = (1.0 + p.fluid.added_mass_coefficient) * 2.0 * p.material.density * p.material.half_thickness \
-        * 2.0 * math.pi * grid.r0 * grid.wnode
+    area_density = 2.0 * p.material.density * p.material.half_thickness
+    node_mass = (1.0 + p.fluid.added_mass_coefficient) * area_density * 2.0 * math.pi * grid.r0 * grid.wnode
     momentum = float(np.sum(node_mass * (a_on[1::3] - a_off[1::3])))
     assert momentum == pytest.approx(expected, rel=1e-9)
     assert np.allclose(a_on[0::3], a_off[0::3], rtol=0.0, atol=1e-12) and np.allclose(a_on[2::3], a_off[2::3])
@@ -64,7 +64,8 @@ def test_jet_thrust_and_drag_terms_are_eq_18_and_16() -> None:
     Gv[G.UDOT] = 2e-3     # refill: only the share acts
     assert terms.jet_thrust(Gv, Pv) == pytest.approx(-f.refill_thrust_share * f.water_density
                                                      * f.nozzle_loss_coefficient * 4e-6 / f.nozzle_area)
-    assert terms.drag_force(Gv, Pv) == pytest.approx(-0.5 * f.water_density * f.drag_coefficient * 3e-3 * 0.01)
+    drag = -0.5 * f.water_density * f.drag_coefficient * 3e-3 * 0.1 * 0.1
+    assert terms.drag_force(Gv, Pv) == pytest.approx(drag)
 
 
 def test_cable_term_pulls_the_band_inward_with_the_whole_tension() -> None:
