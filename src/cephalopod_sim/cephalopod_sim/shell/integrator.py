@@ -20,7 +20,7 @@ Why this method:
   banded Jacobian of the local terms only, with the global couplings
   (U_dot in the thrust, V and A_ref in the drag, A_m) treated explicitly,
   and (ii) reused over several steps; no Newton iteration is needed: each
-  step costs four right-hand sides and four banded solves;
+  step costs four right-hand sides and four block solves;
 - it is stiffly accurate, which avoids the order reduction of the
   two-stage ROS2 used first: with ROS2 the mean swimming speed (a small
   difference of large jet impulses) converged only to first order in the

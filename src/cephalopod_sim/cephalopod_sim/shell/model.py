@@ -48,27 +48,27 @@ class ShellModel:
     def _setup(self) -> None:
         p, g = self.params, self.grid
         m, f, a, nm = p.material, p.fluid, p.actuation, p.numerics
-        P_ = np.zeros(len(P))
+        Pv = np.zeros(len(P))
         for name, source in PARAMETER_SOURCES.items():
             if source is not None:
-                P_[getattr(P, name)] = float(attrgetter(source)(p))
-        P_[P.C] = m.young_modulus * m.half_thickness / (1.0 - m.poisson_ratio ** 2)
-        P_[P.CV] = 3.0 * m.shear_viscosity * m.half_thickness / (1.0 - m.poisson_ratio ** 2)
-        P_[P.J] = m.half_thickness ** 2 / 3.0
+                Pv[getattr(P, name)] = float(attrgetter(source)(p))
+        Pv[P.C] = m.young_modulus * m.half_thickness / (1.0 - m.poisson_ratio ** 2)
+        Pv[P.CV] = 3.0 * m.shear_viscosity * m.half_thickness / (1.0 - m.poisson_ratio ** 2)
+        Pv[P.J] = m.half_thickness ** 2 / 3.0
         G_shear = m.young_modulus / (2.0 * (1.0 + m.poisson_ratio))
-        P_[P.G2H] = 2.0 * m.half_thickness * G_shear
-        P_[P.V2H] = 2.0 * m.half_thickness * m.shear_viscosity
-        P_[P.HOOP] = 1.0 if m.hoop_strain == "biot" else 0.0
-        P_[P.MODE] = 1.0 if a.mode == "stroke" else 0.0
+        Pv[P.G2H] = 2.0 * m.half_thickness * G_shear
+        Pv[P.V2H] = 2.0 * m.half_thickness * m.shear_viscosity
+        Pv[P.HOOP] = 1.0 if m.hoop_strain == "biot" else 0.0
+        Pv[P.MODE] = 1.0 if a.mode == "stroke" else 0.0
         area = 2.0 * math.pi * g.r0 * g.wnode
         shell_mass = 2.0 * m.density * m.half_thickness * area
-        P_[P.MSHELL] = float(shell_mass.sum())
-        self._P = P_
+        Pv[P.MSHELL] = float(shell_mass.sum())
+        self._P = Pv
         # lumped masses: translation with the added mass (eq. 17, 20), rotation 2 rho h J (model notes)
         minv = np.empty(3 * g.n)
         minv[0::3] = 1.0 / ((1.0 + f.added_mass_coefficient) * shell_mass)
         minv[1::3] = minv[0::3]
-        minv[2::3] = 1.0 / (shell_mass * P_[P.J])
+        minv[2::3] = 1.0 / (shell_mass * Pv[P.J])
         self._minv = minv
         tol = {name: float(getattr(nm, name)) for name in TOL._fields if name != "min_radius"}
         tol["min_radius"] = nm.min_radius_fraction * float(g.r0.max())
