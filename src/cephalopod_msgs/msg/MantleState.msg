@@ -17,7 +17,7 @@ float64 attachment_displacement  # mean inward radial displacement of the cable 
 float64 attachment_velocity      # its rate of change (m/s)
 float64[] r                      # meridian profile radius at the nodes, apex to nozzle (m)
 float64[] z                      # meridian profile axial coordinate at the nodes, in the body frame (m)
-# Every scalar output of the shell model by name (cephalopod_sim/shell/outputs.py, SCALAR_OUTPUTS, which
-# gives the units), those above included: an output added to the model appears here without a message change.
-string[] diagnostic_names
-float64[] diagnostic_values
+# Every scalar output of the shell model by name, those above included (cephalopod_sim/shell/outputs.py):
+# an output added to the model appears here without a message change.
+string[] diagnostic_names        # names of the shell's scalar outputs (SCALAR_OUTPUTS, unitless names)
+float64[] diagnostic_values      # their values (SI, the unit of each in SCALAR_OUTPUTS)
