@@ -15,14 +15,15 @@ and ``cable/tension``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
-from typing import Callable
+from dataclasses import dataclass, field, fields, make_dataclass
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 from cephalopod_driver.coupling import advance_shell, band_state, drive_answer
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 
 from .shell import ShellModel, ShellOutputs, ShellParams
+from .shell.outputs import SCALAR_NAMES
 
 Voltage = float | Callable[[float], float]
 # Trace fields taken from the drive's output and from the shell's, by the same name.
@@ -31,11 +32,12 @@ SHELL_FIELDS = ("t", "volume", "volume_rate", "velocity", "position", "thrust_po
 
 
 @dataclass
-class Trace:
+class _Trace:
     """Time series of a coupled run, one sample per coupling step (SI units).
 
     Sample k is the state at ``t[k]``, the end of step k; ``voltage`` is the
-    terminal voltage over that step.
+    terminal voltage over that step. ``Trace`` adds a field for every other
+    scalar output of the shell (shell/outputs.py), empty unless recorded.
     """
 
     t: np.ndarray              # s
@@ -56,14 +58,24 @@ class Trace:
         """Electrical power into the motor terminals, voltage * current (W)."""
         return self.voltage * self.current
 
-    def window(self, start: int, stop: int) -> "Trace":
+    def window(self, start: int, stop: int) -> _Trace:
         """The samples [start, stop) as a new Trace (copies)."""
         return Trace(**{f.name: getattr(self, f.name)[start:stop].copy() for f in fields(self)})
 
-    def then(self, later: "Trace") -> "Trace":
+    def then(self, later: _Trace) -> _Trace:
         """This trace followed by ``later`` (a continuation of the same run)."""
         return Trace(**{f.name: np.concatenate([getattr(self, f.name), getattr(later, f.name)])
                         for f in fields(self)})
+
+
+if TYPE_CHECKING:
+    Trace = _Trace
+else:
+    Trace = make_dataclass("Trace", [(name, np.ndarray, field(default_factory=lambda: np.zeros(0)))
+                                     for name in SCALAR_NAMES if name not in SHELL_FIELDS], bases=(_Trace,))
+    Trace.__doc__ = _Trace.__doc__
+    Trace.__module__ = __name__
+SHELL_TRACE_FIELDS = tuple(f.name for f in fields(Trace) if f.name in SCALAR_NAMES)
 
 
 class CoupledVehicle:
@@ -114,6 +126,6 @@ class CoupledVehicle:
             drive, out = self.step(command(self.t))
             for name in DRIVE_FIELDS:
                 data[name][k] = getattr(drive, name)
-            for name in SHELL_FIELDS:
+            for name in SHELL_TRACE_FIELDS:
                 data[name][k] = getattr(out, name)
         return Trace(**data)

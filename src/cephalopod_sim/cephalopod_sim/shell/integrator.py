@@ -20,7 +20,7 @@ Why this method:
   banded Jacobian of the local terms only, with the global couplings
   (U_dot in the thrust, V and A_ref in the drag, A_m) treated explicitly,
   and (ii) reused over several steps; no Newton iteration is needed: each
-  step costs four right-hand sides and four banded solves;
+  step costs four right-hand sides and four block solves;
 - it is stiffly accurate, which avoids the order reduction of the
   two-stage ROS2 used first: with ROS2 the mean swimming speed (a small
   difference of large jet impulses) converged only to first order in the
@@ -31,7 +31,12 @@ Why this method:
   with Kq = da/dq, Kv = da/dv of half bandwidth 5 (nodes i-1..i+1 couple),
   formed by finite differences with column colouring (18 evaluations) and
   factorised without pivoting (M (I - g h Kv - g^2 h^2 Kq) = M + g h C + g^2 h^2 K
-  is symmetric positive definite about stable states).
+  is symmetric positive definite about stable states) as a block-tridiagonal
+  matrix of the nodes' 3x3 blocks, with the inverses of the diagonal blocks
+  kept: each stage solve is short independent 3x3 products, multiplications only.
+
+The state, tolerance and diagnostics vectors are indexed by the named slots of
+slots.py (ST, TOL, D).
 """
 from __future__ import annotations
 
@@ -40,7 +45,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .kernels import D_DISS, D_PAXIAL, D_PCABLE, G_V, N_D, N_G, rhs, global_quantities
+from .kernels import global_quantities, rhs
+from .slots import ST, TOL, D, G
 
 # ROS34PW2 (Rang & Angermann 2005), Hairer's convention
 GAMMA = 4.3586652150845900e-01
@@ -63,8 +69,9 @@ AT = np.tril(np.column_stack([A_COEF, np.zeros(4)]) @ _GINV, -1)
 CT = np.tril(np.diag(np.full(4, 1.0 / GAMMA)) - _GINV, -1)
 MT = B_COEF @ _GINV
 ET = E_COEF @ _GINV
-N_WORK = 16
-SCALAR_SLOTS = (2, 8, 9, 10)   # state slots of the position, dissipated energy, cable and axial work
+N_WORK = 15
+# state slots integrated with the method's A = 0 scheme, from the global speed and the stage powers
+SCALAR_SLOTS = (ST.position, ST.dissipated_energy, ST.cable_work, ST.axial_load_work)
 HALF_BAND = 5
 
 # status codes returned by ``integrate``
@@ -72,15 +79,15 @@ OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME = 0, 1, 2, 3, 4, 5
 
 
 @njit(cache=True)
-def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, Kq, Kv, a0, a1, D, qp):
+def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, Kq, Kv, a0, a1, Dv, qp):
     """Banded Kq = da/dq, Kv = da/dv (global couplings frozen), by coloured finite differences.
 
     Kq[i, p + j - i] holds d a_i / d y_j for |i - j| <= p = HALF_BAND.
     """
     n3 = q.shape[0]
     p = HALF_BAND
-    global_quantities(q, v, G)
-    rhs(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, True, a0, D)
+    global_quantities(q, v, Gv)
+    rhs(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, True, a0, Dv)
     for which in range(2):
         base = q if which == 0 else v
         K = Kq if which == 0 else Kv
@@ -92,9 +99,9 @@ def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, Kq, Kv,
                 col = 3 * j + dof
                 qp[col] += 1e-7 * max(abs(base[col]), 1e-2)
             if which == 0:
-                rhs(qp, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, True, a1, D)
+                rhs(qp, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, True, a1, Dv)
             else:
-                rhs(q, qp, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, True, a1, D)
+                rhs(q, qp, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, True, a1, Dv)
             for j in range(node0, n3 // 3, 3):
                 col = 3 * j + dof
                 inv = 1.0 / (qp[col] - base[col])
@@ -105,79 +112,140 @@ def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, Kq, Kv,
 
 
 @njit(cache=True)
-def factor(Kq, Kv, gh, S):
-    """S = I - gh Kv - gh^2 Kq in band storage, LU-factorised in place (no pivoting)."""
-    n3 = Kq.shape[0]
-    p = HALF_BAND
-    for i in range(n3):
-        for d in range(2 * p + 1):
-            S[i, d] = -gh * Kv[i, d] - gh * gh * Kq[i, d]
-        S[i, p] += 1.0
-    for k in range(n3):
-        piv = S[k, p]
-        if piv == 0.0 or not math.isfinite(piv):
-            return False
-        for i in range(k + 1, min(n3, k + p + 1)):
-            f = S[i, p + k - i] / piv
-            S[i, p + k - i] = f
-            for j in range(k + 1, min(n3, k + p + 1)):
-                S[i, p + j - i] -= f * S[k, p + j - k]
+def _entry(Kq, Kv, gh, i, o, r, c):
+    """Entry (r, c) of the 3x3 block (node i, node i + o) of W = I - gh Kv - gh^2 Kq (band storage)."""
+    row = 3 * i + r
+    d = HALF_BAND + 3 * o + c - r
+    w = -gh * Kv[row, d] - gh * gh * Kq[row, d]
+    if o == 0 and r == c:
+        w += 1.0
+    return w
+
+
+@njit(cache=True)
+def _inverse3(A, out):
+    """out (9, row-major) = A^-1 for a 3x3 A by cofactors; False if A is singular or not finite."""
+    c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]
+    c01 = A[1, 2] * A[2, 0] - A[1, 0] * A[2, 2]
+    c02 = A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]
+    det = A[0, 0] * c00 + A[0, 1] * c01 + A[0, 2] * c02
+    if det == 0.0 or not math.isfinite(det):
+        return False
+    inv = 1.0 / det
+    out[0] = c00 * inv
+    out[1] = (A[0, 2] * A[2, 1] - A[0, 1] * A[2, 2]) * inv
+    out[2] = (A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]) * inv
+    out[3] = c01 * inv
+    out[4] = (A[0, 0] * A[2, 2] - A[0, 2] * A[2, 0]) * inv
+    out[5] = (A[0, 2] * A[1, 0] - A[0, 0] * A[1, 2]) * inv
+    out[6] = c02 * inv
+    out[7] = (A[0, 1] * A[2, 0] - A[0, 0] * A[2, 1]) * inv
+    out[8] = (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]) * inv
     return True
 
 
 @njit(cache=True)
-def _stage(Kq, S, gh, rq, rv, kq, kv, tmp):
-    """k = (I - gh A)^-1 (rq, rv) for A = [[0, I], [Kq, Kv]]: kv = S^-1 (rv + gh Kq rq), kq = rq + gh kv.
+def factor(Kq, Kv, gh, S):
+    """Block LU (no pivoting) of W = I - gh Kv - gh^2 Kq, block tridiagonal in the nodes' 3x3 blocks.
 
-    The product with Kq, the forward and the backward substitution are fused in two passes.
+    With D_i, L_i, U_i the diagonal, lower and upper blocks of node i: D'_0 = D_0,
+    D'_i = D_i - (L_i D'_{i-1}^-1) U_{i-1}. S[i] keeps L_i D'_{i-1}^-1 (entries 0-8),
+    D'_i^-1 (9-17) and U_i (18-26), row-major. False if a block is singular.
+    """
+    n = Kq.shape[0] // 3
+    Dp = np.empty((3, 3))
+    Lb = np.empty((3, 3))
+    for i in range(n):
+        for r in range(3):
+            for c in range(3):
+                Dp[r, c] = _entry(Kq, Kv, gh, i, 0, r, c)
+                S[i, 18 + 3 * r + c] = _entry(Kq, Kv, gh, i, 1, r, c) if i < n - 1 else 0.0
+                Lb[r, c] = _entry(Kq, Kv, gh, i, -1, r, c) if i > 0 else 0.0
+        for r in range(3):
+            for c in range(3):
+                acc = 0.0
+                if i > 0:
+                    for m in range(3):
+                        acc += Lb[r, m] * S[i - 1, 9 + 3 * m + c]
+                S[i, 3 * r + c] = acc
+        if i > 0:
+            for r in range(3):
+                for c in range(3):
+                    acc = 0.0
+                    for m in range(3):
+                        acc += S[i, 3 * r + m] * S[i - 1, 18 + 3 * m + c]
+                    Dp[r, c] -= acc
+        if not _inverse3(Dp, S[i, 9:18]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _stage(Kq, S, gh, rq, rv, kq, kv):
+    """k = (I - gh A)^-1 (rq, rv) for A = [[0, I], [Kq, Kv]]: kv = W^-1 (rv + gh Kq rq), kq = rq + gh kv.
+
+    The product with Kq (band storage; fixed-length loops on the interior rows) and the forward
+    block substitution y_i = b_i - (L_i D'_{i-1}^-1) y_{i-1} share one pass; the backward one,
+    x_i = D'_i^-1 (y_i - U_i x_{i+1}), is the second (factors of ``factor``).
     """
     n3 = rq.shape[0]
+    n = n3 // 3
     p = HALF_BAND
-    for i in range(n3):
-        acc = 0.0
-        for j in range(max(0, i - p), min(n3, i + p + 1)):
-            acc += Kq[i, p + j - i] * rq[j]
-        acc = rv[i] + gh * acc
-        for j in range(max(0, i - p), i):
-            acc -= S[i, p + j - i] * kv[j]
-        kv[i] = acc
-    for i in range(n3 - 1, -1, -1):
-        acc = kv[i]
-        for j in range(i + 1, min(n3, i + p + 1)):
-            acc -= S[i, p + j - i] * kv[j]
-        kv[i] = acc / S[i, p]
-        kq[i] = rq[i] + gh * kv[i]
+    for i in range(n):
+        for r in range(3):
+            row = 3 * i + r
+            acc = 0.0
+            if p <= row < n3 - p:
+                for d in range(2 * p + 1):
+                    acc += Kq[row, d] * rq[row - p + d]
+            else:
+                for j in range(max(0, row - p), min(n3, row + p + 1)):
+                    acc += Kq[row, p + j - row] * rq[j]
+            b = rv[row] + gh * acc
+            if i > 0:
+                b -= S[i, 3 * r] * kv[row - r - 3] + S[i, 3 * r + 1] * kv[row - r - 2] \
+                    + S[i, 3 * r + 2] * kv[row - r - 1]
+            kv[row] = b
+    for i in range(n - 1, -1, -1):
+        k0 = 3 * i
+        y0, y1, y2 = kv[k0], kv[k0 + 1], kv[k0 + 2]
+        if i < n - 1:
+            x0, x1, x2 = kv[k0 + 3], kv[k0 + 4], kv[k0 + 5]
+            y0 -= S[i, 18] * x0 + S[i, 19] * x1 + S[i, 20] * x2
+            y1 -= S[i, 21] * x0 + S[i, 22] * x1 + S[i, 23] * x2
+            y2 -= S[i, 24] * x0 + S[i, 25] * x1 + S[i, 26] * x2
+        kv[k0] = S[i, 9] * y0 + S[i, 10] * y1 + S[i, 11] * y2
+        kv[k0 + 1] = S[i, 12] * y0 + S[i, 13] * y1 + S[i, 14] * y2
+        kv[k0 + 2] = S[i, 15] * y0 + S[i, 16] * y1 + S[i, 17] * y2
+        for r in range(3):
+            kq[k0 + r] = rq[k0 + r] + gh * kv[k0 + r]
 
 
 @njit(cache=True)
 def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX,
-              Kq, Kv, S, tol, work):
-    """Advance (q, v) in place from state[0] to t_end with ROS34PW2 and adaptive steps.
+              Kq, Kv, S, tol, work, Gv, Dv):
+    """Advance (q, v) in place from state[ST.t] to t_end with ROS34PW2 and adaptive steps.
 
-    state = [t, h, position, steps_since_jacobian, need_jacobian, accepted, rejected, jacobians,
-             dissipated energy, cable work, axial-load work, h of the factorised S]
-            (the position and the energy integrals are the method with A = 0: its explicit
-            third-order Runge-Kutta scheme, on the stage values)
-    tol = [rtol, atol_pos, atol_angle, atol_vel, atol_rate, max_step, min_step, jac_every,
-           max_speed, min_radius]
-    work: (N_WORK, 3N) scratch.
+    state: slots.ST (the position and the energy integrals are the method with A = 0: its
+           explicit third-order Runge-Kutta scheme, on the stage values);
+    tol: slots.TOL;
+    S: (N, 27) block factors of W (``factor``); work: (N_WORK, 3N) scratch; Gv, Dv: scratch for
+    the global quantities and diagnostics (slots.G, slots.D), overwritten. Nothing is allocated per step.
     (q, v) are only overwritten by an accepted state that passed the divergence
-    guards: on a non-OK status they hold the last good state, at time state[0].
+    guards: on a non-OK status they hold the last good state, at time state[ST.t].
     Returns a status code (OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME).
     """
     n3 = q.shape[0]
-    rtol = tol[0]
-    G = np.zeros(N_G)
-    D = np.zeros(N_D)
+    rtol = tol[TOL.rtol]
+    scal = np.empty((4, 4))          # stage increments of position, dissipation, cable, axial work
     kq = work[0:4]
     kv = work[4:8]
     ys_q, ys_v = work[8], work[9]
     gq, gv = work[10], work[11]
     rq, rv = work[12], work[13]
     acc = work[14]
-    tmp = work[15]
-    t = state[0]
-    h = state[1]
+    t = state[ST.t]
+    h = state[ST.h]
     while t < t_end:
         last = False
         if t + h >= t_end - 1e-12 * max(1.0, abs(t_end)):
@@ -185,21 +253,20 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
             last = True
         elif t + 1.5 * h > t_end:
             h = 0.5 * (t_end - t)
-        if state[4] > 0.5:
-            jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, Kq, Kv,
-                     acc, tmp, D, ys_q)
-            state[3] = 0.0
-            state[4] = 0.0
-            state[7] += 1.0
-            state[11] = -1.0
+        if state[ST.need_jacobian] > 0.5:
+            jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, Kq, Kv,
+                     acc, rq, Dv, ys_q)
+            state[ST.since_jacobian] = 0.0
+            state[ST.need_jacobian] = 0.0
+            state[ST.jacobians] += 1.0
+            state[ST.h_factored] = -1.0
         # W = I - GAMMA h_f A is reused while h_f / h stays within [0.8, 1.25]: that is the
         # W-method with the matrix (h_f / h) A, of the same order (module docstring)
-        if not (0.8 * h <= state[11] <= 1.25 * h):
+        if not (0.8 * h <= state[ST.h_factored] <= 1.25 * h):
             if not factor(Kq, Kv, GAMMA * h, S):
                 return NAN
-            state[11] = h
-        ghf = GAMMA * state[11]
-        scal = np.zeros((4, 4))          # stage increments of position, dissipation, cable, axial work
+            state[ST.h_factored] = h
+        ghf = GAMMA * state[ST.h_factored]
         for i in range(4):
             for k in range(n3):
                 sq = q[k]
@@ -215,12 +282,12 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
                 ys_v[k] = sv
                 gq[k] = cq
                 gv[k] = cv
-            rhs(ys_q, ys_v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, False, acc, D)
+            rhs(ys_q, ys_v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, False, acc, Dv)
             for k in range(n3):
                 rq[k] = GAMMA * (h * ys_v[k] + gq[k])
                 rv[k] = GAMMA * (h * acc[k] + gv[k])
-            _stage(Kq, S, ghf, rq, rv, kq[i], kv[i], tmp)
-            src = (G[G_V], D[D_DISS], D[D_PCABLE], D[D_PAXIAL])
+            _stage(Kq, S, ghf, rq, rv, kq[i], kv[i])
+            src = (Gv[G.V], Dv[D.dissipation], Dv[D.cable_power], Dv[D.axial_power])
             for m in range(4):
                 u = GAMMA * h * src[m]
                 for j in range(i):
@@ -241,8 +308,8 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
             if not (math.isfinite(qn) and math.isfinite(vn)):
                 finite = False
             dof = k % 3
-            aq = tol[2] if dof == 2 else tol[1]
-            av = tol[4] if dof == 2 else tol[3]
+            aq = tol[TOL.atol_angle] if dof == 2 else tol[TOL.atol_position]
+            av = tol[TOL.atol_rate] if dof == 2 else tol[TOL.atol_velocity]
             sq = aq + rtol * max(abs(q[k]), abs(qn))
             sv = av + rtol * max(abs(v[k]), abs(vn))
             err = max(err, abs(dq) / sq, abs(dv) / sv)
@@ -253,7 +320,7 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
         if err <= 1.0:
             status = _check(ys_q, ys_v, tol)
             if status != OK:
-                state[1] = h
+                state[ST.h] = h
                 return status
             t = t_end if last else t + h
             for m in range(4):
@@ -264,27 +331,27 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
             for k in range(n3):
                 q[k] = ys_q[k]
                 v[k] = ys_v[k]
-            state[0] = t
-            state[5] += 1.0
-            state[3] += 1.0
-            if state[3] >= tol[7]:
-                state[4] = 1.0
+            state[ST.t] = t
+            state[ST.accepted] += 1.0
+            state[ST.since_jacobian] += 1.0
+            if state[ST.since_jacobian] >= tol[TOL.jacobian_every]:
+                state[ST.need_jacobian] = 1.0
             fac = min(0.9 * max(err, 1e-10) ** (-1.0 / 3.0), 2.0)
             hn = h * fac
             if last:   # a step cut to land on t_end: do not let it shrink the next one
-                hn = max(hn, state[1] * min(fac, 1.0))
-            h = min(hn, tol[5])
+                hn = max(hn, state[ST.h] * min(fac, 1.0))
+            h = min(hn, tol[TOL.max_step])
         else:
-            state[6] += 1.0
-            if state[3] > 0.0:
-                state[4] = 1.0            # stale Jacobian: refresh before shrinking much
+            state[ST.rejected] += 1.0
+            if state[ST.since_jacobian] > 0.0:
+                state[ST.need_jacobian] = 1.0            # stale Jacobian: refresh before shrinking much
                 h *= 0.5
             else:
                 h *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
-            if h < tol[6]:
-                state[1] = h
+            if h < tol[TOL.min_step]:
+                state[ST.h] = h
                 return UNDERFLOW
-        state[1] = h
+        state[ST.h] = h
     return OK
 
 
@@ -296,9 +363,9 @@ def _check(q, v, tol):
         if not (math.isfinite(q[k]) and math.isfinite(v[k])):
             return NAN
     for i in range(n):
-        if q[3 * i] < tol[9]:
+        if q[3 * i] < tol[TOL.min_radius]:
             return AXIS
-        if v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] > tol[8] * tol[8]:
+        if v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] > tol[TOL.max_speed] * tol[TOL.max_speed]:
             return SPEED
     U = 0.0
     for e in range(n - 1):

@@ -98,6 +98,8 @@ class FluidParams(Parameters):
     nozzle_area: float = param(math.pi * 0.008 ** 2, (1e-8, 1.0), "m^2", "nozzle area A_n")
     refill_thrust_share: float = param(0.88, (0.0, 1.0), "", "share of -rho_w C_f U_dot|U_dot|/A_n kept "
                                        "while U_dot > 0")
+    nozzle_laminar_resistance: float = param(0.0, (0.0, 1e12), "Pa s/m^3", "R_lam of a laminar nozzle loss "
+                                             "(the worked example of docs/MODEL.md; 0: off)")
 
 
 @dataclass(frozen=True)
