@@ -8,6 +8,7 @@ No test here asserts a wall-clock time, rate or ratio.
 from __future__ import annotations
 
 import math
+import subprocess
 import re
 import signal
 import sys
@@ -339,9 +340,27 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
     assert "shell.material.half_thickness out of range Min: 1e-05, Max: 1.0" in reasons[-1.0], reasons
     assert reasons[0.05].startswith("shell.material.half_thickness: 0.05 is outside its valid range "
                                     "[1e-05, 0.2 L = 0.0276] m"), reasons
+    request = SetParameters.Request(parameters=[ParameterMsg(   # the shell's own stroke mode: no drive
+        name="shell.actuation.mode", value=ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="stroke"))])
+    result = _call(rclpy_node, SetParameters, f"{NS}/simulator/set_parameters", request).results[0]
+    assert not result.successful and result.reason.startswith("shell.actuation.mode: 'stroke'; the coupled vehicle "
+                                                              "drives the shell by the cable tension"), result.reason
 
     count = len(states)
     assert spin_until(rclpy_node, lambda: len(states) > count + 20, 5.0), "no states after the bad input"
     assert sim.running()
     assert all(math.isfinite(m.volume) and m.cable_tension == 0.0 for m in states)
     assert "refused cable/tension.tension = nan: valid range is [0, 500" in sim.output()
+
+
+@pytest.mark.parametrize("parameter, message", [
+    ("shell.actuation.mode:=stroke", "simulator: shell.actuation.mode: 'stroke'; the coupled vehicle drives"),
+    ("mode:=warp", "simulator: mode: 'warp' is not valid; valid: one of realtime, scaled, fast"),
+    ("shell.material.young_modulus:=-5.0", "shell.material.young_modulus"),
+])
+def test_a_bad_start_parameter_ends_the_start_with_its_name(parameter, message):
+    """A bad start parameter: exit code 2 and one line on stderr that names it (and no traceback)."""
+    run = subprocess.run(["simulator", "--ros-args", "-r", f"__ns:={NS}", "-p", parameter],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2, run.stdout + run.stderr
+    assert message in run.stderr and "Traceback" not in run.stderr, run.stderr

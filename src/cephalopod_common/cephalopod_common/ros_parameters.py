@@ -48,13 +48,17 @@ class ParameterBridge(Generic[P]):
 
     Values given at start (``-p name:=value``, a params file) override the
     dataclass's; an invalid one raises ParameterError, which the node kit
-    reports as a bad start parameter. ``on_change(params, names)`` runs after
+    reports as a bad start parameter. ``check(params)``, where given, is the
+    node's own rule on top of the declarations (raises ParameterError); it
+    runs at start and on every update. ``on_change(params, names)`` runs after
     each accepted update. Parameters in ``read_only`` are set at start only.
     """
 
     def __init__(self, node: Node, params: P, prefix: str = "", *, read_only: Collection[str] = (),
+                 check: Callable[[P], None] | None = None,
                  on_change: Callable[[P, list[str]], None] | None = None) -> None:
         self.prefix = prefix
+        self.check = check
         self.on_change = on_change
         specs = {name: field_spec(f) for name, f, _ in leaves(params, prefix)}
         overrides = {}
@@ -63,7 +67,7 @@ class ParameterBridge(Generic[P]):
             if declared != value:
                 overrides[name] = declared
         self.names = frozenset(flatten(params, prefix))
-        self.params: P = rebuild(params, prefix, overrides) if overrides else params
+        self.params: P = self._checked(rebuild(params, prefix, overrides) if overrides else params)
         node.add_on_set_parameters_callback(self._validate)
         node.add_post_set_parameters_callback(self._apply)
 
@@ -74,10 +78,15 @@ class ParameterBridge(Generic[P]):
         changes = self._changes(parameters)
         if changes:
             try:
-                rebuild(self.params, self.prefix, changes)
+                self._checked(rebuild(self.params, self.prefix, changes))
             except ParameterError as error:
                 return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
+
+    def _checked(self, params: P) -> P:
+        if self.check is not None:
+            self.check(params)
+        return params
 
     def _apply(self, parameters: list[Parameter]) -> None:
         changes = self._changes(parameters)

@@ -50,6 +50,7 @@ from cephalopod_sim import ros_messages
 from cephalopod_sim.pacing import Pacer
 from cephalopod_sim.schedule import Schedule
 from cephalopod_sim.simulator_params import READ_ONLY, SimulatorParams
+from cephalopod_sim.vehicle import require_tension_drive
 from cephalopod_sim.shell import ShellDivergenceError, ShellModel, ShellParams
 from cephalopod_sim.shell.model import compile_kernels
 
@@ -74,7 +75,8 @@ class Simulator(Node):
         self._node_parameters = ParameterBridge(self, SimulatorParams(), read_only=READ_ONLY,
                                                 on_change=self._on_node_change)
         self._shell_parameters = ParameterBridge(self, ShellParams.from_yaml(config_path(self.params.config)),
-                                                 SHELL_PREFIX, on_change=self._on_shell_change)
+                                                 SHELL_PREFIX, check=require_tension_drive,
+                                                 on_change=self._on_shell_change)
         self.pacer = Pacer(self.params.mode, self.params.rate_factor)
         self.step = self.params.step
         self._warm_up()

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, fields, make_dataclass
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
+from cephalopod_common.parameters import ParameterError
 from cephalopod_driver.coupling import advance_shell, band_state, drive_answer
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 
@@ -78,6 +79,14 @@ else:
 SHELL_TRACE_FIELDS = tuple(f.name for f in fields(Trace) if f.name in SCALAR_NAMES)
 
 
+def require_tension_drive(shell_params: ShellParams) -> None:
+    """The coupling drives the shell by the cable tension (the drive's answer): refuse the shell's own
+    stroke mode, which would leave the mantle without the drive's actuation."""
+    if shell_params.actuation.mode != "tension":
+        raise ParameterError("shell.actuation.mode", f"{shell_params.actuation.mode!r}; the coupled vehicle "
+                             "drives the shell by the cable tension, so it needs 'tension'")
+
+
 class CoupledVehicle:
     """DriveTrain and ShellModel stepped together at a fixed coupling step."""
 
@@ -85,9 +94,7 @@ class CoupledVehicle:
                  n_nodes: int | None = None, coupling_step: float = 1e-3) -> None:
         if not (math.isfinite(coupling_step) and 1e-6 <= coupling_step <= 0.1):
             raise ValueError(f"coupling_step: {coupling_step!r} s is outside its valid range [1e-06, 0.1] s")
-        if shell_params.actuation.mode != "tension":
-            raise ValueError(f"shell.actuation.mode: {shell_params.actuation.mode!r}; the coupled vehicle drives "
-                             f"the shell by the cable tension, so it needs 'tension'")
+        require_tension_drive(shell_params)
         self.coupling_step = float(coupling_step)
         self.shell = ShellModel(shell_params, n_nodes=n_nodes)
         self.drive = DriveTrain(drive_params)
