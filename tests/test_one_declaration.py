@@ -7,8 +7,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from cephalopod_common.testing import spin_until
 from rcl_interfaces.srv import DescribeParameters
+
+from cephalopod_common.testing import spin_until
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent

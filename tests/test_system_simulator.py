@@ -8,17 +8,14 @@ No test here asserts a wall-clock time, rate or ratio.
 from __future__ import annotations
 
 import math
-import subprocess
 import re
 import signal
+import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-from cephalopod_common.nodes import stamp_s
-from cephalopod_driver.lockstep import DirectSubscription
-from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState, MotorState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
@@ -29,7 +26,10 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from cephalopod_bringup.config import load_run_config
+from cephalopod_common.nodes import stamp_s
 from cephalopod_common.testing import spin_until
+from cephalopod_driver.lockstep import DirectSubscription
+from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState, MotorState
 
 pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
 
@@ -112,7 +112,8 @@ def _in_process_states(idle_steps: int, steps: int, voltage: float):
     from cephalopod_sim.vehicle import CoupledVehicle
 
     vehicle = CoupledVehicle(ShellParams.from_yaml(config_path("prototype")),
-                             DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")), coupling_step=STEP)
+                             DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")),
+                             coupling_step=STEP)
     if idle_steps:
         vehicle.run(idle_steps * STEP, 0.0)
     return vehicle.run(steps * STEP, voltage)

@@ -27,7 +27,8 @@ class VoltageSchedule:
         """Read ``time_s,voltage_V`` rows (a header line first), times increasing from >= 0."""
         if not path.is_file():
             raise ParameterError("voltage.schedule", f"no such file {path}")
-        times, volts = [], []
+        times: list[float] = []
+        volts: list[float] = []
         with path.open(newline="") as handle:
             rows = csv.reader(handle)
             header = next(rows, None)

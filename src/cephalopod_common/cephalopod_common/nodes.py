@@ -23,11 +23,12 @@ import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Protocol
+from typing import Protocol, cast
 
 import rclpy
 from builtin_interfaces.msg import Time
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from .parameters import ParameterError
@@ -71,11 +72,11 @@ def run_node(name: str, make_node: Callable[[], LoopNode],
                 print(f"{name}: {error}", file=sys.stderr)
                 return BAD_START
             executor = SingleThreadedExecutor()
-            executor.add_node(node)
+            executor.add_node(cast(Node, node))
             try:
                 node.run(executor)
             finally:
-                executor.remove_node(node)
+                executor.remove_node(cast(Node, node))
                 node.destroy_node()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

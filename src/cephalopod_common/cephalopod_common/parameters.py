@@ -27,7 +27,7 @@ import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, SupportsFloat, TypeVar, cast
 
 import yaml
 
@@ -88,7 +88,7 @@ class Spec:
         if (isinstance(value, bool) and self.kind is not bool) or not isinstance(value, wanted):
             raise ParameterError(name, f"{value!r} is not {expected[self.kind]}{self._valid()}")
         if self.kind is float:
-            value = float(value)
+            value = float(cast(SupportsFloat, value))
             if not math.isfinite(value):
                 raise ParameterError(name, f"{value!r} is not a finite number{self._valid()}")
         if self.bounds is not None and not self.bounds[0] <= value <= self.bounds[1]:

@@ -19,7 +19,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from .parameters import Parameters, ParameterError, Spec, field_spec, flatten, leaves, rebuild
+from .parameters import ParameterError, Parameters, Spec, field_spec, flatten, leaves, rebuild
 
 P = TypeVar("P", bound=Parameters)
 

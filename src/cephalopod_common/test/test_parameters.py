@@ -6,8 +6,17 @@ from pathlib import Path
 
 import pytest
 
-from cephalopod_common.parameters import (Parameters, ParameterError, build, field_spec, flatten, from_yaml,
-                                          leaves, param, rebuild)
+from cephalopod_common.parameters import (
+    ParameterError,
+    Parameters,
+    build,
+    field_spec,
+    flatten,
+    from_yaml,
+    leaves,
+    param,
+    rebuild,
+)
 
 
 @dataclass(frozen=True)

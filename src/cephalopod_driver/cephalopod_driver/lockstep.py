@@ -17,7 +17,8 @@ between steps. It uses rclpy's implementation module, as
 from __future__ import annotations
 
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from rclpy.callback_groups import CallbackGroup
 from rclpy.executors import Executor

@@ -44,7 +44,7 @@ class TensionTrace:
     tensions: np.ndarray  # N
 
     @classmethod
-    def from_csv(cls, path: str | Path) -> "TensionTrace":
+    def from_csv(cls, path: str | Path) -> TensionTrace:
         times: list[float] = []
         tensions: list[float] = []
         try:
@@ -71,11 +71,12 @@ class TensionTrace:
         if len(row) != 2:
             raise TraceError(f"{path}:{line_no}: expected 2 columns ({','.join(COLUMNS)}), found {len(row)}")
         values = []
-        for column, (name, text) in enumerate(zip(COLUMNS, row), start=1):
+        for column, (name, text) in enumerate(zip(COLUMNS, row, strict=True), start=1):
             try:
                 value = float(text)
             except ValueError:
-                raise TraceError(f"{path}:{line_no}: column {column} ({name}): {text.strip()!r} is not a number") from None
+                raise TraceError(f"{path}:{line_no}: column {column} ({name}): {text.strip()!r} "
+                                 "is not a number") from None
             if not math.isfinite(value) or value < 0.0:
                 raise TraceError(f"{path}:{line_no}: column {column} ({name}): {value!r} must be finite and >= 0")
             values.append(value)

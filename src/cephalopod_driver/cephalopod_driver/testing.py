@@ -128,7 +128,8 @@ class LockstepSim:
 
     def played(self, first: int = 0) -> list[tuple[float, float]]:
         """(t_k in s, the answered tension) from ``sent[first]`` on."""
-        return [(stamp_s(m.header.stamp), a.tension) for m, a in zip(self.sent[first:], self.answers[first:])]
+        pairs = zip(self.sent[first:], self.answers[first:], strict=True)
+        return [(stamp_s(m.header.stamp), a.tension) for m, a in pairs]
 
     def send_unanswered(self, msg: AttachmentState, wait_s: float = 0.3) -> list[CableTension]:
         """Send ``msg`` (not counted as a step) and return whatever answers come within ``wait_s``."""

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -46,7 +47,8 @@ def test_bad_yaml_values_and_keys_are_rejected_naming_them(tmp_path: Path) -> No
     with pytest.raises(ParameterError, match=r"gearhead\.ratoi: unknown parameter"):
         DriveParams.from_yaml(bad)
     bad.write_text("cable:\n  stiffness: stiff\n")
-    with pytest.raises(ParameterError, match=r"cable\.stiffness: .stiff. is not a number; valid range \[1, 1e\+06\] N/m"):
+    with pytest.raises(ParameterError,
+                       match=r"cable\.stiffness: .stiff. is not a number; valid range \[1, 1e\+06\] N/m"):
         DriveParams.from_yaml(bad)
 
 
@@ -66,7 +68,7 @@ def test_one_tension_pulse_per_revolution_and_zero_while_slack() -> None:
     wraps = np.where(np.diff([o.crank_angle for o in outs]) < -math.pi)[0]
     assert len(wraps) >= 6
     times = np.arange(len(outs)) * 1e-3
-    for start, end in zip(wraps[1:], wraps[2:]):  # whole revolutions after the start-up one
+    for start, end in pairwise(wraps[1:]):  # whole revolutions after the start-up one
         assert len(pulse_starts(times[start:end], tension[start:end])) == 1
         assert tension[start] == 0.0 and tension[end - 1] == 0.0
     slack = stroke - params.cable.slack <= xs  # the cable no longer reaches the band

@@ -22,6 +22,7 @@ import re
 import sys
 import time
 from dataclasses import dataclass
+from itertools import pairwise
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -76,7 +77,7 @@ def replay(sim: LockstepSim, params: DriveParams | None = None, changes: dict[in
     drive = DriveTrain(params or drive_params())
     voltages = voltages_in_force(sim)
     outputs = []
-    for k, (msg, voltage) in enumerate(zip(sim.sent, voltages)):
+    for k, (msg, voltage) in enumerate(zip(sim.sent, voltages, strict=True)):
         if changes and k in changes:
             drive.set_params(changes[k])
         if k in resets:
@@ -89,7 +90,8 @@ def assert_matches_replay(sim: LockstepSim, ref: Replay) -> None:
     """Every answer and every motor/state equals the reference's output, bit for bit."""
     expected = [out.tension for out in ref.outputs]
     assert len(sim.answers) == len(sim.sent)
-    mismatches = [(k, a.tension, e) for k, (a, e) in enumerate(zip(sim.answers, expected)) if a.tension != e]
+    pairs = enumerate(zip(sim.answers, expected, strict=True))
+    mismatches = [(k, a.tension, e) for k, (a, e) in pairs if a.tension != e]
     assert not mismatches, f"{len(mismatches)} answers differ from DriveTrain, first {mismatches[0]}"
     index = {ns(m.header.stamp) + round(m.step * 1e9): k for k, m in enumerate(sim.sent)}
     for state in sim.states:
@@ -162,7 +164,7 @@ def test_answers_every_step_with_its_stamp_and_publishes_state_on_the_simulated_
     assert set(stamps) <= ends and stamps == sorted(stamps)
     assert all(s.header.frame_id == "motor_shaft" for s in sim.states)
     scheduled = [t for t in stamps if (t - stamps[0]) % STATE_PERIOD_NS == 0]
-    assert all(b - a == STATE_PERIOD_NS for a, b in zip(scheduled, scheduled[1:]))
+    assert all(b - a == STATE_PERIOD_NS for a, b in pairwise(scheduled))
     assert scheduled[-1] > max(ends) - STATE_PERIOD_NS            # none left out up to the last step
     changed = [s for s in sim.states if (ns(s.header.stamp) - stamps[0]) % STATE_PERIOD_NS]
     assert [s.voltage_command for s in changed] in ([8.0], [])    # the extra state where 8 V took effect
@@ -366,12 +368,12 @@ def test_state_rate_changes_the_simulated_interval_of_motor_state(node_processes
     sim.connect()
     sim.run(200)
     stamps = [ns(s.header.stamp) for s in sim.states]
-    assert {b - a for a, b in zip(stamps, stamps[1:])} == {20_000_000}
+    assert {b - a for a, b in pairwise(stamps)} == {20_000_000}
     assert set_parameter(rclpy_node, "node.state_rate", double(200.0)).successful
     count = len(sim.states)
     sim.run(200)
     stamps = [ns(s.header.stamp) for s in sim.states[count + 1:]]   # after the one still due at 50 Hz
-    assert len(stamps) > 30 and {b - a for a, b in zip(stamps, stamps[1:])} == {5_000_000}
+    assert len(stamps) > 30 and {b - a for a, b in pairwise(stamps)} == {5_000_000}
 
 
 @pytest.mark.parametrize("parameter", ["gearhead.efficiency:=1.5", "node.watchdog_timeout:=0.0"])

@@ -9,6 +9,7 @@ trace started (the first request, a reset, a new trace): simulated time only.
 """
 from __future__ import annotations
 
+from itertools import pairwise
 from pathlib import Path
 
 import pytest
@@ -69,7 +70,7 @@ def test_answers_each_step_with_the_trace_at_its_time_since_the_first_instant(
     assert all(a.header.frame_id == "crank" for a in sim.answers)
     assert_plays(sim, TensionTrace.from_csv(csv), True, 0, len(sim.sent))
     values = [a.tension for a in sim.answers]
-    rises = [k for k, (a, b) in enumerate(zip(values, values[1:])) if a < 6.0 <= b]
+    rises = [k for k, (a, b) in enumerate(pairwise(values)) if a < 6.0 <= b]
     assert len(rises) == 3 and values[0] == 0.0   # at 0.2, 0.8 and 1.4 s of the trace
     assert [rises[1] - rises[0], rises[2] - rises[1]] == [600, 600]   # the period, in steps of 1 ms
 

@@ -18,7 +18,7 @@ def main() -> None:
     qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
     messages = sample_messages(seed)
     publishers = [node.create_publisher(type(m), f"/roundtrip/{type(m).__name__}", qos) for m in messages]
-    node.create_timer(0.05, lambda: [p.publish(m) for p, m in zip(publishers, messages)])
+    node.create_timer(0.05, lambda: [p.publish(m) for p, m in zip(publishers, messages, strict=True)])
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):

@@ -36,10 +36,13 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
-from .shell import ShellModel, ShellParams  # noqa: E402
-from .shell import kernels as k  # noqa: E402
-from .shell import slots  # noqa: E402
+from .shell import (  # noqa: E402
+    ShellModel,
+    ShellParams,
+    slots,  # noqa: E402
+)
 from .shell import integrator as integ  # noqa: E402
+from .shell import kernels as k  # noqa: E402
 from .shell.drive import half_sine_pulse  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "prototype.yaml"

@@ -8,7 +8,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from cephalopod_common.parameters import Parameters, param
-
 from cephalopod_sim.pacing import MODES
 
 READ_ONLY = ("config", "mode", "rate_factor", "step", "clock_rate")   # read at start only

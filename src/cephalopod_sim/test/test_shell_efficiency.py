@@ -6,8 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from cephalopod_sim.shell.efficiency import (cycle_summary, pulsation_efficiency, regularised_ratio,
-                                             steady_summary)
+from cephalopod_sim.shell.efficiency import (
+    cycle_summary,
+    pulsation_efficiency,
+    regularised_ratio,
+    steady_summary,
+)
 
 T = 1.0
 

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from cephalopod_sim.shell import ShellModel, ShellOutputs, ShellParams, terms
 from cephalopod_sim.shell.outputs import SCALAR_NAMES
 from cephalopod_sim.shell.run import Recorder
@@ -114,10 +115,11 @@ def test_a_negative_laminar_resistance_is_refused_by_name() -> None:
 
 
 def test_every_declared_output_reaches_mantle_state_and_the_vehicle_trace() -> None:
+    from std_msgs.msg import Header
+
     from cephalopod_driver.model import DriveParams
     from cephalopod_sim.ros_messages import mantle_state
     from cephalopod_sim.vehicle import CoupledVehicle
-    from std_msgs.msg import Header
 
     vehicle = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=31)
     trace = vehicle.run(0.02, 6.0)
@@ -125,6 +127,6 @@ def test_every_declared_output_reaches_mantle_state_and_the_vehicle_trace() -> N
     assert np.allclose(trace.cable_tension, trace.tension) and len(trace.window(5, 10).thrust) == 5
     out = vehicle.shell.outputs()
     msg = mantle_state(out, Header())
-    values = dict(zip(msg.diagnostic_names, msg.diagnostic_values))
+    values = dict(zip(msg.diagnostic_names, msg.diagnostic_values, strict=True))
     assert list(msg.diagnostic_names) == list(SCALAR_NAMES)
     assert values["nozzle_laminar_force"] == 0.0 and values["thrust"] == out.thrust == msg.thrust

@@ -1,1 +1,1 @@
-"""The coupled vehicle in one process (motor, crank, cables, shell, fluid) and the efficiency and design study (paper section 7)."""
+"""The coupled vehicle in one process (motor, crank, cables, shell, fluid): efficiency and design studies (sec. 7)."""

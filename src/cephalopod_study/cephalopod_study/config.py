@@ -31,12 +31,21 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
 from cephalopod_common.parameters import build
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 
-from .overrides import (RUN_NAMES, TENSION_AMPLITUDE, OverrideError, Value, check_name, parameter_names,
-                        parse_value, protocol_error)
+from .overrides import (
+    RUN_NAMES,
+    TENSION_AMPLITUDE,
+    OverrideError,
+    Value,
+    check_name,
+    parameter_names,
+    parse_value,
+    protocol_error,
+)
 from .runs import PROTOCOLS, RunSpec
 from .tension import TensionInput
 from .voltage import VoltageSearch
@@ -188,10 +197,12 @@ def build_grid(config: StudyConfig, sweeps: list[tuple[str, list[Value]]]) -> li
                 raise OverrideError(reason)
         for morphology, shell in config.morphologies.items():
             for combo in itertools.product(*[values for _, values in other]):
-                overrides = tuple({**config.overrides_of(protocol), **dict(zip(names, combo))}.items())
+                overrides = tuple({**config.overrides_of(protocol), **dict(zip(names, combo, strict=True))}.items())
                 for rate in axis_values:
                     try:
-                        spec = RunSpec(morphology, shell, config.drive, overrides, **{axis_name: rate},
+                        spec = RunSpec(morphology, shell, config.drive, overrides,
+                                       voltage=rate if axis_name == "voltage" else None,
+                                       pulse_rate=rate if axis_name == "pulse_rate" else None,
                                        **config.run, protocol=protocol, tension=config.tension)
                     except (TypeError, ValueError) as exc:
                         raise ConfigError(f"{config.path}: {exc}") from exc

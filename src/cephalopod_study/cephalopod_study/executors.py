@@ -10,7 +10,8 @@ from __future__ import annotations
 import concurrent.futures
 import multiprocessing
 import os
-from typing import Any, Callable, Iterator, Protocol, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, Protocol
 
 Function = Callable[[Any], Any]
 
@@ -24,7 +25,7 @@ class Executor(Protocol):
         """Yield ``(i, fn(items[i]))`` for every item as it completes."""
         ...
 
-    def __enter__(self) -> "Executor": ...
+    def __enter__(self) -> Executor: ...
 
     def __exit__(self, *exc: object) -> None: ...
 
@@ -38,7 +39,7 @@ class SerialExecutor:
         for i, item in enumerate(items):
             yield i, fn(item)
 
-    def __enter__(self) -> "SerialExecutor":
+    def __enter__(self) -> SerialExecutor:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -62,7 +63,7 @@ class PoolExecutor:
         for future in concurrent.futures.as_completed(futures):
             yield futures[future], future.result()
 
-    def __enter__(self) -> "PoolExecutor":
+    def __enter__(self) -> PoolExecutor:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -70,7 +71,7 @@ class PoolExecutor:
 
 
 class DaskExecutor:
-    """A Dask ``distributed`` cluster: an existing scheduler at ``address``, else a LocalCluster of ``workers`` processes.
+    """A Dask ``distributed`` cluster: the scheduler at ``address``, else a LocalCluster of ``workers`` processes.
 
     Each run is one task; the functions and items must be importable on the
     workers (the workspace installed there as here).
@@ -100,7 +101,7 @@ class DaskExecutor:
         for future in as_completed(futures):
             yield index[future.key], future.result()
 
-    def __enter__(self) -> "DaskExecutor":
+    def __enter__(self) -> DaskExecutor:
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -22,11 +22,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
-from cephalopod_sim.shell.efficiency import cycle_summary, pulsation_efficiency
 
+from cephalopod_sim.shell.efficiency import cycle_summary, pulsation_efficiency
 from cephalopod_sim.vehicle import Trace
+
 from .cycles import pulse_boundaries
 
 G = 9.80665  # m/s^2, standard gravity
@@ -57,7 +59,7 @@ def steady_metrics(trace: Trace, settle_time: float, vehicle_mass: float, kappa:
     b = pulse_boundaries(trace, settle_time)
     contraction = trace.crank_angle < math.pi
     kinematics, efficiency, raw, periods = [], [], [], []
-    for i0, i1 in zip(b[:-1], b[1:]):
+    for i0, i1 in pairwise(b):
         s = slice(i0, i1 + 1)
         t, period = trace.t[s], float(trace.t[i1] - trace.t[i0])
         kinematics += cycle_summary(t, trace.volume[s], trace.velocity[s], period, t[0])

@@ -1,4 +1,4 @@
-"""Parameter overrides and sweeps by dotted name: ``shell.material.young_modulus``, ``drive.cable.stiffness``, ``voltage``.
+"""Overrides and sweeps by dotted name: ``shell.material.young_modulus``, ``drive.cable.stiffness``, ``voltage``.
 
 Shell and drive parameters are the leaves of ``ShellParams`` and
 ``DriveParams`` under the prefixes ``shell`` and ``drive``, flattened and

@@ -43,7 +43,7 @@ def _protocols(results: list[RunResult]) -> list[str]:
 
 
 def _panel_title(r: RunResult) -> str:
-    if r.trace is None:
+    if r.trace is None or r.metrics is None:
         return "no trace"
     drive = f"{r.voltage:.2f} V" if r.spec.protocol == "vehicle" else r.spec.input_label()
     return f"{r.metrics.pulse_rate:.2f} pps, {drive}"
@@ -102,19 +102,19 @@ def efficiency_and_speed(results: list[RunResult], out: Path) -> Path:
     colours: dict[str, str] = {}
     for label, by_protocol in curves(results).items():
         for row, protocol in enumerate(protocols):
-            ok = sorted((r for r in by_protocol.get(protocol, []) if r.metrics is not None),
-                        key=lambda r: r.metrics.pulse_rate)
+            ok = sorted((r.metrics for r in by_protocol.get(protocol, []) if r.metrics is not None),
+                        key=lambda m: m.pulse_rate)
             if not ok:
                 continue
-            x = [r.metrics.pulse_rate for r in ok]
-            for ax, (name, _, scale) in zip(axes[row], panels):
-                (line,) = ax.plot(x, [getattr(r.metrics, name) * scale for r in ok], "o-", label=label,
+            x = [m.pulse_rate for m in ok]
+            for ax, (name, _, scale) in zip(axes[row], panels, strict=True):
+                (line,) = ax.plot(x, [getattr(m, name) * scale for m in ok], "o-", label=label,
                                   color=colours.get(label))
                 colours[label] = line.get_color()
-            axes[row, 0].plot(x, [r.metrics.eta_raw for r in ok], "x--", color=colours[label], lw=0.8,
+            axes[row, 0].plot(x, [m.eta_raw for m in ok], "x--", color=colours[label], lw=0.8,
                               label=f"{label}, raw ratio (kappa = 0)")
     for row, protocol in enumerate(protocols):
-        for ax, (_, ylabel, _) in zip(axes[row], panels):
+        for ax, (_, ylabel, _) in zip(axes[row], panels, strict=True):
             ax.set_ylabel(ylabel)
             ax.grid(alpha=0.3)
             ax.yaxis.set_tick_params(labelleft=True)

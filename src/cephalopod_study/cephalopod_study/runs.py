@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 from cephalopod_common.parameters import ParameterError, Parameters, param
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellDivergenceError, ShellParams
-
 from cephalopod_sim.vehicle import CoupledVehicle, Trace
+
 from .cycles import NoSteadyPulses, pulse_boundaries
 from .metrics import Metrics, steady_metrics
 from .overrides import Value, apply_overrides
@@ -120,12 +120,13 @@ def simulate(spec: RunSpec) -> tuple[Trace, float, str]:
     Raises ShellDivergenceError, ProbeDiverged or UnreachablePulseRate; the
     voltage is NaN and its source "" under the tension protocol.
     """
+    if spec.voltage is not None:
+        return spec.vehicle().run(spec.duration, spec.voltage), spec.voltage, "given"
+    assert spec.pulse_rate is not None   # RunSpec.check: exactly one of voltage and pulse_rate
     if spec.protocol == "tension":
         shell, _ = spec.params()
         return (run_tension(shell, spec.tension, spec.pulse_rate, spec.duration, spec.coupling_step,
                             spec.n_nodes), math.nan, "")
-    if spec.voltage is not None:
-        return spec.vehicle().run(spec.duration, spec.voltage), spec.voltage, "given"
     found = find_voltage(spec.vehicle, spec.pulse_rate, spec.settle_time, spec.duration, spec.search)
     trace = found.trace
     rest = spec.duration - trace.t[-1]

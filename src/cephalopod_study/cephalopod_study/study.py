@@ -126,9 +126,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"study: error: {exc}", file=sys.stderr)
         return 2
     if args.list_parameters:
-        specs = parameter_specs(next(iter(config.morphologies.values())), config.drive)
+        declarations = parameter_specs(next(iter(config.morphologies.values())), config.drive)
         for name, value in config.names().items():
-            print(describe(name, value, specs.get(name)))
+            print(describe(name, value, declarations.get(name)))
         return 0
     start = time.perf_counter()
     try:

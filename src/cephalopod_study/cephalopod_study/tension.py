@@ -28,15 +28,15 @@ NaN), ``tension`` is the tension the shell held.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from collections.abc import Callable
 
 import numpy as np
+
 from cephalopod_driver.tension_trace import TensionTrace, pulse_starts
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.shell.run import run_pulsed
-
 from cephalopod_sim.vehicle import Trace
 
 TIMINGS = ("resample", "own_period")

@@ -12,14 +12,15 @@ first part of that run).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
+
 from cephalopod_common.parameters import Parameters, param
 from cephalopod_sim.shell import ShellDivergenceError
-
 from cephalopod_sim.vehicle import CoupledVehicle, Trace
+
 from .cycles import NoSteadyPulses, pulse_boundaries
 
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
-
 from cephalopod_study.overrides import apply_overrides
 from cephalopod_study.runs import RunSpec
 

@@ -5,10 +5,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from cephalopod_driver.model import DriveParams
 from cephalopod_driver.tension_trace import pulse_starts
 from cephalopod_sim.shell import ShellParams
-
 from cephalopod_sim.vehicle import CoupledVehicle, Trace
 
 SRC = Path(__file__).resolve().parents[2]

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from cephalopod_driver.model import DriveTrain
 from cephalopod_sim.shell import ShellModel
-
 from cephalopod_sim.vehicle import CoupledVehicle
 
 

@@ -14,16 +14,16 @@ import shutil
 
 import pytest
 import yaml
+
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
+from cephalopod_study.config import build_grid, load_config
 from cephalopod_study.identify.cli import main
 from cephalopod_study.identify.configs import set_values
 from cephalopod_study.identify.objective import RecordingFit, Task, evaluate
 from cephalopod_study.identify.problem import ProblemError, load_problem
 from cephalopod_study.identify.synthetic import make_recordings, write_setup
 from cephalopod_study.overrides import parameter_names
-
-from cephalopod_study.config import build_grid, load_config
 
 MOVES = {
     "shell.material.young_modulus": 1.15,
@@ -50,7 +50,7 @@ def test_recovers_moved_parameters_from_two_pulse_rates(synthetic, tmp_path):
     assert main(["--config", str(setup), "--output", str(out), "--workers", "2", "--no-progress"]) == 0
     result = json.loads((out / "result.json").read_text())
     fitted = result["fitted"]
-    for name, identified, value in zip(fitted["names"], fitted["identified"], fitted["values"]):
+    for name, identified, value in zip(fitted["names"], fitted["identified"], fitted["values"], strict=True):
         assert identified, f"{name}: {fitted['flags']}"
         assert value == pytest.approx(truth[name], rel=0.05), name
     for recording in result["recordings"]:
@@ -93,7 +93,8 @@ def no_effect(synthetic, tmp_path_factory):
 def test_parameter_without_effect_is_not_identified(no_effect):
     _, out = no_effect
     fitted = json.loads((out / "result.json").read_text())["fitted"]
-    flags = dict(zip(fitted["names"], zip(fitted["identified"], fitted["sd"], fitted["flags"])))
+    per_name = zip(fitted["identified"], fitted["sd"], fitted["flags"], strict=True)
+    flags = dict(zip(fitted["names"], per_name, strict=True))
     identified, sd, flag = flags["shell.numerics.max_speed"]
     assert not identified and sd is None and "flat direction" in flag
     assert flags["shell.material.young_modulus"][0]

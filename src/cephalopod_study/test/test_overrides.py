@@ -45,7 +45,8 @@ def test_malformed_sweeps_are_rejected(known, text, message):
 def test_invalid_values_fail_with_the_dataclass_message(shells, drive):
     with pytest.raises(OverrideError, match=r"material\.young_modulus: -5.0 is outside its valid range"):
         apply_overrides(shells["prototype"], drive, {"shell.material.young_modulus": -5.0})
-    with pytest.raises(OverrideError, match=r"drive\.cable\.stiffness: 0.0 is outside its valid range \[1, 1e\+06\] N/m"):
+    with pytest.raises(OverrideError,
+                       match=r"drive\.cable\.stiffness: 0.0 is outside its valid range \[1, 1e\+06\] N/m"):
         apply_overrides(shells["prototype"], drive, {"drive.cable.stiffness": 0.0})
 
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import yaml
 
-from cephalopod_study import report
 from cephalopod_sim.vehicle import CoupledVehicle
+from cephalopod_study import report
 from cephalopod_study.cycles import pulse_boundaries
 from cephalopod_study.executors import DaskExecutor, PoolExecutor, SerialExecutor
 from cephalopod_study.metrics import steady_metrics
@@ -54,7 +54,7 @@ def test_pool_gives_the_numbers_of_single_runs_and_reports_the_diverging_one(gri
     pool = PoolExecutor(workers=2)
     assert pool.workers == 2
     pooled = execute(grid, pool, progress=False)
-    for spec, result in zip(grid, pooled):
+    for spec, result in zip(grid, pooled, strict=True):
         assert result.spec == spec
         assert_same_run(result, run(spec))
     assert [r.failure is None for r in pooled] == [True, True, False]

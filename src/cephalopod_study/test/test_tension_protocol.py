@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 import yaml
+
 from cephalopod_sim.shell import ShellModel
 from cephalopod_sim.shell.run import run_pulsed
 from cephalopod_sim.vehicle import CoupledVehicle
-
 from cephalopod_study.config import build_grid, load_config
 from cephalopod_study.runs import RunSpec, run, simulate
 from cephalopod_study.study import main
@@ -30,7 +30,10 @@ def assert_close(trace, reference: dict[str, np.ndarray], tol: float) -> None:
                                    err_msg=ours)
 
 
-def tension_spec(shells, drive, tension: TensionInput = TensionInput(), rate: float = 1.25,
+HALF_SINE = TensionInput()   # no file: the half-sine
+
+
+def tension_spec(shells, drive, tension: TensionInput = HALF_SINE, rate: float = 1.25,
                  overrides: tuple = (), duration: float = 2.0) -> RunSpec:
     return RunSpec("prototype", shells["prototype"], drive,
                    (("shell.material.young_modulus", 150e3), ("shell.fluid.refill_thrust_share", 1.0),
@@ -40,7 +43,7 @@ def tension_spec(shells, drive, tension: TensionInput = TensionInput(), rate: fl
 
 
 def write_trace(path, times, tensions) -> str:
-    rows = "".join(f"{float(t)!r},{float(f)!r}\n" for t, f in zip(times, tensions))
+    rows = "".join(f"{float(t)!r},{float(f)!r}\n" for t, f in zip(times, tensions, strict=True))
     path.write_text("time_s,tension_N\n" + rows)
     return str(path)
 

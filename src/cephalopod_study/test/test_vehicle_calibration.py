@@ -1,4 +1,4 @@
-"""The calibrated vehicle (motor, crank, cables, shell) meets the targets of docs/MODEL.md, Calibration targets at constant voltage.
+"""The calibrated vehicle (motor, crank, cables, shell) meets docs/MODEL.md's calibration targets at constant voltage.
 
 The voltages are the README's, found by the study's root-find
 (``cephalopod_study.voltage.find_voltage``, 0.1 % on the pulse rate, 10 s
@@ -10,9 +10,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
-
 from cephalopod_sim.vehicle import CoupledVehicle
 from cephalopod_study.metrics import steady_metrics
 

@@ -1,4 +1,4 @@
-"""Calibration of the defaults to the targets of docs/MODEL.md, Calibration targets (130 +/- 5 mL per pulse at 1.12 pps, a few cm/s).
+"""Calibration of the defaults to docs/MODEL.md's calibration targets (130 +/- 5 mL per pulse at 1.12 pps, a few cm/s).
 
     python -m cephalopod_sim.shell.calibrate [config.yaml] [--viscosities 800,1000,...]
 

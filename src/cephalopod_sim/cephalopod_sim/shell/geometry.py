@@ -55,6 +55,7 @@ def profile_length(g: GeometryParams) -> float:
     """Arc length L of the reference profile (m)."""
     if g.kind == "hemisphere_cylinder":
         return g.profile_length
+    assert g.points is not None   # GeometryParams.check: kind 'points' has its points
     return float(_spline_by_arc(g.points, 4001)[3][-1])
 
 
@@ -102,6 +103,7 @@ def build_grid(g: GeometryParams, n_nodes: int) -> Grid:
     if g.kind == "hemisphere_cylinder":
         r0, z0, th0 = hemisphere_cylinder(g.sphere_radius, g.cylinder_length, L, X)
     else:
+        assert g.points is not None   # GeometryParams.check: kind 'points' has its points
         r0, z0, th0 = from_points(g.points, X)
     dX = float(X[1] - X[0])
     wnode = np.full(n_nodes, dX)

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from cephalopod_common.parameters import Parameters, ParameterError, from_yaml, param, rebuild
+from cephalopod_common.parameters import ParameterError, Parameters, from_yaml, param, rebuild
 
 HOOP_LAWS = ("green", "biot")
 ACTUATION_MODES = ("tension", "stroke")

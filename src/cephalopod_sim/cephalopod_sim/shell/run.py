@@ -1,8 +1,8 @@
 """Recording runs of the shell: a trace recorder and the nominal pulsed run (studies, calibration, tests)."""
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 

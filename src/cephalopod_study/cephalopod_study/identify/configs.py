@@ -19,6 +19,7 @@ import re
 from pathlib import Path
 
 import yaml
+
 from cephalopod_common.nodes import shipped_file
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams

@@ -15,6 +15,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import minimize_scalar
+
 from cephalopod_driver.model import DriveParams
 from cephalopod_logger.tank_compare import (
     Comparison,
@@ -28,7 +30,6 @@ from cephalopod_logger.tank_compare import (
 from cephalopod_logger.tank_data import TankData, savgol_velocity
 from cephalopod_sim.shell import ShellDivergenceError, ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle, Trace
-from scipy.optimize import minimize_scalar
 
 from ..cycles import NoSteadyPulses
 from ..metrics import steady_metrics
@@ -190,6 +191,7 @@ def evaluate(task: Task) -> RecordingFit:
 
 def _current(result: Comparison, recording: Recording, tank_zero: float, run_current: Series) -> np.ndarray:
     """Current residuals per frame (I - I*) / (|mean I*| sqrt(N)); fills the result's current figures."""
+    assert recording.data.current is not None   # called only for a recording with its current
     tank = Series(recording.data.time - tank_zero, recording.data.current)
     run = Series(run_current.time - tank_zero, run_current.value)
     compare_current(result, tank, run)

@@ -85,7 +85,7 @@ def identify(problem: Problem, executor: Executor, checkpoint: Path, progress: b
         best,
         fitted,
         extended,
-        detail[:r],
+        detail[:r],  # type: ignore[arg-type]
         detail[r:],  # type: ignore[arg-type]
         [e for s in starts for e in s.history],
         evaluator.resumed,

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+
 from cephalopod_driver.model import DriveParams
 from cephalopod_logger.tank_data import TankData, TankDataError, read_tank_csv
 from cephalopod_sim.shell import ShellParams
@@ -179,7 +180,7 @@ class Problem:
 
     def values(self, p: np.ndarray, parameters: list[FitParameter] | None = None) -> dict[str, float]:
         """Scaled vector -> {dotted name: SI value}."""
-        return {q.name: float(x * q.scale) for q, x in zip(parameters or self.parameters, p)}
+        return {q.name: float(x * q.scale) for q, x in zip(parameters or self.parameters, p, strict=True)}
 
     def start_vector(self) -> np.ndarray:
         return np.array([q.start / q.scale for q in self.parameters])

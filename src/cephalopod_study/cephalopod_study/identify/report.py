@@ -93,7 +93,7 @@ def write_json(outcome: Outcome, path: Path, wall: float) -> None:
                 "before": _fit_json(b),
                 "after": _fit_json(a),
             }
-            for r, b, a in zip(p.recordings, outcome.before, outcome.after)
+            for r, b, a in zip(p.recordings, outcome.before, outcome.after, strict=True)
         ],
     }
     path.write_text(json.dumps(data, indent=2), encoding="utf-8")
@@ -191,7 +191,7 @@ def markdown(outcome: Outcome, provenance: str, figures: list[Path]) -> str:
         ),
         "|---|---|---|---|---|---|---|---|",
     ]
-    for r, b, a in zip(p.recordings, outcome.before, outcome.after):
+    for r, b, a in zip(p.recordings, outcome.before, outcome.after, strict=True):
         currents = f"{b.current_rms:.3f} / {a.current_rms:.3f}" if math.isfinite(a.current_rms) else "-"
         parts.append(
             f"| {r.name} | {r.voltage:.4g} | {_pct(b.error)} | {_pct(a.error)} | {b.rms:.4f} | "
@@ -240,7 +240,7 @@ def figures(outcome: Outcome, out: Path) -> list[Path]:
     paths.append(out / "convergence.png")
     fig.savefig(paths[-1], dpi=120)
     plt.close(fig)
-    for r, b, a in zip(p.recordings, outcome.before, outcome.after):
+    for r, b, a in zip(p.recordings, outcome.before, outcome.after, strict=True):
         fig, ax = plt.subplots(figsize=(8, 3.6))
         for fit, style, label in ((b, "--", "model, start"), (a, "-", "model, identified")):
             if fit.series is not None:

@@ -64,7 +64,7 @@ class Start:
 
 
 def _key(parameters: Sequence[FitParameter], p: np.ndarray) -> str:
-    return ",".join(f"{q.name}={float(x).hex()}" for q, x in zip(parameters, p))
+    return ",".join(f"{q.name}={float(x).hex()}" for q, x in zip(parameters, p, strict=True))
 
 
 class Evaluator:

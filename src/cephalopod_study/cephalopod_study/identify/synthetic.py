@@ -23,6 +23,7 @@ from typing import cast
 
 import numpy as np
 import yaml
+
 from cephalopod_driver.model import DriveParams
 from cephalopod_logger.tank_data import TankData, write_tank_csv
 from cephalopod_sim.shell import ShellParams

@@ -73,7 +73,7 @@ def analyse(
     sd = sd_scaled * scales
     rel = np.abs(sd / values) if np.all(values != 0) else sd_scaled
     identified, flags = [], []
-    for j, name in enumerate(names):
+    for j in range(len(names)):
         notes = []
         if in_flat[j]:
             notes.append("flat direction: the data do not constrain it")
