@@ -1,7 +1,9 @@
 # Source this file (bash) to use the workspace: the equivalent of sourcing a
 # ROS 2 install's setup.bash. It activates the venv with the ROS 2 Jazzy
 # wheels, sources colcon's install/setup.bash and puts every node's console
-# command (install/<package>/lib/<package>) on PATH.
+# command (install/<package>/lib/<package>) on PATH. The venv is the underlay,
+# as /opt/ros/jazzy is for a full install: its share/ament_index (the wheels'
+# std_msgs, geometry_msgs, ...) goes on AMENT_PREFIX_PATH after the workspace.
 _ws="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 if [ ! -f "$_ws/install/setup.bash" ]; then
   echo "ros2_ws/env.sh: the workspace is not built; run ros2_ws/bootstrap.sh first" >&2
@@ -11,6 +13,11 @@ fi
 source "$_ws/venv/bin/activate"
 # shellcheck disable=SC1091
 source "$_ws/install/setup.bash"
+case ":${AMENT_PREFIX_PATH:-}:" in
+  *":$VIRTUAL_ENV:"*) ;;
+  *) AMENT_PREFIX_PATH="${AMENT_PREFIX_PATH:+$AMENT_PREFIX_PATH:}$VIRTUAL_ENV" ;;
+esac
+export AMENT_PREFIX_PATH
 for _bin in "$_ws"/install/*/lib/*/; do
   case ":$PATH:" in *":${_bin%/}:"*) ;; *) PATH="${_bin%/}:$PATH" ;; esac
 done

@@ -4,18 +4,18 @@ The schema of an MCAP channel in the ``ros2`` profile is the ``.msg`` text of
 the type followed by the text of every type it depends on, each after a
 separator line of 80 ``=`` and a ``MSG: pkg/Type`` line, the way rosbag2
 writes it. The texts come from the installed ``share/<pkg>/msg/<Type>.msg``
-files, searched in ``AMENT_PREFIX_PATH`` and in this Python's prefix (the
-venv that holds the ROS 2 wheels).
+files, found through the ament index (``AMENT_PREFIX_PATH``: the workspace
+and, after ``source ros2_ws/env.sh``, the venv that holds the ROS 2 wheels).
 """
 from __future__ import annotations
 
 import importlib
 import json
-import os
 import re
-import sys
 from functools import lru_cache
 from pathlib import Path
+
+from ament_index_python import PackageNotFoundError, get_package_share_directory
 
 SEPARATOR = "=" * 80
 PRIMITIVES = frozenset({
@@ -38,19 +38,17 @@ def split_type(type_name: str) -> tuple[str, str]:
     raise UnknownTypeError(f"not a message type name: {type_name!r} (expected pkg/msg/Type)")
 
 
-def _prefixes() -> list[Path]:
-    entries = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
-    return [Path(p) for p in entries] + [Path(sys.prefix)]
-
-
 def _interface_file(package: str, name: str, suffix: str) -> Path:
-    for prefix in _prefixes():
-        path = prefix / "share" / package / "msg" / f"{name}{suffix}"
-        if path.is_file():
-            return path
-    raise UnknownTypeError(
-        f"{package}/msg/{name}: no share/{package}/msg/{name}{suffix} in AMENT_PREFIX_PATH "
-        f"or {sys.prefix} (is the package built and the workspace sourced?)")
+    try:
+        path = Path(get_package_share_directory(package)) / "msg" / f"{name}{suffix}"
+    except PackageNotFoundError:
+        raise UnknownTypeError(
+            f"{package}/msg/{name}: package {package} is not in the ament index "
+            "(AMENT_PREFIX_PATH; is it built and the workspace sourced: source ros2_ws/env.sh?)"
+        ) from None
+    if not path.is_file():
+        raise UnknownTypeError(f"{package}/msg/{name}: no {path}")
+    return path
 
 
 def _dependencies(package: str, text: str) -> list[str]:
