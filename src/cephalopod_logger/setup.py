@@ -25,6 +25,8 @@ setup(
             "logger = cephalopod_logger.recorder_node:main",
             "replay = cephalopod_logger.replay_node:main",
             "bag_export = cephalopod_logger.export:main",
+            "bag_info = cephalopod_logger.bag_info:main",
+            "bag_recover = cephalopod_logger.bag_recover:main",
             "tank_compare = cephalopod_logger.tank_compare:main",
             "tank_example = cephalopod_logger.synthetic_tank:main",
         ],

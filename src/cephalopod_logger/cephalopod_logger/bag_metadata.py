@@ -10,6 +10,7 @@ import yaml
 
 METADATA_FILE = "metadata.yaml"
 METADATA_VERSION = 9
+STATUS_KEY = "cephalopod_logger.status"  # in custom_data: recording, closed, write error: ...
 
 
 @dataclass

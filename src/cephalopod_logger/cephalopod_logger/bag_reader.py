@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator
 
 from mcap.exceptions import InvalidMagic, McapError
+from mcap.reader import make_reader
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
@@ -49,7 +50,8 @@ class BagMessage:
         return self._decoder(self.data)
 
 
-def _truncation_errors() -> tuple[type[BaseException], ...]:
+def truncation_errors() -> tuple[type[BaseException], ...]:
+    """The exceptions mcap's readers raise where a file is cut short."""
     errors: list[type[BaseException]] = [McapError, EOFError, struct.error, ValueError]
     try:
         import zstandard
@@ -146,13 +148,15 @@ class Bag:
 
     def _channels_of(self, path: Path) -> Iterator[tuple[Schema, Channel]]:
         schemas: dict[int, Schema] = {}
-        for record in self._records(path, warn=False):
+        for record in self.records(path, warn=False):
             if isinstance(record, Schema):
                 schemas[record.id] = record
             elif isinstance(record, Channel) and record.schema_id in schemas:
                 yield schemas[record.schema_id], record
 
-    def _records(self, path: Path, warn: bool = True) -> Iterator[Any]:
+    def records(self, path: Path, warn: bool = True) -> Iterator[Any]:
+        """The records of one of the bag's files in file order (chunks decompressed), up to the
+        last complete one; a warning (``warn``) says where a cut-short file ends."""
         count = 0
         last_log = 0
         with open(path, "rb") as handle:
@@ -166,7 +170,7 @@ class Bag:
                 if warn:
                     self._warn(f"{path}: no MCAP magic at its end after {count} messages; "
                                "file is damaged")
-            except _truncation_errors() as exc:
+            except truncation_errors() as exc:
                 if warn:
                     self._warn(
                         f"{path} ends without its footer after {count} messages (last log time "
@@ -183,7 +187,7 @@ class Bag:
         factory = DecoderFactory()  # schema ids are per file: one decoder cache per file
         schemas: dict[int, Schema] = {}
         channels: dict[int, tuple[Channel, Callable[[bytes], Any] | None, str]] = {}
-        for record in self._records(path):
+        for record in self.records(path):
             if isinstance(record, Schema):
                 schemas[record.id] = record
             elif isinstance(record, Channel):
@@ -199,6 +203,35 @@ class Bag:
                     continue
                 yield BagMessage(channel.topic, type_name, record.log_time, record.publish_time,
                                  record.data, decoder or _no_decoder(channel.topic))
+
+
+def file_complete(path: Path) -> bool:
+    """Whether an MCAP file was closed: its summary, footer and end magic are there."""
+    try:
+        with open(path, "rb") as handle:
+            return make_reader(handle).get_summary() is not None
+    except (OSError, *truncation_errors()):
+        return False
+
+
+def unfinished(bag_dir: Path) -> str | None:
+    """Why ``bag_dir`` holds an unfinished bag (a logger killed, a disk that filled, or a
+    recording still going on); None when it holds no bag or a closed one."""
+    bag_dir = Path(bag_dir)
+    files = sorted(bag_dir.glob("*.mcap"), key=_split_index)
+    has_meta = (bag_dir / bag_metadata.METADATA_FILE).is_file()
+    if not files and not has_meta:
+        return None
+    incomplete = [f.name for f in files if not file_complete(f)]
+    if incomplete:
+        return f"{', '.join(incomplete)} ends without its footer"
+    if not has_meta:
+        return f"it has no {bag_metadata.METADATA_FILE}"
+    try:
+        status = bag_metadata.read(bag_dir).custom_data.get(bag_metadata.STATUS_KEY)
+    except ValueError as exc:
+        return str(exc)
+    return f"{bag_metadata.METADATA_FILE} says status: {status}" if status == "recording" else None
 
 
 def _no_decoder(topic: str) -> Callable[[bytes], Any]:

@@ -26,13 +26,15 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
 from . import bag_metadata
-from .bag_metadata import BagInfo, FileInfo, TopicInfo
+from .bag_metadata import STATUS_KEY, BagInfo, FileInfo, TopicInfo
+from .bag_reader import unfinished
 from .msg_definitions import schema_text, type_hash
 from .qos_profiles import qos_list_to_yaml
 
 COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
                 "none": CompressionType.NONE}
 LIBRARY = "cephalopod_logger (mcap-python)"
+RECOVER_COMMAND = "bag_recover"
 
 
 class BagWriteError(OSError):
@@ -72,6 +74,13 @@ class WriterOptions:
                              f"got {self.max_file_duration_s}")
         if self.metadata_interval_s <= 0:
             raise ValueError(f"metadata_interval_s must be > 0 s, got {self.metadata_interval_s}")
+
+
+def finish_mcap(writer: McapWriter, info: BagInfo) -> None:
+    """End an MCAP file: the ``rosbag2`` metadata record (the bag as ``info`` describes it, as
+    rosbag2's MCAP plugin writes it), then summary, footer and end magic."""
+    writer.add_metadata("rosbag2", {"serialized_metadata": bag_metadata.to_serialized_metadata(info)})
+    writer.finish()
 
 
 class _ChunkFile:
@@ -135,6 +144,10 @@ class BagWriter:
 
     # -- set-up -------------------------------------------------------------
     def _create_dir(self) -> None:
+        if self.bag_dir.is_dir() and (why := unfinished(self.bag_dir)):
+            raise BagWriteError(errno.EEXIST, f"output {self.bag_dir} holds an unfinished bag ({why}); "
+                                f"recover it with '{RECOVER_COMMAND} {self.bag_dir}', or choose a "
+                                "new bag directory")
         if self.bag_dir.exists() and (not self.bag_dir.is_dir() or any(self.bag_dir.iterdir())):
             raise BagWriteError(errno.EEXIST, f"output {self.bag_dir} exists and is not an empty "
                                 "directory; choose a new bag directory")
@@ -250,7 +263,7 @@ class BagWriter:
 
     def _write_metadata(self, info: BagInfo | None = None) -> None:
         info = info or BagInfo(self._durable.topics, self._durable.files)
-        info.custom_data = {"cephalopod_logger.status": self._status}
+        info.custom_data = {STATUS_KEY: self._status}
         self._last_metadata = time.monotonic()
         try:
             bag_metadata.write(self.bag_dir, info)
@@ -262,10 +275,8 @@ class BagWriter:
     def _finish_file(self) -> None:
         assert self._mcap is not None and self._out is not None
         try:
-            live = BagInfo(list(self._topics.values()), self._files)
-            self._mcap.add_metadata(
-                "rosbag2", {"serialized_metadata": bag_metadata.to_serialized_metadata(live)})
-            self._mcap.finish()
+            finish_mcap(self._mcap, BagInfo(list(self._topics.values()), self._files,
+                                            {STATUS_KEY: self._status}))
         except OSError as exc:
             self._fail(exc)
         self._out.close()
@@ -286,11 +297,10 @@ class BagWriter:
     def close(self) -> BagInfo:
         """Finish the open file (footer and index) and write the final metadata.yaml."""
         if self._mcap is not None:
-            self._finish_file()
             self._status = "closed"
+            self._finish_file()
             self._write_metadata(BagInfo(list(self._topics.values()), self._files))
-        return BagInfo(list(self._topics.values()), self._files,
-                       {"cephalopod_logger.status": self._status})
+        return BagInfo(list(self._topics.values()), self._files, {STATUS_KEY: self._status})
 
     @property
     def status(self) -> str:

@@ -1,4 +1,4 @@
-"""QoS profiles as rosbag2 writes them (metadata version 9) and back, and the recorder's choice.
+"""QoS profiles as rosbag2 writes them (metadata version 9) and back, and the recorder's choices.
 
 rosbag2 stores the QoS of each topic's offered publishers: in metadata.yaml
 as a YAML list of mappings, and in the MCAP channel's ``offered_qos_profiles``
@@ -92,3 +92,21 @@ def recording_qos(offered: list[QoSProfile], depth: int) -> QoSProfile:
         history=HistoryPolicy.KEEP_LAST, depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+def contract_qos(depth: int) -> QoSProfile:
+    """The subscription QoS for a contract topic, before any publisher exists: reliable and
+    volatile, like every contract publisher (README, "Interface contract")."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+
+def unmatched_by(subscription: QoSProfile, offered: QoSProfile) -> str | None:
+    """Why a publisher offering ``offered`` cannot match ``subscription``; None when it can."""
+    if (subscription.reliability == ReliabilityPolicy.RELIABLE
+            and offered.reliability == ReliabilityPolicy.BEST_EFFORT):
+        return "it offers best_effort to a reliable subscription"
+    if (subscription.durability == DurabilityPolicy.TRANSIENT_LOCAL
+            and offered.durability == DurabilityPolicy.VOLATILE):
+        return "it offers volatile to a transient_local subscription"
+    return None

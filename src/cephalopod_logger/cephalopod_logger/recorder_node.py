@@ -3,9 +3,10 @@
 Raw subscriptions (``raw=True``: the serialized CDR bytes) are drained in
 batches every take period and handed with their middleware receive and
 source timestamps to a queue; one writer thread drains it into the
-BagWriter, so chunk compression never delays taking messages. A topic
-whose type is not in the graph yet is subscribed as soon as a publisher
-appears (the graph is polled). SIGINT and SIGTERM close the bag properly.
+BagWriter, so chunk compression never delays taking messages. The
+contract's topics are subscribed at start; any other topic as soon as a
+publisher appears (the graph is polled). SIGINT and SIGTERM close the bag
+properly.
 
     logger -o run1 [--topics mantle/state motor/state ...] [--duration 60]
            [--max-bag-size 100000000] [--max-bag-duration 600]
@@ -26,12 +27,13 @@ from rclpy.exceptions import InvalidHandle
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from rclpy.utilities import remove_ros_args
 
 from .bag_writer import COMPRESSIONS, BagWriteError, BagWriter, WriterOptions
 from .msg_definitions import UnknownTypeError, message_class, schema_text
-from .qos_profiles import qos_to_dict, recording_qos
-from .topics import DEFAULT_NAMESPACE, DEFAULT_TOPICS, resolve
+from .qos_profiles import contract_qos, qos_to_dict, recording_qos, unmatched_by
+from .topics import DEFAULT_NAMESPACE, DEFAULT_TOPICS, contract_types, resolve
 
 _STOP = object()
 
@@ -83,53 +85,76 @@ class WriterThread(threading.Thread):
 
 
 class Recorder:
-    """Subscribes to the configured topics as their publishers appear; takes messages in batches.
+    """Subscribes to the configured topics; takes messages in batches.
 
-    No executor: the main loop polls the graph every ``poll_s`` and drains every
-    subscription every take period, which costs far less than an executor's
-    wait and callback per message. The receive time comes from the middleware
-    (``received_timestamp``), so the batching does not change it.
+    A contract topic (topics.CONTRACT_TYPES) is subscribed at start with its
+    known type and the contract's QoS, before any publisher exists, so that a
+    publisher that appears later loses nothing to discovery. Any other topic is
+    subscribed once a publisher of it shows up in the graph (polled every
+    ``poll_s``), with a QoS compatible with all its publishers. A topic enters
+    the bag at its first message, with the QoS its publishers offer then.
+
+    No executor: the main loop drains every subscription every take period,
+    which costs far less than an executor's wait and callback per message. The
+    receive time comes from the middleware (``received_timestamp``), so the
+    batching does not change it.
     """
 
-    def __init__(self, node: Node, topics: Sequence[str], writer: WriterThread, depth: int):
+    def __init__(self, node: Node, topics: Sequence[str], writer: WriterThread, depth: int,
+                 known_types: dict[str, str]):
         self.node = node
         self.wanted = list(dict.fromkeys(topics))
         self.writer = writer
         self.depth = depth
         self.received: dict[str, int] = {}
         self._subs: dict[str, Any] = {}
+        self._types: dict[str, str] = {}
+        self._declared: set[str] = set()
+        self._warned: set[tuple[str, str]] = set()
+        for topic in self.wanted:
+            if topic in known_types:
+                self._subscribe(topic, known_types[topic], contract_qos(depth))
 
-    @property
-    def complete(self) -> bool:
-        """Whether every wanted topic is subscribed (or known to be unrecordable)."""
-        return all(t in self._subs for t in self.wanted)
+    def _subscribe(self, topic: str, type_name: str, qos: QoSProfile) -> None:
+        try:
+            msg_type = message_class(type_name)
+            schema_text(type_name)
+        except UnknownTypeError as exc:
+            self.node.get_logger().error(f"cannot record {topic}: {exc}")
+            self._subs[topic] = None
+            return
+        self._types[topic] = type_name
+        self.received[topic] = 0
+        self._subs[topic] = self.node.create_subscription(
+            msg_type, topic, _unused_callback, qos, raw=True)
+        self.node.get_logger().info(f"recording {topic} [{type_name}]")
 
     def poll_graph(self) -> None:
-        """Subscribe to every wanted topic that now has a publisher of a known type."""
+        """Subscribe to every wanted topic that now has a publisher of a known type; warn once
+        about a publisher that a subscription cannot match."""
         types = dict(self.node.get_topic_names_and_types())
         log = self.node.get_logger()
         for topic in self.wanted:
-            if topic in self._subs or topic not in types:
+            if topic not in types:
                 continue
             publishers = self.node.get_publishers_info_by_topic(topic)
-            if not publishers:
+            sub = self._subs.get(topic)
+            if sub is not None:
+                for pub in publishers:
+                    why = unmatched_by(sub.qos_profile, pub.qos_profile)
+                    key = (topic, f"{pub.node_namespace}/{pub.node_name}")
+                    if why and key not in self._warned:
+                        self._warned.add(key)
+                        log.warning(f"{topic}: the publisher of node {key[1]} is not recorded: "
+                                    f"{why} (the contract's QoS is reliable, volatile)")
+                continue
+            if topic in self._subs or not publishers:
                 continue
             type_name = types[topic][0]
             if len(types[topic]) > 1:
                 log.warning(f"{topic} has several types {types[topic]}; recording {type_name}")
-            try:
-                msg_type = message_class(type_name)
-                schema_text(type_name)
-            except UnknownTypeError as exc:
-                log.error(f"cannot record {topic}: {exc}")
-                self._subs[topic] = None
-                continue
-            offered = [p.qos_profile for p in publishers]
-            self.writer.queue.put((topic, type_name, [qos_to_dict(q) for q in offered]))
-            self.received[topic] = 0
-            self._subs[topic] = self.node.create_subscription(
-                msg_type, topic, _unused_callback, recording_qos(offered, self.depth), raw=True)
-            log.info(f"recording {topic} [{type_name}]")
+            self._subscribe(topic, type_name,
+                            recording_qos([p.qos_profile for p in publishers], self.depth))
 
     def take_all(self) -> None:
         """Move every message waiting in the subscriptions to the writer queue."""
@@ -140,11 +165,19 @@ class Recorder:
             count = 0
             with sub.handle:
                 while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+                    if topic not in self._declared:
+                        self._declare(topic)
                     data, info = taken
                     log_ns = info.get("received_timestamp") or time.time_ns()
                     put((topic, data, log_ns, info.get("source_timestamp") or log_ns))
                     count += 1
             self.received[topic] += count
+
+    def _declare(self, topic: str) -> None:
+        """Put the topic, its type and its publishers' offered QoS into the bag."""
+        offered = [qos_to_dict(p.qos_profile) for p in self.node.get_publishers_info_by_topic(topic)]
+        self.writer.queue.put((topic, self._types[topic], offered))
+        self._declared.add(topic)
 
 
 def _unused_callback(_msg: bytes) -> None:
@@ -179,7 +212,8 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser.add_argument("--qos-depth", type=int, default=1000,
                         help="subscription history depth (default 1000, >= 1)")
     parser.add_argument("--poll-period", type=float, default=0.5,
-                        help="period of the graph poll for topics not yet subscribed, s (default 0.5)")
+                        help="period of the graph poll (topics outside the contract, publishers "
+                             "that cannot match), s (default 0.5)")
     parser.add_argument("--take-period", type=float, default=0.005,
                         help="period at which waiting messages are taken, s (default 0.005; "
                              "the subscription depth must hold what arrives meanwhile)")
@@ -219,7 +253,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     writer.start()
     rclpy.init(args=argv)  # SIGINT and SIGTERM shut the context down: the loop below ends
     node = rclpy.create_node("logger", start_parameter_services=False)
-    recorder = Recorder(node, args.topics, writer, args.qos_depth)
+    recorder = Recorder(node, args.topics, writer, args.qos_depth, contract_types(args.namespace))
     node.get_logger().info(f"recording to {args.output}")
     started = next_poll = time.monotonic()
     try:
@@ -227,7 +261,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             now = time.monotonic()
             if args.duration and now - started >= args.duration:
                 break
-            if now >= next_poll and not recorder.complete:
+            if now >= next_poll:
                 recorder.poll_graph()
                 next_poll = now + args.poll_period
             recorder.take_all()
@@ -251,9 +285,9 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"{len(info.files)} file(s); received {received}; recorded {recorded}; "
           f"largest writer backlog {writer.max_backlog}; CPU {time.process_time():.2f} s "
           f"in {wall:.1f} s ({100 * time.process_time() / wall:.1f} % of one core)", flush=True)
-    missing = [t for t in args.topics if t not in received]
+    missing = [t for t in args.topics if not received.get(t)]
     if missing:
-        print(f"logger: warning: no publisher appeared on {missing}: not recorded", flush=True)
+        print(f"logger: warning: no message on {missing}: not in the bag", flush=True)
     if writer.error is not None:
         print(f"logger: error: {writer.error}", file=sys.stderr)
         return 1

@@ -1,16 +1,28 @@
-"""The project's topics and how a configured topic name resolves to a full name."""
+"""The project's topics, their contract types, and how a configured topic name resolves."""
 from __future__ import annotations
 
 DEFAULT_NAMESPACE = "/cephalopod"
-# Relative names live under the namespace; absolute ones are global.
-DEFAULT_TOPICS = (
-    "motor/voltage_cmd", "motor/state", "mantle/state", "pose", "velocity",
-    "mantle/marker", "joint_states", "/clock", "/diagnostics",
-)
+# The interface contract (README, "Interface contract"): every topic's type. Relative names
+# live under the namespace; absolute ones are global. Every contract publisher offers
+# reliable, volatile (qos_profiles.CONTRACT_QOS), so the logger subscribes to these at start.
+CONTRACT_TYPES = {
+    "motor/voltage_cmd": "std_msgs/msg/Float64",
+    "motor/state": "cephalopod_msgs/msg/MotorState",
+    "mantle/state": "cephalopod_msgs/msg/MantleState",
+    "pose": "geometry_msgs/msg/PoseStamped",
+    "velocity": "geometry_msgs/msg/TwistStamped",
+    "mantle/marker": "visualization_msgs/msg/Marker",
+    "joint_states": "sensor_msgs/msg/JointState",
+    "/clock": "rosgraph_msgs/msg/Clock",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+    "mantle/attachment": "cephalopod_msgs/msg/AttachmentState",
+    "cable/tension": "cephalopod_msgs/msg/CableTension",
+}
 # The lockstep exchange, one message each per coupling step (1 kHz): recorded
 # only when named with --topics. mantle/state carries the same band state and
 # tension at its own rate.
 COUPLING_TOPICS = ("mantle/attachment", "cable/tension")
+DEFAULT_TOPICS = tuple(t for t in CONTRACT_TYPES if t not in COUPLING_TOPICS)
 
 
 def resolve(name: str, namespace: str = DEFAULT_NAMESPACE) -> str:
@@ -21,3 +33,8 @@ def resolve(name: str, namespace: str = DEFAULT_NAMESPACE) -> str:
         return name
     ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
     return f"{ns}/{name}"
+
+
+def contract_types(namespace: str = DEFAULT_NAMESPACE) -> dict[str, str]:
+    """The contract's full topic names under ``namespace`` and their types."""
+    return {resolve(name, namespace): type_name for name, type_name in CONTRACT_TYPES.items()}

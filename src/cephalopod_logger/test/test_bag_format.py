@@ -10,7 +10,11 @@ import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from cephalopod_logger.bag_reader import Bag, BagError
+from rosbags.highlevel import AnyReaderError
+
+from cephalopod_logger.bag_metadata import STATUS_KEY
+from cephalopod_logger.bag_reader import Bag, BagError, unfinished
+from cephalopod_logger.bag_recover import recover
 from cephalopod_logger.bag_writer import BagWriteError, BagWriter
 
 T0 = 1_700_000_000_000_000_000
@@ -25,7 +29,7 @@ def mantle_states(n: int, rate_hz: float = 200.0):
         yield "/cephalopod/mantle/state", msg, T0 + int(k * 1e9 / rate_hz)
 
 
-def test_bag_reads_back_with_mcap_and_decodes_with_mcap_ros2(write_bag):
+def test_bag_reads_back_with_mcap_and_decodes_with_mcap_ros2_and_rosbags(write_bag, rosbags):
     from std_msgs.msg import Float64
     items = list(mantle_states(300)) + [("/cephalopod/motor/voltage_cmd", Float64(data=float(k)),
                                          T0 + k * 10_000_000) for k in range(100)]
@@ -61,6 +65,7 @@ def test_bag_reads_back_with_mcap_and_decodes_with_mcap_ros2(write_bag):
         record = next(m for m in reader.iter_metadata() if m.name == "rosbag2")
         serialized = yaml.safe_load(record.metadata["serialized_metadata"])
         assert serialized["version"] == 9 and serialized["message_count"] == 400
+        assert serialized["custom_data"] == {"cephalopod_logger.status": "closed"}
         decoded = [(c.topic, m) for _, c, _, m in reader.iter_decoded_messages()]
     mantle_msgs = [m for t, m in decoded if t == "/cephalopod/mantle/state"]
     assert len(mantle_msgs) == 300
@@ -69,9 +74,15 @@ def test_bag_reads_back_with_mcap_and_decodes_with_mcap_ros2(write_bag):
     assert len(mantle_msgs[0].r) == 63 and mantle_msgs[0].z[10] == pytest.approx(-0.02)
     volts = [m.data for t, m in decoded if t == "/cephalopod/motor/voltage_cmd"]
     assert volts == [float(k) for k in range(100)]
+    # the independent reader: the same values (and the type hashes, checked by the fixture)
+    independent = rosbags(bag_dir)
+    assert [m.data for m in independent["/cephalopod/motor/voltage_cmd"]] == volts
+    mantle_rb = independent["/cephalopod/mantle/state"]
+    assert [m.velocity for m in mantle_rb] == [m.velocity for m in mantle_msgs]
+    assert mantle_rb[7].header.stamp.sec == 7 and list(mantle_rb[0].r) == list(mantle_msgs[0].r)
 
 
-def test_split_by_size_and_by_duration(write_bag):
+def test_split_by_size_and_by_duration(write_bag, rosbags):
     by_size = write_bag("s", mantle_states(2000), chunk_size=16 * 1024, max_file_size=64 * 1024)
     by_time = write_bag("d", mantle_states(2000), max_file_duration_s=2.0)  # 10 s at 200 Hz
     for bag_dir, files in ((by_size, None), (by_time, 5)):
@@ -80,10 +91,12 @@ def test_split_by_size_and_by_duration(write_bag):
         assert [m.decode().velocity for m in bag.messages()] == pytest.approx(
             [0.01 * k for k in range(2000)])
         assert bag.info.message_count == 2000 and not bag.warnings
+        assert [m.velocity for m in rosbags(bag_dir)["/cephalopod/mantle/state"]] == pytest.approx(
+            [0.01 * k for k in range(2000)])
     assert all(os.path.getsize(f) <= 64 * 1024 + 16 * 1024 for f in Bag(by_size).files)
 
 
-def test_truncated_file_reads_up_to_its_last_complete_chunk(write_bag, tmp_path, caplog):
+def test_truncated_file_reads_up_to_its_last_complete_chunk_and_recovers(write_bag, rosbags):
     bag_dir = write_bag("t", mantle_states(3000), chunk_size=32 * 1024)
     mcap_file = bag_dir / "t_0.mcap"
     data = mcap_file.read_bytes()
@@ -93,6 +106,23 @@ def test_truncated_file_reads_up_to_its_last_complete_chunk(write_bag, tmp_path,
     assert 0 < len(got) < 3000
     assert got == pytest.approx([0.01 * k for k in range(len(got))])  # a prefix, in order
     assert any("ends without its footer" in w for w in bag.warnings)
+    assert unfinished(bag_dir) == "t_0.mcap ends without its footer"
+    with pytest.raises(AnyReaderError, match="magic"):
+        rosbags(bag_dir)  # what a reader that seeks to the summary makes of it
+    with pytest.raises(BagWriteError, match="holds an unfinished bag.*bag_recover"):
+        BagWriter(bag_dir)
+
+    info, reports = recover(bag_dir)
+    assert [(r.path, r.complete, r.messages) for r in reports] == [("t_0.mcap", False, len(got))]
+    assert unfinished(bag_dir) is None and not Bag(bag_dir).warnings
+    assert info.message_count == len(got) and info.custom_data[STATUS_KEY] == "closed"
+    velocities = [m.velocity for m in rosbags(bag_dir)["/cephalopod/mantle/state"]]
+    assert velocities == pytest.approx(got)
+    with open(mcap_file, "rb") as handle:
+        summary = make_reader(handle).get_summary()
+    assert summary.statistics.message_count == len(got)
+    with pytest.raises(BagError, match="not an unfinished bag"):
+        recover(bag_dir)
 
 
 def test_not_a_bag_is_a_clear_error(tmp_path):
@@ -145,7 +175,7 @@ bag.close()
 """
 
 
-def test_failing_write_is_a_clear_error_and_keeps_the_written_chunks(tmp_path):
+def test_failing_write_is_a_clear_error_and_keeps_the_written_chunks(tmp_path, rosbags):
     result = subprocess.run([sys.executable, "-c", FILL_SCRIPT, str(tmp_path / "bag")],
                             capture_output=True, text=True, timeout=60)
     assert "ERROR writing" in result.stdout and "File too large" in result.stdout, result
@@ -153,5 +183,9 @@ def test_failing_write_is_a_clear_error_and_keeps_the_written_chunks(tmp_path):
     values = [m.decode().data for m in bag.messages()]
     assert len(values) > 1000
     assert values == [float(k) for k in range(len(values))]
-    assert bag.info.custom_data["cephalopod_logger.status"].startswith("write error")
+    assert bag.info.custom_data[STATUS_KEY].startswith("write error")
     assert bag.info.message_count == len(values)
+    recovered = tmp_path / "recovered"
+    info, _ = recover(tmp_path / "bag", recovered)
+    assert info.message_count == len(values) and unfinished(tmp_path / "bag") is not None
+    assert [m.data for m in rosbags(recovered)["/x"]] == values

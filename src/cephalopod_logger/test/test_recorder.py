@@ -1,6 +1,7 @@
 """The logger node in its own process, recording the traffic publisher's topics at the demo's rates."""
 from __future__ import annotations
 
+import math
 import signal
 import subprocess
 import time
@@ -9,7 +10,9 @@ import psutil
 import pytest
 from mcap.reader import make_reader
 
+from cephalopod_logger.bag_metadata import STATUS_KEY
 from cephalopod_logger.bag_reader import Bag
+from cephalopod_logger.topics import DEFAULT_TOPICS, resolve
 
 
 def start_logger(node_processes, helpers, bag_dir, *extra):
@@ -23,7 +26,7 @@ def recorded_counts(bag: Bag) -> dict[str, int]:
     return counts
 
 
-def test_records_every_message_at_the_demo_rates(node_processes, helpers, tmp_path):
+def test_records_every_message_at_the_demo_rates(node_processes, helpers, tmp_path, rosbags):
     bag_dir = tmp_path / "run"
     logger = start_logger(node_processes, helpers, bag_dir)
     publisher = node_processes.start("traffic", helpers.traffic(5.0))
@@ -36,7 +39,8 @@ def test_records_every_message_at_the_demo_rates(node_processes, helpers, tmp_pa
     assert not bag.warnings
     assert recorded_counts(bag) == published
     assert {t.name: t.message_count for t in bag.info.topics} == published
-    assert bag.info.custom_data["cephalopod_logger.status"] == "closed"
+    assert bag.info.custom_data[STATUS_KEY] == "closed"
+    assert {t: len(m) for t, m in rosbags(bag_dir).items()} == published
     print(f"published {sum(published.values())} = recorded; logger CPU "
           f"{cpu.user + cpu.system:.2f} s")
 
@@ -90,12 +94,14 @@ def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk(node_process
     assert "Traceback" not in export.stderr
 
 
-def test_late_topic_is_recorded_with_the_offered_qos(node_processes, helpers, tmp_path):
+def test_topic_outside_the_contract_is_recorded_once_it_appears_with_the_offered_qos(
+        node_processes, helpers, tmp_path):
     bag_dir = tmp_path / "run"
-    logger = start_logger(node_processes, helpers, bag_dir, "--topics", "pose", "/diagnostics")
-    time.sleep(1.5)  # the logger polls a graph without these topics
+    logger = start_logger(node_processes, helpers, bag_dir, "--topics", "/lab/voltage", "/diagnostics")
+    time.sleep(1.5)  # the logger polls a graph without /lab/voltage
     publisher = node_processes.start("traffic", helpers.traffic(
-        1.0, "--only", "/cephalopod/pose", "/diagnostics", "--best-effort", "/diagnostics"))
+        1.0, "--only", "/lab/voltage", "/diagnostics", "--rate", "/lab/voltage=50",
+        "--best-effort", "/lab/voltage"))
     assert helpers.wait_for(lambda: not publisher.running(), 20), publisher.output()
     assert publisher.popen.returncode == 0, publisher.output()
     time.sleep(0.3)  # best effort: nothing to wait for but delivery
@@ -103,7 +109,34 @@ def test_late_topic_is_recorded_with_the_offered_qos(node_processes, helpers, tm
     bag = Bag(bag_dir)
     assert recorded_counts(bag) == helpers.published_counts(publisher.output())
     offered = {t: bag.offered_qos(t)[0]["reliability"] for t in bag.topics()}
-    assert offered == {"/cephalopod/pose": "reliable", "/diagnostics": "best_effort"}
+    assert offered == {"/lab/voltage": "best_effort", "/diagnostics": "reliable"}
+
+
+def subscribers_of(node, topic: str) -> list[str]:
+    return [i.node_name for i in node.get_subscriptions_info_by_topic(topic)]
+
+
+def test_contract_topics_are_subscribed_before_any_publisher_and_a_late_one_loses_nothing(
+        node_processes, helpers, tmp_path, rclpy_node, rosbags):
+    bag_dir = tmp_path / "run"
+    logger = start_logger(node_processes, helpers, bag_dir)
+    topic = "/cephalopod/motor/voltage_cmd"
+    # no publisher on any topic yet: the logger's subscriptions are in the graph all the same
+    assert helpers.spin_until(rclpy_node, lambda: all(
+        "logger" in subscribers_of(rclpy_node, resolve(t)) for t in DEFAULT_TOPICS), 30), [
+        (t, subscribers_of(rclpy_node, resolve(t))) for t in DEFAULT_TOPICS]
+    assert rclpy_node.get_publishers_info_by_topic(topic) == []
+    # a new process: 20 commands at 10 Hz once matched (like `ros2 topic pub --times 20 -r 10`)
+    publisher = node_processes.start("commands", helpers.traffic(
+        1.95, "--only", topic, "--rate", f"{topic}=10"))
+    assert helpers.wait_for(lambda: not publisher.running(), 30), publisher.output()
+    assert helpers.published_counts(publisher.output()) == {topic: 20}
+    assert logger.stop() == 0, logger.output()
+    bag = Bag(bag_dir)
+    sent = [6.0 * math.sin(2 * math.pi * (100.0 + k / 10)) for k in range(20)]
+    assert [m.decode().data for m in bag.messages([topic])] == pytest.approx(sent)
+    assert [m.data for m in rosbags(bag_dir)[topic]] == pytest.approx(sent)
+    assert bag.offered_qos(topic)[0]["reliability"] == "reliable"
 
 
 def test_duration_limit_and_split_by_size(node_processes, helpers, tmp_path):

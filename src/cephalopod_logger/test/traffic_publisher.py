@@ -1,6 +1,7 @@
 """Test helper: publish the project's message types at the demo's rates, then print the counts.
 
-    python traffic_publisher.py --duration 5 [--rate mantle/state=200 ...] [--wait-subscribers 1]
+    python traffic_publisher.py --duration 5 [--rate /cephalopod/mantle/state=200 ...]
+        [--only TOPIC ...] [--best-effort TOPIC ...] [--wait-subscribers 1]
 
 Waits until every publisher has ``--wait-subscribers`` subscriptions, publishes
 for ``--duration`` s on a fixed schedule (header stamps and /clock carry a
@@ -33,6 +34,7 @@ TYPES = {
     "/cephalopod/pose": PoseStamped, "/cephalopod/velocity": TwistStamped,
     "/cephalopod/mantle/marker": Marker, "/cephalopod/joint_states": JointState,
     "/clock": Clock, "/diagnostics": DiagnosticArray,
+    "/lab/voltage": Float64,  # outside the contract: published only when given a --rate
 }
 DEMO_RATES = {  # Hz
     "/cephalopod/motor/voltage_cmd": 100.0, "/cephalopod/motor/state": 100.0,
