@@ -115,6 +115,9 @@ class Bag:
                            if head else f"{path} is empty (recorder killed before writing?)")
 
     def _warn(self, text: str) -> None:
+        """Log a warning once (each pass over a cut-short file finds the same end)."""
+        if text in self.warnings:
+            return
         self.warnings.append(text)
         LOG.warning(text)
 

@@ -46,7 +46,7 @@ def test_records_every_message_at_the_demo_rates(node_processes, helpers, tmp_pa
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_signal_closes_the_bag_with_its_footer(node_processes, helpers, tmp_path, sig):
+def test_signal_closes_the_bag_with_its_footer(node_processes, helpers, tmp_path, sig, rosbags):
     bag_dir = tmp_path / "run"
     logger = start_logger(node_processes, helpers, bag_dir, "--topics", "mantle/state")
     publisher = node_processes.start("traffic", helpers.traffic(
@@ -57,11 +57,12 @@ def test_signal_closes_the_bag_with_its_footer(node_processes, helpers, tmp_path
     with open(bag_dir / "run_0.mcap", "rb") as handle:
         summary = make_reader(handle).get_summary()
     assert summary is not None and summary.statistics.message_count == 201
-    assert Bag(bag_dir).info.custom_data["cephalopod_logger.status"] == "closed"
+    assert Bag(bag_dir).info.custom_data[STATUS_KEY] == "closed"
+    assert len(rosbags(bag_dir)["/cephalopod/mantle/state"]) == 201
 
 
-def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk(node_processes, helpers,
-                                                                    tmp_path):
+def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk_and_recoverable(
+        node_processes, helpers, tmp_path, rosbags):
     bag_dir = tmp_path / "run"
     # 4 MiB chunks would hold ~13 s of this traffic: chunks end by --max-chunk-interval 1 s
     logger = start_logger(node_processes, helpers, bag_dir, "--chunk-size", "4194304",
@@ -77,7 +78,7 @@ def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk(node_process
     counts = recorded_counts(bag)
     assert any("ends without its footer" in w for w in bag.warnings)
     assert sum(counts.values()) > 1000
-    assert bag.info.custom_data["cephalopod_logger.status"] == "recording"
+    assert bag.info.custom_data[STATUS_KEY] == "recording"
     # metadata.yaml, rewritten as chunks complete, never claims more than the file holds
     assert 0 < bag.info.message_count <= sum(counts.values())
     last_log_s = max(m.log_time_ns for m in bag.messages()) * 1e-9
@@ -91,7 +92,31 @@ def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk(node_process
     export = subprocess.run(helpers.command("bag_export") + [str(bag_dir), "-o",
                             str(tmp_path / "csv")], capture_output=True, text=True, timeout=60)
     assert export.returncode == 0 and "ends without its footer" in export.stderr, export.stderr
-    assert "Traceback" not in export.stderr
+    assert "Traceback" not in export.stderr and export.stderr.count("ends without") == 1
+
+    def run(name, *args):
+        return subprocess.run(helpers.command(name) + [str(a) for a in args],
+                              capture_output=True, text=True, timeout=120)
+    info = run("bag_info", bag_dir)
+    assert info.returncode == 0, info.stderr
+    assert "UNFINISHED: run_0.mcap ends without its footer" in info.stdout
+    assert f"recover it with 'bag_recover {bag_dir}'" in info.stdout
+    assert f"Messages:          {sum(counts.values())}" in info.stdout
+    refused = run("logger", "-o", bag_dir, "--duration", "1")
+    assert refused.returncode == 2 and "holds an unfinished bag" in refused.stderr
+    assert f"bag_recover {bag_dir}" in refused.stderr, refused.stderr
+
+    recovered = run("bag_recover", bag_dir)
+    assert recovered.returncode == 0, recovered.stderr
+    assert f"{sum(counts.values())} messages in 1 file(s), status: closed" in recovered.stdout
+    # every message up to the last complete chunk, read by rosbags, with true counts
+    assert {t: len(m) for t, m in rosbags(bag_dir).items()} == counts
+    mantle = rosbags(bag_dir)["/cephalopod/mantle/state"]
+    assert [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in mantle] == pytest.approx(secs)
+    after = Bag(bag_dir)
+    assert not after.warnings and after.info.custom_data[STATUS_KEY] == "closed"
+    assert after.info.message_count == sum(counts.values())
+    assert "Status:            closed" in run("bag_info", bag_dir).stdout
 
 
 def test_topic_outside_the_contract_is_recorded_once_it_appears_with_the_offered_qos(
@@ -139,7 +164,7 @@ def test_contract_topics_are_subscribed_before_any_publisher_and_a_late_one_lose
     assert bag.offered_qos(topic)[0]["reliability"] == "reliable"
 
 
-def test_duration_limit_and_split_by_size(node_processes, helpers, tmp_path):
+def test_duration_limit_and_split_by_size(node_processes, helpers, tmp_path, rosbags):
     bag_dir = tmp_path / "run"
     logger = start_logger(node_processes, helpers, bag_dir, "--duration", "8",
                           "--max-bag-size", "262144", "--chunk-size", "65536")
@@ -150,6 +175,7 @@ def test_duration_limit_and_split_by_size(node_processes, helpers, tmp_path):
     assert len(bag.files) >= 2 and not bag.warnings
     assert all(f.stat().st_size <= 262144 + 65536 for f in bag.files)
     assert recorded_counts(bag) == helpers.published_counts(publisher.output())
+    assert {t: len(m) for t, m in rosbags(bag_dir).items()} == recorded_counts(bag)
 
 
 def test_unwritable_output_is_a_clear_error_at_start(node_processes, helpers, tmp_path):
