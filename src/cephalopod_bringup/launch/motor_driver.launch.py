@@ -1,0 +1,20 @@
+"""The motor driver node with the demo's parameters (config/demo.yaml).
+
+    ros2 launch cephalopod_bringup motor_driver.launch.py [namespace:=/cephalopod]
+"""
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from cephalopod_bringup.config import load_run_config, shipped_config
+
+
+def generate_launch_description() -> LaunchDescription:
+    demo = load_run_config(shipped_config("demo.yaml"))
+    return LaunchDescription([
+        DeclareLaunchArgument("namespace", default_value=demo.namespace),
+        Node(package="cephalopod_driver", executable="motor_driver",
+             namespace=LaunchConfiguration("namespace"), output="screen",
+             parameters=[demo.driver_parameters]),
+    ])

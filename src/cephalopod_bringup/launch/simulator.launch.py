@@ -1,0 +1,29 @@
+"""The simulator node with the demo's parameters (config/demo.yaml).
+
+    ros2 launch cephalopod_bringup simulator.launch.py [namespace:=/cephalopod]
+        [config:=prototype|modified|/path/shell.yaml] [mode:=realtime|scaled|fast] [rate_factor:=1.0]
+"""
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from cephalopod_bringup.config import load_run_config, shipped_config
+
+
+def generate_launch_description() -> LaunchDescription:
+    demo = load_run_config(shipped_config("demo.yaml"))
+    arg = LaunchConfiguration
+    return LaunchDescription([
+        DeclareLaunchArgument("namespace", default_value=demo.namespace),
+        DeclareLaunchArgument("config", default_value=demo.sim_config,
+                              description="morphology: prototype, modified or a shell YAML path"),
+        DeclareLaunchArgument("mode", default_value=demo.sim_mode,
+                              description="pace of simulated time: realtime, scaled or fast"),
+        DeclareLaunchArgument("rate_factor", default_value=str(demo.rate_factor),
+                              description="simulated s per wall s in mode scaled"),
+        Node(package="cephalopod_sim", executable="simulator", namespace=arg("namespace"),
+             output="screen",
+             parameters=[{"config": arg("config"), "mode": arg("mode"),
+                          "rate_factor": arg("rate_factor"), **demo.sim_parameters}]),
+    ])

@@ -1,0 +1,47 @@
+"""The twin: simulator, motor driver and (with record:=true) the logger, with the demo's
+parameters (config/demo.yaml); the per-node launch files of this directory, together.
+
+    ros2 launch cephalopod_bringup twin.launch.py [namespace:=/cephalopod]
+        [config:=prototype|modified|/path/shell.yaml] [mode:=realtime|scaled|fast]
+        [rate_factor:=1.0] [record:=true] [bag:=runs/twin_bag]
+
+Nothing here commands the motor: publish on <namespace>/motor/voltage_cmd (``voltage_cmd 8.67``,
+or ``ros2 topic pub``). Simulated time is the loop's clock in every mode (the simulator
+publishes /clock); mode and rate_factor set its pace.
+"""
+from pathlib import Path
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, IncludeLaunchDescription
+from launch.conditions import IfCondition
+from launch.launch_description_sources import PythonLaunchDescriptionSource
+from launch.substitutions import LaunchConfiguration
+
+from cephalopod_bringup.config import load_run_config, shipped_config
+
+HERE = Path(__file__).parent  # the installed share/cephalopod_bringup/launch
+
+
+def _include(name: str, *args: str, **kwargs) -> IncludeLaunchDescription:
+    return IncludeLaunchDescription(
+        PythonLaunchDescriptionSource(str(HERE / f"{name}.launch.py")),
+        launch_arguments={a: LaunchConfiguration(a) for a in args}.items(), **kwargs)
+
+
+def generate_launch_description() -> LaunchDescription:
+    demo = load_run_config(shipped_config("demo.yaml"))
+    return LaunchDescription([
+        DeclareLaunchArgument("namespace", default_value=demo.namespace),
+        DeclareLaunchArgument("config", default_value=demo.sim_config,
+                              description="morphology: prototype, modified or a shell YAML path"),
+        DeclareLaunchArgument("mode", default_value=demo.sim_mode,
+                              description="pace of simulated time: realtime, scaled or fast"),
+        DeclareLaunchArgument("rate_factor", default_value=str(demo.rate_factor)),
+        DeclareLaunchArgument("record", default_value=str(demo.record).lower(),
+                              description="start the logger"),
+        DeclareLaunchArgument("bag", default_value=str(demo.output_dir / "twin_bag"),
+                              description="the logger's new bag directory"),
+        _include("logger", "namespace", "bag", condition=IfCondition(LaunchConfiguration("record"))),
+        _include("simulator", "namespace", "config", "mode", "rate_factor"),
+        _include("motor_driver", "namespace"),
+    ])
