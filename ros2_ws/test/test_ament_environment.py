@@ -10,10 +10,9 @@ import sys
 from pathlib import Path
 
 import pytest
-from ament_index_python import get_package_share_directory, get_packages_with_prefixes, get_resource
-from rosidl_adapter.parser import parse_message_string
-
+from ament_index_python import get_package_share_directory, get_resource
 from cephalopod_logger.msg_definitions import SEPARATOR, schema_text
+from rosidl_adapter.parser import parse_message_string
 
 WS = Path(__file__).resolve().parents[1]
 # A type of each package the project publishes, and what its definition nests (in part).

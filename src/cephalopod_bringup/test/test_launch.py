@@ -46,9 +46,8 @@ def test_launch_files_are_installed_with_the_package():
                     "composition_interfaces built) this test runs")
 def test_twin_launch_runs_the_nodes_under_the_namespace_and_records(node_processes, tmp_path,
                                                                    rclpy_node):
-    from sensor_msgs.msg import JointState
-
     from cephalopod_logger.bag_reader import Bag
+    from sensor_msgs.msg import JointState
 
     bag_dir = tmp_path / "bag"
     launch = node_processes.start("launch", [

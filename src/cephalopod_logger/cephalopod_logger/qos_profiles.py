@@ -10,8 +10,7 @@ from typing import Any, Iterable
 
 import yaml
 from rclpy.duration import Duration
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile,
-                       ReliabilityPolicy)
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 
 INFINITE_SEC = 9223372036
 INFINITE_NSEC = 854775807

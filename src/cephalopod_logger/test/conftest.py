@@ -101,9 +101,8 @@ def write_bag(tmp_path: Path):
     JointState's, which rosbags refuses; messages taken from DDS, as the logger records them,
     have none. The format tests decode with rosbags.)
     """
-    from rclpy.serialization import serialize_message
-
     from cephalopod_logger.bag_writer import BagWriter, WriterOptions
+    from rclpy.serialization import serialize_message
 
     def write(name: str, items, **options) -> Path:
         bag = BagWriter(tmp_path / name, WriterOptions(**options))

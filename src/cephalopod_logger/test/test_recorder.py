@@ -8,11 +8,10 @@ import time
 
 import psutil
 import pytest
-from mcap.reader import make_reader
-
 from cephalopod_logger.bag_metadata import STATUS_KEY
 from cephalopod_logger.bag_reader import Bag
 from cephalopod_logger.topics import DEFAULT_TOPICS, resolve
+from mcap.reader import make_reader
 
 
 def start_logger(node_processes, helpers, bag_dir, *extra):
