@@ -27,6 +27,15 @@ sys.exit(service.run())
 """
 
 
+def recorded(bag_dir: Path) -> dict[str, int]:
+    """Message count per topic in the bag's metadata.yaml ({} before there is one)."""
+    from cephalopod_logger import bag_metadata
+
+    if not (bag_dir / bag_metadata.METADATA_FILE).is_file():
+        return {}
+    return {t.name: t.message_count for t in bag_metadata.read(bag_dir).topics}
+
+
 def launch_dir() -> Path:
     return Path(get_package_share_directory("cephalopod_bringup")) / "launch"
 
@@ -59,9 +68,12 @@ def test_twin_launch_runs_the_nodes_under_the_namespace_and_records(node_process
     assert joints[-1].name == ["crank"]
     names = {n for n, ns in rclpy_node.get_node_names_and_namespaces() if ns == "/launched"}
     assert {"simulator", "motor_driver", "logger"} <= names, names
+    wanted = ("/launched/mantle/state", "/launched/joint_states")
+    # the logger's metadata.yaml, rewritten as chunks complete, shows what is in the bag so far
+    assert spin_until(rclpy_node, lambda: all(recorded(bag_dir).get(t, 0) > 0 for t in wanted),
+                      90), (recorded(bag_dir), launch.output()[-3000:])
     assert launch.stop(grace_s=15) == 0, launch.output()[-3000:]
     bag = Bag(bag_dir)
     assert bag.info.custom_data["cephalopod_logger.status"] == "closed"
-    counts = {t.name: t.message_count for t in bag.info.topics}
-    assert counts.get("/launched/mantle/state", 0) > 0 and counts.get("/launched/joint_states", 0) > 0
+    assert all(recorded(bag_dir)[t] > 0 for t in wanted)
     assert "share/cephalopod_sim/config/modified.yaml" in launch.output()  # config:=modified
