@@ -123,6 +123,24 @@ def test_truncated_file_reads_up_to_its_last_complete_chunk_and_recovers(write_b
         recover(bag_dir)
 
 
+def test_split_bag_with_a_cut_last_file_recovers_into_a_new_directory(write_bag, tmp_path, rosbags):
+    bag_dir = write_bag("s", mantle_states(2000), chunk_size=16 * 1024, max_file_size=64 * 1024)
+    files = Bag(bag_dir).files
+    last = files[-1]
+    last.write_bytes(last.read_bytes()[: last.stat().st_size // 2])
+    readable = [m.decode().velocity for m in Bag(bag_dir).messages()]
+    assert 0 < len(readable) < 2000
+    out = tmp_path / "recovered"
+    info, reports = recover(bag_dir, out)
+    assert [r.complete for r in reports] == [True] * (len(files) - 1) + [False]
+    assert [f.message_count for f in info.files] == [r.messages for r in reports]
+    assert sorted(p.name for p in out.glob("*.mcap")) == sorted(f.name for f in files)
+    assert [m.velocity for m in rosbags(out)["/cephalopod/mantle/state"]] == pytest.approx(readable)
+    assert unfinished(out) is None and unfinished(bag_dir) is not None  # the original untouched
+    with pytest.raises(BagError, match="exists"):
+        recover(bag_dir, out)
+
+
 def test_not_a_bag_is_a_clear_error(tmp_path):
     with pytest.raises(BagError, match="does not exist"):
         Bag(tmp_path / "missing")
