@@ -1,15 +1,17 @@
 """The logger node in its own process, recording the traffic publisher's topics at the demo's rates."""
 from __future__ import annotations
 
+import math
 import signal
 import subprocess
 import time
 
 import psutil
 import pytest
-from mcap.reader import make_reader
-
+from cephalopod_logger.bag_metadata import STATUS_KEY
 from cephalopod_logger.bag_reader import Bag
+from cephalopod_logger.topics import DEFAULT_TOPICS, resolve
+from mcap.reader import make_reader
 
 
 def start_logger(node_processes, helpers, bag_dir, *extra):
@@ -23,7 +25,7 @@ def recorded_counts(bag: Bag) -> dict[str, int]:
     return counts
 
 
-def test_records_every_message_at_the_demo_rates(node_processes, helpers, tmp_path):
+def test_records_every_message_at_the_demo_rates(node_processes, helpers, tmp_path, rosbags):
     bag_dir = tmp_path / "run"
     logger = start_logger(node_processes, helpers, bag_dir)
     publisher = node_processes.start("traffic", helpers.traffic(5.0))
@@ -36,13 +38,14 @@ def test_records_every_message_at_the_demo_rates(node_processes, helpers, tmp_pa
     assert not bag.warnings
     assert recorded_counts(bag) == published
     assert {t.name: t.message_count for t in bag.info.topics} == published
-    assert bag.info.custom_data["cephalopod_logger.status"] == "closed"
+    assert bag.info.custom_data[STATUS_KEY] == "closed"
+    assert {t: len(m) for t, m in rosbags(bag_dir).items()} == published
     print(f"published {sum(published.values())} = recorded; logger CPU "
           f"{cpu.user + cpu.system:.2f} s")
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_signal_closes_the_bag_with_its_footer(node_processes, helpers, tmp_path, sig):
+def test_signal_closes_the_bag_with_its_footer(node_processes, helpers, tmp_path, sig, rosbags):
     bag_dir = tmp_path / "run"
     logger = start_logger(node_processes, helpers, bag_dir, "--topics", "mantle/state")
     publisher = node_processes.start("traffic", helpers.traffic(
@@ -53,11 +56,12 @@ def test_signal_closes_the_bag_with_its_footer(node_processes, helpers, tmp_path
     with open(bag_dir / "run_0.mcap", "rb") as handle:
         summary = make_reader(handle).get_summary()
     assert summary is not None and summary.statistics.message_count == 201
-    assert Bag(bag_dir).info.custom_data["cephalopod_logger.status"] == "closed"
+    assert Bag(bag_dir).info.custom_data[STATUS_KEY] == "closed"
+    assert len(rosbags(bag_dir)["/cephalopod/mantle/state"]) == 201
 
 
-def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk(node_processes, helpers,
-                                                                    tmp_path):
+def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk_and_recoverable(
+        node_processes, helpers, tmp_path, rosbags):
     bag_dir = tmp_path / "run"
     # 4 MiB chunks would hold ~13 s of this traffic: chunks end by --max-chunk-interval 1 s
     logger = start_logger(node_processes, helpers, bag_dir, "--chunk-size", "4194304",
@@ -73,7 +77,7 @@ def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk(node_process
     counts = recorded_counts(bag)
     assert any("ends without its footer" in w for w in bag.warnings)
     assert sum(counts.values()) > 1000
-    assert bag.info.custom_data["cephalopod_logger.status"] == "recording"
+    assert bag.info.custom_data[STATUS_KEY] == "recording"
     # metadata.yaml, rewritten as chunks complete, never claims more than the file holds
     assert 0 < bag.info.message_count <= sum(counts.values())
     last_log_s = max(m.log_time_ns for m in bag.messages()) * 1e-9
@@ -87,15 +91,41 @@ def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk(node_process
     export = subprocess.run(helpers.command("bag_export") + [str(bag_dir), "-o",
                             str(tmp_path / "csv")], capture_output=True, text=True, timeout=60)
     assert export.returncode == 0 and "ends without its footer" in export.stderr, export.stderr
-    assert "Traceback" not in export.stderr
+    assert "Traceback" not in export.stderr and export.stderr.count("ends without") == 1
+
+    def run(name, *args):
+        return subprocess.run(helpers.command(name) + [str(a) for a in args],
+                              capture_output=True, text=True, timeout=120)
+    info = run("bag_info", bag_dir)
+    assert info.returncode == 0, info.stderr
+    assert "UNFINISHED: run_0.mcap ends without its footer" in info.stdout
+    assert f"recover it with 'bag_recover {bag_dir}'" in info.stdout
+    assert f"Messages:          {sum(counts.values())}" in info.stdout
+    refused = run("logger", "-o", bag_dir, "--duration", "1")
+    assert refused.returncode == 2 and "holds an unfinished bag" in refused.stderr
+    assert f"bag_recover {bag_dir}" in refused.stderr, refused.stderr
+
+    recovered = run("bag_recover", bag_dir)
+    assert recovered.returncode == 0, recovered.stderr
+    assert f"{sum(counts.values())} messages in 1 file(s), status: closed" in recovered.stdout
+    # every message up to the last complete chunk, read by rosbags, with true counts
+    assert {t: len(m) for t, m in rosbags(bag_dir).items()} == counts
+    mantle = rosbags(bag_dir)["/cephalopod/mantle/state"]
+    assert [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in mantle] == pytest.approx(secs)
+    after = Bag(bag_dir)
+    assert not after.warnings and after.info.custom_data[STATUS_KEY] == "closed"
+    assert after.info.message_count == sum(counts.values())
+    assert "Status:            closed" in run("bag_info", bag_dir).stdout
 
 
-def test_late_topic_is_recorded_with_the_offered_qos(node_processes, helpers, tmp_path):
+def test_topic_outside_the_contract_is_recorded_once_it_appears_with_the_offered_qos(
+        node_processes, helpers, tmp_path):
     bag_dir = tmp_path / "run"
-    logger = start_logger(node_processes, helpers, bag_dir, "--topics", "pose", "/diagnostics")
-    time.sleep(1.5)  # the logger polls a graph without these topics
+    logger = start_logger(node_processes, helpers, bag_dir, "--topics", "/lab/voltage", "/diagnostics")
+    time.sleep(1.5)  # the logger polls a graph without /lab/voltage
     publisher = node_processes.start("traffic", helpers.traffic(
-        1.0, "--only", "/cephalopod/pose", "/diagnostics", "--best-effort", "/diagnostics"))
+        1.0, "--only", "/lab/voltage", "/diagnostics", "--rate", "/lab/voltage=50",
+        "--best-effort", "/lab/voltage"))
     assert helpers.wait_for(lambda: not publisher.running(), 20), publisher.output()
     assert publisher.popen.returncode == 0, publisher.output()
     time.sleep(0.3)  # best effort: nothing to wait for but delivery
@@ -103,10 +133,37 @@ def test_late_topic_is_recorded_with_the_offered_qos(node_processes, helpers, tm
     bag = Bag(bag_dir)
     assert recorded_counts(bag) == helpers.published_counts(publisher.output())
     offered = {t: bag.offered_qos(t)[0]["reliability"] for t in bag.topics()}
-    assert offered == {"/cephalopod/pose": "reliable", "/diagnostics": "best_effort"}
+    assert offered == {"/lab/voltage": "best_effort", "/diagnostics": "reliable"}
 
 
-def test_duration_limit_and_split_by_size(node_processes, helpers, tmp_path):
+def subscribers_of(node, topic: str) -> list[str]:
+    return [i.node_name for i in node.get_subscriptions_info_by_topic(topic)]
+
+
+def test_contract_topics_are_subscribed_before_any_publisher_and_a_late_one_loses_nothing(
+        node_processes, helpers, tmp_path, rclpy_node, rosbags):
+    bag_dir = tmp_path / "run"
+    logger = start_logger(node_processes, helpers, bag_dir)
+    topic = "/cephalopod/motor/voltage_cmd"
+    # no publisher on any topic yet: the logger's subscriptions are in the graph all the same
+    assert helpers.spin_until(rclpy_node, lambda: all(
+        "logger" in subscribers_of(rclpy_node, resolve(t)) for t in DEFAULT_TOPICS), 30), [
+        (t, subscribers_of(rclpy_node, resolve(t))) for t in DEFAULT_TOPICS]
+    assert rclpy_node.get_publishers_info_by_topic(topic) == []
+    # a new process: 20 commands at 10 Hz once matched (like `ros2 topic pub --times 20 -r 10`)
+    publisher = node_processes.start("commands", helpers.traffic(
+        1.95, "--only", topic, "--rate", f"{topic}=10"))
+    assert helpers.wait_for(lambda: not publisher.running(), 30), publisher.output()
+    assert helpers.published_counts(publisher.output()) == {topic: 20}
+    assert logger.stop() == 0, logger.output()
+    bag = Bag(bag_dir)
+    sent = [6.0 * math.sin(2 * math.pi * (100.0 + k / 10)) for k in range(20)]
+    assert [m.decode().data for m in bag.messages([topic])] == pytest.approx(sent)
+    assert [m.data for m in rosbags(bag_dir)[topic]] == pytest.approx(sent)
+    assert bag.offered_qos(topic)[0]["reliability"] == "reliable"
+
+
+def test_duration_limit_and_split_by_size(node_processes, helpers, tmp_path, rosbags):
     bag_dir = tmp_path / "run"
     logger = start_logger(node_processes, helpers, bag_dir, "--duration", "8",
                           "--max-bag-size", "262144", "--chunk-size", "65536")
@@ -117,6 +174,7 @@ def test_duration_limit_and_split_by_size(node_processes, helpers, tmp_path):
     assert len(bag.files) >= 2 and not bag.warnings
     assert all(f.stat().st_size <= 262144 + 65536 for f in bag.files)
     assert recorded_counts(bag) == helpers.published_counts(publisher.output())
+    assert {t: len(m) for t, m in rosbags(bag_dir).items()} == recorded_counts(bag)
 
 
 def test_unwritable_output_is_a_clear_error_at_start(node_processes, helpers, tmp_path):
