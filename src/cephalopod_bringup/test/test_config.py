@@ -5,9 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from cephalopod_common.parameters import ParameterError
-
 from cephalopod_bringup.config import VoltageSchedule, load_run_config
+from cephalopod_common.parameters import ParameterError
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "config"
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from ament_index_python import get_package_share_directory
 
-from conftest import spin_until  # the repository's root conftest (pytest.ini: pythonpath = .)
+from cephalopod_common.testing import spin_until
 
 LAUNCH_FILES = ["logger.launch.py", "motor_driver.launch.py", "simulator.launch.py",
                 "twin.launch.py"]
@@ -55,8 +55,9 @@ def test_launch_files_are_installed_with_the_package():
                     "composition_interfaces built) this test runs")
 def test_twin_launch_runs_the_nodes_under_the_namespace_and_records(node_processes, tmp_path,
                                                                    rclpy_node):
-    from cephalopod_logger.bag_reader import Bag
     from sensor_msgs.msg import JointState
+
+    from cephalopod_logger.bag_reader import Bag
 
     bag_dir = tmp_path / "bag"
     launch = node_processes.start("launch", [

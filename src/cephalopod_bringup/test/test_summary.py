@@ -5,9 +5,9 @@ import math
 
 import numpy as np
 import pytest
-from cephalopod_msgs.msg import MantleState, MotorState
 
 from cephalopod_bringup.summary import RunTrace, summarize
+from cephalopod_msgs.msg import MantleState, MotorState
 
 PULSE_HZ = 1.12
 SPEED = 0.03          # m/s

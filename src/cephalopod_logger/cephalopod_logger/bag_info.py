@@ -14,9 +14,9 @@ import argparse
 import logging
 import os
 import sys
-from datetime import datetime, timezone
+from collections.abc import Sequence
+from datetime import UTC, datetime
 from pathlib import Path
-from typing import Sequence
 
 from mcap.reader import make_reader
 from mcap.records import Channel, Chunk, Message, Schema
@@ -40,7 +40,7 @@ def _size(n: int) -> str:
 
 
 def _time(ns: int) -> str:
-    t = datetime.fromtimestamp(ns // 10**9, timezone.utc)
+    t = datetime.fromtimestamp(ns // 10**9, UTC)
     return f"{t:%b %d %Y %H:%M:%S}.{ns % 10**9:09d} UTC ({ns // 10**9}.{ns % 10**9:09d})"
 
 

@@ -12,9 +12,10 @@ import heapq
 import itertools
 import logging
 import struct
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Iterator
+from typing import Any
 
 from mcap.exceptions import InvalidMagic, McapError
 from mcap.reader import make_reader

@@ -15,8 +15,9 @@ import argparse
 import csv
 import logging
 import sys
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Iterator, Sequence
+from typing import Any
 
 from .bag_reader import Bag, BagError
 from .topics import DEFAULT_NAMESPACE, resolve

@@ -12,7 +12,7 @@ from __future__ import annotations
 import importlib
 import json
 import re
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from ament_index_python import PackageNotFoundError, get_package_share_directory
@@ -72,7 +72,7 @@ def _dependencies(package: str, text: str) -> list[str]:
     return deps
 
 
-@lru_cache(maxsize=None)
+@cache
 def schema_text(type_name: str) -> str:
     """The ros2msg schema of ``type_name`` with its dependencies concatenated."""
     package, name = split_type(type_name)
@@ -92,7 +92,7 @@ def schema_text(type_name: str) -> str:
     return "\n".join(parts) + "\n"
 
 
-@lru_cache(maxsize=None)
+@cache
 def type_hash(type_name: str) -> str:
     """The RIHS01 type description hash rosidl generated for ``type_name`` ('' if absent)."""
     package, name = split_type(type_name)

@@ -6,7 +6,8 @@ metadata as the same list serialized to a YAML string.
 """
 from __future__ import annotations
 
-from typing import Any, Iterable
+from collections.abc import Iterable
+from typing import Any
 
 import yaml
 from rclpy.duration import Duration

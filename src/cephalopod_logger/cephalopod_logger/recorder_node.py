@@ -18,9 +18,10 @@ import queue
 import sys
 import threading
 import time
+from collections.abc import Sequence
 from datetime import datetime
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import rclpy
 from rclpy.exceptions import InvalidHandle

@@ -14,8 +14,8 @@ import argparse
 import logging
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import rclpy
 from builtin_interfaces.msg import Time

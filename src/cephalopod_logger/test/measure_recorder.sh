@@ -10,7 +10,7 @@ if [ -e "$OUT" ]; then echo "$OUT exists; name a new directory" >&2; exit 1; fi
 mkdir -p "$OUT"
 logger -o "$OUT/bag" > "$OUT/rec.log" 2>&1 &
 LP=$!
-python src/cephalopod_logger/test/traffic_publisher.py --duration "$DUR" > "$OUT/pub.json" 2> "$OUT/pub.err" &
+python -m cephalopod_logger.testing --duration "$DUR" > "$OUT/pub.json" 2> "$OUT/pub.err" &
 PP=$!
 sleep 4
 python - "$LP" "$PP" "$DUR" <<'PY'

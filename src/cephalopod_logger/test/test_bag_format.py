@@ -7,13 +7,14 @@ import sys
 
 import pytest
 import yaml
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReaderError
+
 from cephalopod_logger.bag_metadata import STATUS_KEY
 from cephalopod_logger.bag_reader import Bag, BagError, unfinished
 from cephalopod_logger.bag_recover import recover
 from cephalopod_logger.bag_writer import BagWriteError, BagWriter
-from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
-from rosbags.highlevel import AnyReaderError
 
 T0 = 1_700_000_000_000_000_000
 

@@ -6,6 +6,8 @@ import subprocess
 
 import pytest
 
+from cephalopod_common.testing import command
+
 T0 = 1_700_000_000_000_000_000
 
 
@@ -14,10 +16,11 @@ def rows(path):
         return list(csv.DictReader(handle))
 
 
-def test_export_flattens_nested_fields_and_arrays(helpers, write_bag, tmp_path):
-    from cephalopod_msgs.msg import MantleState
+def test_export_flattens_nested_fields_and_arrays(write_bag, tmp_path):
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64
+
+    from cephalopod_msgs.msg import MantleState
     mantle = [MantleState(velocity=0.1 * k, r=[1.0 * k, 2.0, 3.0], z=[0.5] * 3) for k in range(4)]
     for k, msg in enumerate(mantle):
         msg.header.stamp.sec, msg.header.stamp.nanosec = 100 + k, 5
@@ -27,7 +30,7 @@ def test_export_flattens_nested_fields_and_arrays(helpers, write_bag, tmp_path):
                                                          Float64(data=-3.5), T0 + 5)]
     bag_dir = write_bag("b", items)
     out = tmp_path / "csv"
-    result = subprocess.run(helpers.command("bag_export") + [str(bag_dir), "-o", str(out)],
+    result = subprocess.run(command("bag_export") + [str(bag_dir), "-o", str(out)],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert sorted(p.name for p in out.iterdir()) == [
@@ -46,11 +49,11 @@ def test_export_flattens_nested_fields_and_arrays(helpers, write_bag, tmp_path):
     assert float(rows(out / "cephalopod__motor__voltage_cmd.csv")[0]["data"]) == -3.5
 
 
-def test_export_topic_filter_and_errors(helpers, write_bag, tmp_path):
+def test_export_topic_filter_and_errors(write_bag, tmp_path):
     from std_msgs.msg import Float64
     bag_dir = write_bag("b", [("/cephalopod/motor/voltage_cmd", Float64(data=1.0), T0),
                               ("/clock_like", Float64(data=2.0), T0 + 1)])
-    export = helpers.command("bag_export")
+    export = command("bag_export")
     ok = subprocess.run(export + [str(bag_dir), "-o", str(tmp_path / "o"), "--topics",
                                   "motor/voltage_cmd"], capture_output=True, text=True, timeout=60)
     assert ok.returncode == 0 and [p.name for p in (tmp_path / "o").iterdir()] == [

@@ -8,14 +8,17 @@ import time
 
 import psutil
 import pytest
-from cephalopod_logger.bag_metadata import STATUS_KEY
-from cephalopod_logger.bag_reader import Bag
-from cephalopod_logger.topics import DEFAULT_TOPICS, resolve
 from mcap.reader import make_reader
 
+from cephalopod_common.testing import command, spin_until, wait_for
+from cephalopod_logger.bag_metadata import STATUS_KEY
+from cephalopod_logger.bag_reader import Bag
+from cephalopod_logger.testing import published_counts, traffic
+from cephalopod_logger.topics import DEFAULT_TOPICS, resolve
 
-def start_logger(node_processes, helpers, bag_dir, *extra):
-    return node_processes.start("logger", helpers.command("logger") + ["-o", str(bag_dir), *extra])
+
+def start_logger(node_processes, bag_dir, *extra):
+    return node_processes.start("logger", command("logger") + ["-o", str(bag_dir), *extra])
 
 
 def recorded_counts(bag: Bag) -> dict[str, int]:
@@ -25,13 +28,13 @@ def recorded_counts(bag: Bag) -> dict[str, int]:
     return counts
 
 
-def test_records_every_message_at_the_demo_rates(node_processes, helpers, tmp_path, rosbags):
+def test_records_every_message_at_the_demo_rates(node_processes, tmp_path, rosbags):
     bag_dir = tmp_path / "run"
-    logger = start_logger(node_processes, helpers, bag_dir)
-    publisher = node_processes.start("traffic", helpers.traffic(5.0))
-    assert helpers.wait_for(lambda: not publisher.running(), 30), publisher.output()
+    logger = start_logger(node_processes, bag_dir)
+    publisher = node_processes.start("traffic", traffic(5.0))
+    assert wait_for(lambda: not publisher.running(), 30), publisher.output()
     assert publisher.popen.returncode == 0, publisher.output()
-    published = helpers.published_counts(publisher.output())
+    published = published_counts(publisher.output())
     cpu = psutil.Process(logger.popen.pid).cpu_times()
     assert logger.stop() == 0, logger.output()
     bag = Bag(bag_dir)
@@ -45,12 +48,12 @@ def test_records_every_message_at_the_demo_rates(node_processes, helpers, tmp_pa
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_signal_closes_the_bag_with_its_footer(node_processes, helpers, tmp_path, sig, rosbags):
+def test_signal_closes_the_bag_with_its_footer(node_processes, tmp_path, sig, rosbags):
     bag_dir = tmp_path / "run"
-    logger = start_logger(node_processes, helpers, bag_dir, "--topics", "mantle/state")
-    publisher = node_processes.start("traffic", helpers.traffic(
+    logger = start_logger(node_processes, bag_dir, "--topics", "mantle/state")
+    publisher = node_processes.start("traffic", traffic(
         1.0, "--only", "/cephalopod/mantle/state"))
-    assert helpers.wait_for(lambda: not publisher.running(), 20), publisher.output()
+    assert wait_for(lambda: not publisher.running(), 20), publisher.output()
     logger.popen.send_signal(sig)
     assert logger.popen.wait(timeout=10) == 0, logger.output()
     with open(bag_dir / "run_0.mcap", "rb") as handle:
@@ -61,13 +64,13 @@ def test_signal_closes_the_bag_with_its_footer(node_processes, helpers, tmp_path
 
 
 def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk_and_recoverable(
-        node_processes, helpers, tmp_path, rosbags):
+        node_processes, tmp_path, rosbags):
     bag_dir = tmp_path / "run"
     # 4 MiB chunks would hold ~13 s of this traffic: chunks end by --max-chunk-interval 1 s
-    logger = start_logger(node_processes, helpers, bag_dir, "--chunk-size", "4194304",
+    logger = start_logger(node_processes, bag_dir, "--chunk-size", "4194304",
                           "--max-chunk-interval", "1.0")
-    publisher = node_processes.start("traffic", helpers.traffic(8.0))
-    assert helpers.wait_for(lambda: (bag_dir / "run_0.mcap").exists()
+    publisher = node_processes.start("traffic", traffic(8.0))
+    assert wait_for(lambda: (bag_dir / "run_0.mcap").exists()
                             and (bag_dir / "run_0.mcap").stat().st_size > 300_000, 20)
     time.sleep(0.7)
     logger.popen.send_signal(signal.SIGKILL)
@@ -88,13 +91,13 @@ def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk_and_recovera
     assert secs == pytest.approx([100.0 + k / 200.0 for k in range(len(secs))])  # no gap
     print(f"killed: {sum(counts.values())} messages readable, the last {lost_s:.2f} s lost")
     publisher.stop()
-    export = subprocess.run(helpers.command("bag_export") + [str(bag_dir), "-o",
+    export = subprocess.run(command("bag_export") + [str(bag_dir), "-o",
                             str(tmp_path / "csv")], capture_output=True, text=True, timeout=60)
     assert export.returncode == 0 and "ends without its footer" in export.stderr, export.stderr
     assert "Traceback" not in export.stderr and export.stderr.count("ends without") == 1
 
     def run(name, *args):
-        return subprocess.run(helpers.command(name) + [str(a) for a in args],
+        return subprocess.run(command(name) + [str(a) for a in args],
                               capture_output=True, text=True, timeout=120)
     info = run("bag_info", bag_dir)
     assert info.returncode == 0, info.stderr
@@ -119,19 +122,19 @@ def test_killed_recorder_leaves_a_bag_readable_up_to_its_last_chunk_and_recovera
 
 
 def test_topic_outside_the_contract_is_recorded_once_it_appears_with_the_offered_qos(
-        node_processes, helpers, tmp_path):
+        node_processes, tmp_path):
     bag_dir = tmp_path / "run"
-    logger = start_logger(node_processes, helpers, bag_dir, "--topics", "/lab/voltage", "/diagnostics")
+    logger = start_logger(node_processes, bag_dir, "--topics", "/lab/voltage", "/diagnostics")
     time.sleep(1.5)  # the logger polls a graph without /lab/voltage
-    publisher = node_processes.start("traffic", helpers.traffic(
+    publisher = node_processes.start("traffic", traffic(
         1.0, "--only", "/lab/voltage", "/diagnostics", "--rate", "/lab/voltage=50",
         "--best-effort", "/lab/voltage"))
-    assert helpers.wait_for(lambda: not publisher.running(), 20), publisher.output()
+    assert wait_for(lambda: not publisher.running(), 20), publisher.output()
     assert publisher.popen.returncode == 0, publisher.output()
     time.sleep(0.3)  # best effort: nothing to wait for but delivery
     assert logger.stop() == 0
     bag = Bag(bag_dir)
-    assert recorded_counts(bag) == helpers.published_counts(publisher.output())
+    assert recorded_counts(bag) == published_counts(publisher.output())
     offered = {t: bag.offered_qos(t)[0]["reliability"] for t in bag.topics()}
     assert offered == {"/lab/voltage": "best_effort", "/diagnostics": "reliable"}
 
@@ -141,20 +144,20 @@ def subscribers_of(node, topic: str) -> list[str]:
 
 
 def test_contract_topics_are_subscribed_before_any_publisher_and_a_late_one_loses_nothing(
-        node_processes, helpers, tmp_path, rclpy_node, rosbags):
+        node_processes, tmp_path, rclpy_node, rosbags):
     bag_dir = tmp_path / "run"
-    logger = start_logger(node_processes, helpers, bag_dir)
+    logger = start_logger(node_processes, bag_dir)
     topic = "/cephalopod/motor/voltage_cmd"
     # no publisher on any topic yet: the logger's subscriptions are in the graph all the same
-    assert helpers.spin_until(rclpy_node, lambda: all(
+    assert spin_until(rclpy_node, lambda: all(
         "logger" in subscribers_of(rclpy_node, resolve(t)) for t in DEFAULT_TOPICS), 30), [
         (t, subscribers_of(rclpy_node, resolve(t))) for t in DEFAULT_TOPICS]
     assert rclpy_node.get_publishers_info_by_topic(topic) == []
     # a new process: 20 commands at 10 Hz once matched (like `ros2 topic pub --times 20 -r 10`)
-    publisher = node_processes.start("commands", helpers.traffic(
+    publisher = node_processes.start("commands", traffic(
         1.95, "--only", topic, "--rate", f"{topic}=10"))
-    assert helpers.wait_for(lambda: not publisher.running(), 30), publisher.output()
-    assert helpers.published_counts(publisher.output()) == {topic: 20}
+    assert wait_for(lambda: not publisher.running(), 30), publisher.output()
+    assert published_counts(publisher.output()) == {topic: 20}
     assert logger.stop() == 0, logger.output()
     bag = Bag(bag_dir)
     sent = [6.0 * math.sin(2 * math.pi * (100.0 + k / 10)) for k in range(20)]
@@ -163,33 +166,33 @@ def test_contract_topics_are_subscribed_before_any_publisher_and_a_late_one_lose
     assert bag.offered_qos(topic)[0]["reliability"] == "reliable"
 
 
-def test_duration_limit_and_split_by_size(node_processes, helpers, tmp_path, rosbags):
+def test_duration_limit_and_split_by_size(node_processes, tmp_path, rosbags):
     bag_dir = tmp_path / "run"
-    logger = start_logger(node_processes, helpers, bag_dir, "--duration", "8",
+    logger = start_logger(node_processes, bag_dir, "--duration", "8",
                           "--max-bag-size", "262144", "--chunk-size", "65536")
-    publisher = node_processes.start("traffic", helpers.traffic(3.0))
-    assert helpers.wait_for(lambda: not publisher.running(), 20), publisher.output()
+    publisher = node_processes.start("traffic", traffic(3.0))
+    assert wait_for(lambda: not publisher.running(), 20), publisher.output()
     assert logger.popen.wait(timeout=15) == 0, logger.output()  # stops by itself
     bag = Bag(bag_dir)
     assert len(bag.files) >= 2 and not bag.warnings
     assert all(f.stat().st_size <= 262144 + 65536 for f in bag.files)
-    assert recorded_counts(bag) == helpers.published_counts(publisher.output())
+    assert recorded_counts(bag) == published_counts(publisher.output())
     assert {t: len(m) for t, m in rosbags(bag_dir).items()} == recorded_counts(bag)
 
 
-def test_unwritable_output_is_a_clear_error_at_start(node_processes, helpers, tmp_path):
+def test_unwritable_output_is_a_clear_error_at_start(node_processes, tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    logger = start_logger(node_processes, helpers, blocker / "bag")
+    logger = start_logger(node_processes, blocker / "bag")
     assert logger.popen.wait(timeout=20) == 2
     assert "cannot create bag directory" in logger.output()
 
 
-def test_disk_full_during_recording_stops_with_a_clear_error(node_processes, helpers, tmp_path):
+def test_disk_full_during_recording_stops_with_a_clear_error(node_processes, tmp_path):
     bag_dir = tmp_path / "run"
-    logger = node_processes.start("logger", ["prlimit", "--fsize=400000"] + helpers.command(
+    logger = node_processes.start("logger", ["prlimit", "--fsize=400000"] + command(
         "logger") + ["-o", str(bag_dir), "--chunk-size", "65536"])
-    publisher = node_processes.start("traffic", helpers.traffic(8.0))
+    publisher = node_processes.start("traffic", traffic(8.0))
     assert logger.popen.wait(timeout=30) == 1, logger.output()
     assert "failed: File too large; the bag keeps every chunk" in logger.output(), logger.output()
     bag = Bag(bag_dir)

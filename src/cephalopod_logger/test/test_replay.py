@@ -6,7 +6,9 @@ import subprocess
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+from cephalopod_common.testing import command, spin_until, wait_for
 from cephalopod_logger.bag_reader import Bag
+from cephalopod_logger.testing import published_counts, traffic
 
 TOPICS = {"/cephalopod/mantle/state": "cephalopod_msgs.msg.MantleState",
           "/cephalopod/motor/state": "cephalopod_msgs.msg.MotorState",
@@ -31,28 +33,28 @@ def subscribe_raw(node, topics):
     return received
 
 
-def replay(node_processes, helpers, bag_dir, *extra):
-    return node_processes.start("replay", helpers.command("replay") + [
+def replay(node_processes, bag_dir, *extra):
+    return node_processes.start("replay", command("replay") + [
         str(bag_dir), "--delay", "0", "--wait-subscribers", "1", *extra])
 
 
-def test_record_replay_round_trip_same_content_and_order(node_processes, helpers, tmp_path,
+def test_record_replay_round_trip_same_content_and_order(node_processes, tmp_path,
                                                           rclpy_node):
     bag_dir = tmp_path / "run"
     topics = ["/cephalopod/mantle/state", "/cephalopod/motor/state", "/cephalopod/joint_states"]
-    logger = node_processes.start("logger", helpers.command("logger") + [
+    logger = node_processes.start("logger", command("logger") + [
         "-o", str(bag_dir), "--topics", *topics])
-    publisher = node_processes.start("traffic", helpers.traffic(3.0, "--only", *topics))
-    assert helpers.wait_for(lambda: not publisher.running(), 30), publisher.output()
+    publisher = node_processes.start("traffic", traffic(3.0, "--only", *topics))
+    assert wait_for(lambda: not publisher.running(), 30), publisher.output()
     assert logger.stop() == 0, logger.output()
     bag = Bag(bag_dir)
     recorded = {t: [(m.data, m.log_time_ns) for m in bag.messages([t])] for t in topics}
-    assert {t: len(v) for t, v in recorded.items()} == helpers.published_counts(publisher.output())
+    assert {t: len(v) for t, v in recorded.items()} == published_counts(publisher.output())
 
     received = subscribe_raw(rclpy_node, topics)
-    player = replay(node_processes, helpers, bag_dir)
+    player = replay(node_processes, bag_dir)
     total = sum(len(v) for v in recorded.values())
-    assert helpers.spin_until(rclpy_node, lambda: sum(len(v) for v in received.values()) >= total,
+    assert spin_until(rclpy_node, lambda: sum(len(v) for v in received.values()) >= total,
                               20), {t: len(v) for t, v in received.items()}
     assert player.popen.wait(timeout=10) == 0, player.output()
     for topic in topics:  # same bytes, same order
@@ -67,16 +69,16 @@ def mantle_and_motor(n: int):
         yield "/cephalopod/motor/state", MotorState(current=float(k)), t0 + k * 10_000_000 + 1
 
 
-def test_rate_factor_topic_filter_and_clock(node_processes, helpers, write_bag, rclpy_node):
+def test_rate_factor_topic_filter_and_clock(node_processes, write_bag, rclpy_node):
     bag_dir = write_bag("b", mantle_and_motor(200))  # 2 s at 100 Hz
     received = subscribe_raw(rclpy_node, ["/cephalopod/mantle/state", "/cephalopod/motor/state",
                                           "/clock"])
-    player = replay(node_processes, helpers, bag_dir, "--rate", "2", "--topics", "mantle/state",
+    player = replay(node_processes, bag_dir, "--rate", "2", "--topics", "mantle/state",
                     "--clock", "50")
-    assert helpers.spin_until(rclpy_node,
+    assert spin_until(rclpy_node,
                               lambda: len(received["/cephalopod/mantle/state"]) >= 200, 20)
     assert player.popen.wait(timeout=10) == 0, player.output()
-    helpers.spin_until(rclpy_node, lambda: False, 0.3)
+    spin_until(rclpy_node, lambda: False, 0.3)
     mantle = received["/cephalopod/mantle/state"]
     assert len(mantle) == 200 and not received["/cephalopod/motor/state"]
     # (the pace, twice the recorded one, is wall-clock timing: measured, not asserted in a test)
@@ -90,11 +92,11 @@ def test_rate_factor_topic_filter_and_clock(node_processes, helpers, write_bag, 
     assert t0 <= clock_ns[0] and clock_ns[-1] <= t0 + 2_000_000_000   # bag time, not wall time
 
 
-def test_loop_replays_again(node_processes, helpers, write_bag, rclpy_node):
+def test_loop_replays_again(node_processes, write_bag, rclpy_node):
     bag_dir = write_bag("b", mantle_and_motor(20))  # 0.2 s
     received = subscribe_raw(rclpy_node, ["/cephalopod/mantle/state", "/cephalopod/motor/state"])
-    player = replay(node_processes, helpers, bag_dir, "--loop")
-    assert helpers.spin_until(rclpy_node,
+    player = replay(node_processes, bag_dir, "--loop")
+    assert spin_until(rclpy_node,
                               lambda: len(received["/cephalopod/mantle/state"]) >= 60, 20)
     assert player.running()
     assert player.stop() == 0
@@ -107,8 +109,8 @@ def test_loop_replays_again(node_processes, helpers, write_bag, rclpy_node):
     (["BAG", "--topics", "nope"], "['/cephalopod/nope'] not in bag"),
     (["BAG", "--rate", "0"], "--rate must be > 0"),
 ])
-def test_bad_input_is_a_clear_error(helpers, write_bag, args, message):
+def test_bad_input_is_a_clear_error(write_bag, args, message):
     bag_dir = write_bag("b", mantle_and_motor(2))
-    argv = helpers.command("replay") + [str(bag_dir) if a == "BAG" else a for a in args]
+    argv = command("replay") + [str(bag_dir) if a == "BAG" else a for a in args]
     result = subprocess.run(argv, capture_output=True, text=True, timeout=30)
     assert result.returncode == 2 and message in result.stderr, result.stderr

@@ -8,6 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
+from cephalopod_common.testing import command
 from cephalopod_logger.synthetic_tank import velocity, write_csv
 from cephalopod_logger.tank_data import TankDataError, read_tank_csv, savgol_velocity
 
@@ -28,9 +29,9 @@ def run_items(mean_velocity: float, start_s: float, lag_s: float = 0.0, rate_hz:
         yield "/cephalopod/mantle/state", msg, 1_700_000_000_000_000_000 + k * 5_000_000
 
 
-def compare(helpers, tmp_path, bag_dir, csv_path, *extra):
+def compare(tmp_path, bag_dir, csv_path, *extra):
     out = tmp_path / "metrics.json"
-    result = subprocess.run(helpers.command("tank_compare") + [
+    result = subprocess.run(command("tank_compare") + [
         str(bag_dir), str(csv_path), "-o", str(tmp_path / "fig6.png"), "--json", str(out), *extra],
         capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
@@ -40,12 +41,12 @@ def compare(helpers, tmp_path, bag_dir, csv_path, *extra):
 
 @pytest.mark.parametrize("align, window", [("start", ["0.5", "8.5"]),  # since motion start
                                            ("xcorr", ["1.5", "9.5"])])  # tank time (start 1 s)
-def test_known_mean_velocity_gives_the_known_error(helpers, write_bag, tmp_path, align, window):
+def test_known_mean_velocity_gives_the_known_error(write_bag, tmp_path, align, window):
     csv_path = write_csv(tmp_path / "tank.csv", duration_s=12.0, mean_velocity=V_MEAN,
                          amplitude=AMPLITUDE, frequency=FREQ, start_s=1.0)
     bag_dir = write_bag("run", run_items(1.1 * V_MEAN, start_s=2.5))  # 10 % faster
     # 8 whole cycles of swimming: the means are exactly V_mean and 1.1 V_mean
-    metrics, table = compare(helpers, tmp_path, bag_dir, csv_path, "--align", align,
+    metrics, table = compare(tmp_path, bag_dir, csv_path, "--align", align,
                              "--time-window", *window)
     assert metrics["mean_tank"] == pytest.approx(V_MEAN, rel=0.01)
     assert metrics["mean_run"] == pytest.approx(1.1 * V_MEAN, rel=0.01)
@@ -55,11 +56,11 @@ def test_known_mean_velocity_gives_the_known_error(helpers, write_bag, tmp_path,
     assert "error e = |mean V - mean V*| / mean V*" in table
 
 
-def test_phase_lag_of_the_run_is_measured(helpers, write_bag, tmp_path):
+def test_phase_lag_of_the_run_is_measured(write_bag, tmp_path):
     csv_path = write_csv(tmp_path / "tank.csv", duration_s=12.0, mean_velocity=V_MEAN,
                          amplitude=AMPLITUDE, frequency=FREQ, start_s=1.0)
     bag_dir = write_bag("run", run_items(V_MEAN, start_s=1.0, lag_s=0.12))
-    metrics, _ = compare(helpers, tmp_path, bag_dir, csv_path, "--time-window", "0.5", "8.5")
+    metrics, _ = compare(tmp_path, bag_dir, csv_path, "--time-window", "0.5", "8.5")
     assert metrics["phase_lag_s"] == pytest.approx(0.12, abs=0.041)  # one frame at 25 fps
     assert metrics["phase_lag_deg"] == pytest.approx(0.12 * 360, abs=15)
     assert metrics["error"] < 0.01
@@ -91,10 +92,10 @@ def test_malformed_csv_names_line_and_column(tmp_path, text, message):
         read_tank_csv(path)
 
 
-def test_cli_errors_are_clear(helpers, write_bag, tmp_path):
+def test_cli_errors_are_clear(write_bag, tmp_path):
     csv_path = write_csv(tmp_path / "tank.csv")
     bag_dir = write_bag("run", run_items(V_MEAN, 1.0, duration_s=2.0))
-    cmd = helpers.command("tank_compare")
+    cmd = command("tank_compare")
     for args, message in (
         ([str(tmp_path / "nobag"), str(csv_path)], "does not exist"),
         ([str(bag_dir), str(csv_path), "-o", str(tmp_path / "no" / "f.png")], "not writable"),

@@ -1,6 +1,10 @@
-"""Test helper: publish the project's message types at the demo's rates, then print the counts.
+"""Test support of the logger (installed, like launch_testing): a traffic publisher and an independent reader.
 
-    python traffic_publisher.py --duration 5 [--rate /cephalopod/mantle/state=200 ...]
+``traffic(duration)`` is the argv of the traffic publisher, this module run as
+a script: it publishes the project's message types at the demo's rates, then
+prints the counts (``published_counts`` reads them back)::
+
+    python -m cephalopod_logger.testing --duration 5 [--rate /cephalopod/mantle/state=200 ...]
         [--only TOPIC ...] [--best-effort TOPIC ...] [--wait-subscribers 1]
 
 Waits until every publisher has ``--wait-subscribers`` subscriptions, publishes
@@ -15,10 +19,10 @@ import json
 import math
 import sys
 import time
+from pathlib import Path
 
 import rclpy
 from builtin_interfaces.msg import Time
-from cephalopod_msgs.msg import MantleState, MotorState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -26,6 +30,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker
+
+from cephalopod_msgs.msg import MantleState, MotorState
 
 N_PROFILE = 63
 TYPES = {
@@ -74,6 +80,45 @@ def fill(msg, t: float, k: int):
     elif isinstance(msg, DiagnosticArray):
         msg.status = [DiagnosticStatus(name="traffic", message=f"tick {k}")]
     return msg
+
+
+def traffic(duration_s: float, *extra: str) -> list[str]:
+    """argv of the test traffic publisher."""
+    return [sys.executable, "-m", "cephalopod_logger.testing", "--duration", str(duration_s), *extra]
+
+
+def published_counts(output: str) -> dict[str, int]:
+    """The traffic publisher's JSON report, from its log."""
+    for line in output.splitlines():
+        if line.startswith("{"):
+            return json.loads(line)["published"]
+    raise AssertionError(f"no report from the traffic publisher; its output:\n{output}")
+
+
+def read_with_rosbags(bag_dir: Path, decode: bool = True) -> dict[str, list]:
+    """Every message of the bag, by topic, read by rosbags' AnyReader (an independent rosbag2
+    reader) and decoded by it (else its raw bytes), with the project's .msg types registered.
+    Checks that each topic's type hash in the bag is rosbags' own RIHS01 hash of the installed
+    definition and that metadata.yaml's count per topic is the number of messages read."""
+    from ament_index_python import get_package_share_directory
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    msg_dir = Path(get_package_share_directory("cephalopod_msgs")) / "msg"
+    for path in sorted(msg_dir.glob("*.msg")):
+        typestore.register(get_types_from_msg(path.read_text(), f"cephalopod_msgs/msg/{path.stem}"))
+    messages: dict[str, list] = {}
+    with AnyReader([Path(bag_dir)], default_typestore=typestore) as reader:
+        for conn in reader.connections:
+            assert conn.digest == typestore.hash_rihs01(conn.msgtype), (conn.topic, conn.digest)
+            messages[conn.topic] = []
+        for conn, _, raw in reader.messages():
+            messages[conn.topic].append(typestore.deserialize_cdr(raw, conn.msgtype) if decode
+                                        else raw)
+        for conn in reader.connections:
+            assert conn.msgcount == len(messages[conn.topic]), (conn.topic, conn.msgcount)
+    return messages
 
 
 def main() -> int:
