@@ -19,6 +19,14 @@ from visualization_msgs.msg import Marker
 MERIDIANS = 8   # meridian lines of the wireframe
 HOOPS = 6       # hoop circles of the wireframe
 HOOP_SEGMENTS = 24
+MARKER_STYLES = ("surface", "wireframe")
+SURFACE_RINGS = 21        # profile nodes the surface passes through (of the model's 63 by default)
+SURFACE_SEGMENTS = 16     # segments around the axis
+SURFACE_ALPHA = 0.9
+HOOP_STRAIN_RANGE = 0.4   # hoop strain at which the colour saturates
+COMPRESSION = np.array([0.15, 0.35, 0.85])   # RGB at -HOOP_STRAIN_RANGE
+WHITE = np.array([0.95, 0.95, 0.95])         # at rest
+STRETCH = np.array([0.85, 0.2, 0.15])        # at +HOOP_STRAIN_RANGE
 
 
 def mantle_state(out, header: Header) -> MantleState:
@@ -51,20 +59,83 @@ def velocity(out, header: Header) -> TwistStamped:
     return msg
 
 
-def mantle_marker(out, header: Header, namespace: str) -> Marker:
-    """The mantle as a wireframe (LINE_LIST of meridians and hoops), placed at the vehicle's pose.
+def hoop_strain_colour(strain: np.ndarray) -> np.ndarray:
+    """RGB in [0, 1] per hoop strain: blue in compression, white at rest, red in stretch, clipped at
+    +/- HOOP_STRAIN_RANGE."""
+    s = np.clip(np.asarray(strain, dtype=float) / HOOP_STRAIN_RANGE, -1.0, 1.0)[:, None]
+    return np.where(s < 0.0, WHITE + (WHITE - COMPRESSION) * s, WHITE + (STRETCH - WHITE) * s)
 
-    Points are in the body frame, relative to the profile's mean axial
-    coordinate; the marker's pose carries the travelled distance.
+
+def surface_triangles(r: np.ndarray, z: np.ndarray, segments: int = SURFACE_SEGMENTS) -> np.ndarray:
+    """The surface of revolution of the profile (r[k], z[k]) as triangles, shape (n, 3 vertices, xyz).
+
+    Vertex (k, j) is profile point k at revolution angle 2 pi j / segments, drawn at
+    (z, r cos phi, r sin phi). The triangles are ``grid_triangles``'s: every normal is
+    d/dk x d/dphi, outward where the profile runs apex to nozzle (z decreasing), so the
+    winding is counter-clockwise seen from outside and consistent over the surface.
     """
+    phi = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
+    grid = np.stack([np.broadcast_to(z[:, None], (len(z), segments)),
+                     r[:, None] * np.cos(phi), r[:, None] * np.sin(phi)], axis=-1)
+    return grid_triangles(grid)
+
+
+def grid_triangles(grid: np.ndarray) -> np.ndarray:
+    """Per-vertex values on a (rings, segments, d) grid, closed around the axis, as (n, 3, d) triangles.
+
+    The quad between rings k, k+1 and angles j, j+1 is cut into (k j, k+1 j, k j+1) and
+    (k+1 j, k+1 j+1, k j+1); the same order serves positions and colours.
+    """
+    nxt = np.roll(grid, -1, axis=1)                       # angle j + 1
+    a, b, c, d = grid[:-1], grid[1:], nxt[1:], nxt[:-1]   # (k j), (k+1 j), (k+1 j+1), (k j+1)
+    return np.concatenate([np.stack([a, b, d], axis=2), np.stack([b, c, d], axis=2)],
+                          axis=1).reshape(-1, 3, grid.shape[-1])
+
+
+def surface_rings(n: int) -> np.ndarray:
+    """The profile nodes the surface is drawn through: SURFACE_RINGS of them, both ends included."""
+    return np.unique(np.linspace(0, n - 1, min(n, SURFACE_RINGS)).round().astype(int))
+
+
+def mantle_marker(out, header: Header, namespace: str, rest_r: np.ndarray | None = None,
+                  style: str = "surface") -> Marker:
+    """The mantle as a marker placed at the vehicle's pose, in the body frame.
+
+    ``surface``: a TRIANGLE_LIST surface of revolution (``surface_triangles``) through
+    SURFACE_RINGS profile nodes, each vertex coloured by its node's hoop strain
+    r / r_rest - 1 (``hoop_strain_colour``; ``rest_r``: the radii at rest, white where it is
+    None). ``wireframe``: a LINE_LIST of meridians and hoops. Points are relative to the
+    profile's mean axial coordinate; the marker's pose carries the travelled distance.
+    """
+    if style not in MARKER_STYLES:
+        raise ValueError(f"marker style {style!r}: must be one of {', '.join(MARKER_STYLES)}")
     r = np.asarray(out.r, dtype=float)
     z = np.asarray(out.z, dtype=float)
     z = z - z.mean()
-    marker = Marker(header=header, ns=namespace, id=0, type=Marker.LINE_LIST, action=Marker.ADD)
+    marker = Marker(header=header, ns=namespace, id=0, action=Marker.ADD)
     marker.pose.position.x = float(out.position)
     marker.pose.orientation.w = 1.0
-    marker.scale.x = 0.0015
-    marker.color = ColorRGBA(r=0.95, g=0.55, b=0.3, a=0.9)
+    if style == "wireframe":
+        marker.type = Marker.LINE_LIST
+        marker.scale.x = 0.0015
+        marker.color = ColorRGBA(r=0.95, g=0.55, b=0.3, a=0.9)
+        marker.points = _wireframe_points(r, z)
+        return marker
+    rings = surface_rings(len(r))
+    marker.type = Marker.TRIANGLE_LIST
+    marker.scale.x = marker.scale.y = marker.scale.z = 1.0
+    marker.color = ColorRGBA(r=1.0, g=1.0, b=1.0, a=1.0)
+    triangles = surface_triangles(r[rings], z[rings])
+    marker.points = [Point(x=x, y=y, z=w) for x, y, w in triangles.reshape(-1, 3).tolist()]
+    strain = r[rings] / np.asarray(rest_r, dtype=float)[rings] - 1.0 if rest_r is not None \
+        else np.zeros(len(rings))
+    rgb = np.broadcast_to(hoop_strain_colour(strain)[:, None, :], (len(rings), SURFACE_SEGMENTS, 3))
+    marker.colors = [ColorRGBA(r=cr, g=cg, b=cb, a=SURFACE_ALPHA)
+                     for cr, cg, cb in grid_triangles(rgb).reshape(-1, 3).tolist()]
+    return marker
+
+
+def _wireframe_points(r: np.ndarray, z: np.ndarray) -> list[Point]:
     points: list[Point] = []
     for phi in np.linspace(0.0, 2.0 * math.pi, MERIDIANS, endpoint=False):
         c, s = math.cos(phi), math.sin(phi)
@@ -78,5 +149,4 @@ def mantle_marker(out, header: Header, namespace: str) -> Marker:
         for j in range(HOOP_SEGMENTS):
             points.append(Point(x=float(z[k]), y=ys[j], z=zs[j]))
             points.append(Point(x=float(z[k]), y=ys[j + 1], z=zs[j + 1]))
-    marker.points = points
-    return marker
+    return points

@@ -80,6 +80,8 @@ NODE_PARAMETERS: dict[str, tuple] = {
     "state_rate": (200.0, "mantle/state publication rate, simulated time (Hz)", (0.0, 1000.0)),
     "pose_rate": (100.0, "pose and velocity publication rate, simulated time (Hz)", (0.0, 1000.0)),
     "marker_rate": (10.0, "mantle/marker publication rate, simulated time (Hz)", (0.0, 100.0)),
+    "marker_style": ("surface", "mantle/marker: surface (triangles coloured by hoop strain) or wireframe",
+                     ros_messages.MARKER_STYLES),
     "clock_rate": (100.0, "/clock publication rate, simulated time (Hz)", (1.0, 1000.0)),
     "diagnostics_rate": (1.0, "/diagnostics publication rate, wall time (Hz)", (0.1, 10.0)),
     "driver_timeout": (0.5, "wall time to wait for the drive's answer before holding the last tension (s)",
@@ -101,6 +103,14 @@ def _descriptor(description: str, default, valid) -> ParameterDescriptor:
     return descriptor
 
 
+def _invalid_choice(name: str, value) -> str | None:
+    """Why ``value`` is not one of the choices of the string parameter ``name``; None when it is (or has none)."""
+    choices = NODE_PARAMETERS.get(name, (None, None, None))[2]
+    if isinstance(choices, tuple) and isinstance(choices[0], str) and value not in choices:
+        return f"parameter '{name}' must be one of {', '.join(choices)}, got {value!r}"
+    return None
+
+
 class Simulator(Node):
     """The shell model as a ROS 2 node, stepped in lockstep with the drive."""
 
@@ -108,8 +118,9 @@ class Simulator(Node):
         super().__init__("simulator")
         for name, (default, description, valid) in NODE_PARAMETERS.items():
             self.declare_parameter(name, default, _descriptor(description, default, valid))
-        if self._get("mode") not in MODES:
-            raise ValueError(f"parameter 'mode' must be one of {', '.join(MODES)}, got {self._get('mode')!r}")
+        for name in ("mode", "marker_style"):
+            if (reason := _invalid_choice(name, self._get(name))) is not None:
+                raise ValueError(reason)
         self._params = ShellParams.from_yaml(config_path(self._get("config")))
         self._declare_shell_parameters()
         self.pacer = Pacer(self._get("mode"), self._get("rate_factor"))
@@ -117,6 +128,7 @@ class Simulator(Node):
         self._warm_up()
         self.model = ShellModel(self._params, self._n_nodes())
         self._out = self.model.outputs()
+        self._rest_r = self._out.r   # m, the radii at rest: the marker's hoop strain
         self._time_base = 0.0     # simulated time accumulated before the last reset (s)
         self.reset_count = 0
         self._tension = 0.0       # N, held over the present step
@@ -171,6 +183,8 @@ class Simulator(Node):
         for p in parameters:
             if p.name in READ_ONLY_AT_RUNTIME:
                 return SetParametersResult(successful=False, reason=f"'{p.name}' is read at start only")
+            if (reason := _invalid_choice(p.name, p.value)) is not None:
+                return SetParametersResult(successful=False, reason=reason)
             if p.name.startswith(SHELL_PREFIX + "."):
                 shell_changes[p.name] = p.value
         if shell_changes:
@@ -220,6 +234,7 @@ class Simulator(Node):
         self._time_base = self.sim_time
         self.model = ShellModel(self._params, self._n_nodes())
         self._out = self.model.outputs()
+        self._rest_r = self._out.r
         self._tension = 0.0
         self.reset_count += 1
         self.divergence = None
@@ -302,7 +317,8 @@ class Simulator(Node):
             self.pub_pose.publish(ros_messages.pose(self._out, header))
             self.pub_velocity.publish(ros_messages.velocity(self._out, header))
         if due["marker"]:
-            self.pub_marker.publish(ros_messages.mantle_marker(self._out, header, self.get_namespace()))
+            self.pub_marker.publish(ros_messages.mantle_marker(self._out, header, self.get_namespace(),
+                                                               self._rest_r, self._get("marker_style")))
         if due["clock"]:
             self.pub_clock.publish(Clock(clock=stamp))
 

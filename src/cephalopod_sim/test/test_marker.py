@@ -1,0 +1,81 @@
+"""mantle/marker: the surface of revolution's triangles, their winding and their hoop-strain colours."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from std_msgs.msg import Header
+from visualization_msgs.msg import Marker
+
+from cephalopod_sim import ros_messages
+from cephalopod_sim.shell import ShellModel, ShellParams
+
+
+@pytest.fixture(scope="module")
+def shells():
+    """The prototype mantle at rest and pulled in by a 20 N cable tension for 0.4 s."""
+    model = ShellModel(ShellParams())
+    rest = model.outputs()
+    model.set_cable_tension(20.0)
+    model.advance(0.4)
+    return rest, model.outputs()
+
+
+def _vertices(marker: Marker) -> np.ndarray:
+    return np.array([(p.x, p.y, p.z) for p in marker.points]).reshape(-1, 3, 3)
+
+
+def _normals(triangles: np.ndarray) -> np.ndarray:
+    return np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+
+
+def test_the_surface_is_a_triangle_list_with_one_colour_per_vertex(shells):
+    rest, pulled = shells
+    marker = ros_messages.mantle_marker(pulled, Header(frame_id="odom"), "/cephalopod", rest.r)
+    rings = len(ros_messages.surface_rings(len(rest.r)))
+    assert marker.type == Marker.TRIANGLE_LIST
+    assert len(marker.points) == 6 * (rings - 1) * ros_messages.SURFACE_SEGMENTS
+    assert len(marker.colors) == len(marker.points)
+    assert marker.pose.position.x == pytest.approx(pulled.position)
+
+
+def test_the_winding_is_consistent_and_the_normals_point_outward(shells):
+    rest, pulled = shells
+    for out in shells:
+        triangles = _vertices(ros_messages.mantle_marker(out, Header(), "", rest.r))
+        # Consistent winding: each directed edge is used once, and every inner edge is also used reversed.
+        keys = np.round(triangles / 1e-9).astype(np.int64)
+        edges = [(tuple(t[i]), tuple(t[(i + 1) % 3])) for t in keys for i in range(3)]
+        assert len(set(edges)) == len(edges)
+        directed = set(edges)
+        shared = sum((b, a) in directed for a, b in edges)
+        assert shared == len(edges) - 2 * ros_messages.SURFACE_SEGMENTS   # all but the two open rims
+    normals = _normals(_vertices(ros_messages.mantle_marker(rest, Header(), "", rest.r)))
+    centroids = _vertices(ros_messages.mantle_marker(rest, Header(), "", rest.r)).mean(axis=1)
+    radial = centroids.copy()
+    radial[:, 0] = 0.0
+    assert np.all(np.einsum("ij,ij->i", normals, radial) > 0.0)   # away from the axis, at rest
+
+
+def test_the_colour_is_the_hoop_strain(shells):
+    rest, pulled = shells
+    at_rest = ros_messages.mantle_marker(rest, Header(), "", rest.r)
+    assert {(c.r, c.g, c.b) for c in at_rest.colors} == {tuple(ros_messages.WHITE)}
+    strain = np.asarray(pulled.r) / np.asarray(rest.r) - 1.0
+    assert strain.min() < -0.05   # the band is pulled in
+    colours = ros_messages.hoop_strain_colour(strain)
+    compressed = colours[np.argmin(strain)]
+    assert compressed[2] > compressed[0]   # blue where the hoop is compressed
+    np.testing.assert_allclose(ros_messages.hoop_strain_colour(np.array([-1.0, 0.0, 1.0])),
+                               [ros_messages.COMPRESSION, ros_messages.WHITE, ros_messages.STRETCH])
+    marker = ros_messages.mantle_marker(pulled, Header(), "", rest.r)
+    ring_colours = colours[ros_messages.surface_rings(len(strain))]
+    assert {(c.r, c.g, c.b) for c in marker.colors} == {tuple(rgb) for rgb in ring_colours.tolist()}
+    assert {c.a for c in marker.colors} == {ros_messages.SURFACE_ALPHA}
+
+
+def test_the_wireframe_stays_an_option_and_a_bad_style_is_named(shells):
+    rest, _ = shells
+    marker = ros_messages.mantle_marker(rest, Header(), "", rest.r, style="wireframe")
+    assert marker.type == Marker.LINE_LIST and len(marker.points) % 2 == 0 and not marker.colors
+    with pytest.raises(ValueError, match="marker style 'mesh'.*surface, wireframe"):
+        ros_messages.mantle_marker(rest, Header(), "", rest.r, style="mesh")
