@@ -24,6 +24,7 @@ setup(
         "console_scripts": [
             "bringup = cephalopod_bringup.bringup:main",
             "voltage_cmd = cephalopod_bringup.voltage_cmd:main",
+            "report = cephalopod_bringup.report:main",
         ],
     },
 )

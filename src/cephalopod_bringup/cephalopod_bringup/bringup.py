@@ -30,6 +30,8 @@ from std_msgs.msg import Float64
 
 from cephalopod_bringup.config import ConfigError, RunConfig, load_run_config
 from cephalopod_bringup.processes import ProcessGroup
+from cephalopod_bringup.report import write_bag_report
+from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record
 from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize, summary_record
 
 START_TIMEOUT_S = 60.0
@@ -104,15 +106,20 @@ class RunMonitor:
                 self.started_at = took_effect - self._step
 
     def wait_until_up(self, group: ProcessGroup) -> None:
-        """Wait for the first mantle and motor states (the loop runs) and the logger's subscription."""
+        """Wait for the first mantle and motor states (the loop runs) and the logger's subscriptions.
+
+        The logger subscribes to a topic once it sees its publisher; the run starts only when it
+        records the states the summary is made of, so that the bag's report is the summary's.
+        """
         deadline = time.monotonic() + START_TIMEOUT_S
-        want_subscribers = 2 if "logger" in {p.name for p in group.processes} else 1
+        logger = 1 if "logger" in {p.name for p in group.processes} else 0
+        want_subscribers = {"motor/voltage_cmd": 1 + logger, "mantle/state": 1 + logger, "motor/state": 1 + logger}
         while time.monotonic() < deadline:
             self._check_alive(group)
             time.sleep(0.1)
             self.take()
             if (self.trace.mantle_count and self.trace.motor_count
-                    and self.node.count_subscribers("motor/voltage_cmd") >= want_subscribers):
+                    and all(self.node.count_subscribers(t) >= n for t, n in want_subscribers.items())):
                 return
         raise RuntimeError(f"the nodes did not come up within {START_TIMEOUT_S:.0f} s")
 
@@ -172,6 +179,8 @@ def main(argv: list[str] | None = None) -> int:
     bag_dir = None if (args.no_record or not config.record) else run_dir / "bag"
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"[bringup] run directory {run_dir}; node logs in {run_dir / 'logs'}", flush=True)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / RUN_CONFIG_FILE).write_text(json.dumps(config_record(config), indent=1) + "\n")
 
     rclpy.init()
     monitor = RunMonitor(config)
@@ -200,9 +209,10 @@ def main(argv: list[str] | None = None) -> int:
                             config.duration if config.duration_clock == "sim" else math.inf)
         text = format_summary(summary, monitor.loop, config, bag_dir)
         print(text, flush=True)
-        run_dir.mkdir(parents=True, exist_ok=True)
         (run_dir / "summary.txt").write_text(text + "\n")
         (run_dir / "summary.json").write_text(json.dumps(summary_record(summary, monitor.loop), indent=1) + "\n")
+        if bag_dir is not None:
+            print(write_bag_report(bag_dir, run_dir), flush=True)
         if isinstance(summary, str):
             code = 1
     return code

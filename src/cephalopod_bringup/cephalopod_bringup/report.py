@@ -1,0 +1,320 @@
+"""The run report: ``report.html`` (interactive Plotly figures, self-contained) and ``report.png`` (matplotlib).
+
+    report BAG_DIR [-o OUT_DIR] [--settle-time S] [--vehicle-mass KG] [--duration S]
+
+Both files show the same figures, built once as :class:`Panel` data and drawn
+by the two renderers: velocity, position, mantle volume, cable tension, motor
+current and voltage and crank angle against run time with the steady window
+shaded; one steady pulse overlaid from every cycle (velocity and volume); the
+profile r(z) at rest, at maximum contraction and at mid-refill; the mantle
+surface of ``mantle/marker`` at maximum contraction (its triangles, coloured
+by hoop strain); the pulse table, the run's configuration and the package
+versions. The HTML embeds plotly.js, every figure's data and the surface as a
+PNG, so it opens offline; its ``report-data`` JSON block holds the table's
+figures as numbers. The bring-up writes the report of every recorded run;
+``report`` builds the same report from any bag (replayed or recovered too).
+"""
+from __future__ import annotations
+
+import argparse
+import base64
+import dataclasses
+import html
+import io
+import json
+import math
+import sys
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib
+import numpy as np
+from cephalopod_logger.bag_reader import BagError
+from cephalopod_study.cycles import NoSteadyPulses, pulse_boundaries
+
+from cephalopod_bringup.run_data import (PROFILE_INSTANTS, RUN_CONFIG_FILE, ReportSettings, RunData, read_run,
+                                         read_run_config, settings_of)
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+
+MAX_POINTS = 20000   # samples per plotted series; longer runs are drawn with a stride (the table uses all)
+PACKAGES = ("numpy", "scipy", "numba", "matplotlib", "plotly", "mcap", "mcap-ros2-support", "foxglove-sdk",
+            "ros-jazzy-rclpy", "cephalopod_bringup", "cephalopod_sim", "cephalopod_driver", "cephalopod_study")
+# (panel key, title, y label, trace field, scale to the plotted unit)
+TIME_PANELS = (
+    ("velocity", "swimming velocity", "V (cm/s)", "velocity", 100.0),
+    ("position", "position", "x (m)", "position", 1.0),
+    ("volume", "mantle volume", "U (mL)", "volume", 1e6),
+    ("tension", "cable tension", "F (N)", "tension", 1.0),
+    ("current", "motor current", "I (A)", "current", 1.0),
+    ("voltage", "motor voltage", "u (V)", "voltage", 1.0),
+    ("crank_angle", "crank angle", "angle (rad)", "crank_angle", 1.0),
+)
+
+
+@dataclass
+class Series:
+    name: str
+    x: np.ndarray
+    y: np.ndarray
+
+
+@dataclass
+class Panel:
+    """One figure: its series, axis labels and the steady window to shade (run time, s)."""
+
+    key: str
+    title: str
+    xlabel: str
+    ylabel: str
+    series: list[Series]
+    shade: tuple[float, float] | None = None
+    equal_axes: bool = False
+
+
+def _stride(n: int) -> int:
+    return max(1, math.ceil(n / MAX_POINTS))
+
+
+def panels(data: RunData) -> list[Panel]:
+    """Every figure of the report, as data."""
+    if data.start_time is None:
+        return []
+    run = data.trace.to_trace(data.start_time)
+    keep = run.t <= data.settings.duration
+    s = slice(None, None, _stride(int(keep.sum())))
+    end = float(run.t[keep][-1])
+    shade = (data.settings.settle_time, end) if end > data.settings.settle_time else None
+    out = [Panel(key, title, "run time (s)", ylabel, [Series(title, run.t[keep][s], getattr(run, name)[keep][s] * k)],
+                 shade) for key, title, ylabel, name, k in TIME_PANELS]
+    try:
+        bounds = pulse_boundaries(run, data.settings.settle_time)
+        bounds = bounds[run.t[bounds] <= data.settings.duration]
+    except NoSteadyPulses:
+        bounds = np.array([], dtype=int)
+    for key, title, ylabel, name, k in (("pulse_velocity", "velocity, every steady pulse", "V (cm/s)", "velocity", 100.0),
+                                        ("pulse_volume", "volume, every steady pulse", "U (mL)", "volume", 1e6)):
+        series = [Series(f"pulse {i + 1} (t = {run.t[i0]:.2f} s)", run.t[i0:i1 + 1] - run.t[i0],
+                         getattr(run, name)[i0:i1 + 1] * k) for i, (i0, i1) in enumerate(zip(bounds[:-1], bounds[1:]))]
+        out.append(Panel(key, title, "time in the pulse (s)", ylabel, series))
+    profiles = [Series(f"{name} (t = {snap.t:.2f} s, {snap.volume * 1e6:.1f} mL)", (snap.z - snap.z.mean()) * 1e3,
+                       snap.r * 1e3) for name, snap in data.snapshots.items()]
+    out.append(Panel("profile", "mantle profile r(z)", "z - mean z, forward (mm)", "r (mm)", profiles,
+                     equal_axes=True))
+    return out
+
+
+def table_rows(data: RunData) -> list[tuple[str, str]]:
+    """The pulse table: the bring-up summary's figures, formatted."""
+    m = data.summary
+    if isinstance(m, str):
+        return [("no summary", m)]
+    return [("pulses", f"{m.pulses} complete"), ("pulse rate", f"{m.pulse_rate:.3f} pps"),
+            ("mean speed", f"{m.mean_speed * 100:+.2f} cm/s (+ apex first)"),
+            ("speed drift", f"{m.speed_drift * 100:+.2f} cm/s (later half minus earlier half of the pulses)"),
+            ("contraction", f"{m.contraction_volume * 1e6:.1f} mL per pulse"),
+            ("electric power", f"{m.electrical_power:.3f} W"), ("thrust power", f"{m.thrust_power * 1e3:.3f} mW"),
+            ("elastic power", f"{m.elastic_power * 1e3:.3f} mW (energy put in)"),
+            ("eta (eq. 23)", f"{m.eta:.4f} +/- {m.eta_spread:.4f} between pulses"),
+            ("eta_E (energy)", f"{m.eta_energy:.4f} thrust work / elastic energy"),
+            ("cost of transport", f"{m.cost_of_transport:.2f}")]
+
+
+def versions() -> dict[str, str]:
+    """Installed versions of the packages the run and the report depend on."""
+    found = {}
+    for name in PACKAGES:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            found[name] = "not installed"
+    return found
+
+
+def configuration(data: RunData) -> dict[str, str]:
+    """What is known of the run's configuration: the bring-up's config.json, else the report's settings."""
+    known = {"bag": str(data.source), **{k: json.dumps(v) if not isinstance(v, str) else v
+                                         for k, v in data.config.items()}}
+    if not data.config:
+        known.update({f"report {k}": str(v) for k, v in dataclasses.asdict(data.settings).items()})
+    known["run origin"] = "not found" if data.start_time is None else f"{data.start_time:.3f} s of simulated time"
+    return known
+
+
+# -- rendering -------------------------------------------------------------------------------------
+def draw_surface(ax, triangles: np.ndarray, colours: np.ndarray) -> None:
+    """The marker's triangles on a 3D axis, each face in the mean colour of its vertices (mm)."""
+    faces, face_colours = triangles * 1e3, colours.mean(axis=1)
+    ax.add_collection3d(Poly3DCollection(faces, facecolors=face_colours, edgecolors=face_colours, linewidths=0.2,
+                                         shade=True, lightsource=matplotlib.colors.LightSource(225, 35)))
+    lo, hi = faces.reshape(-1, 3).min(axis=0), faces.reshape(-1, 3).max(axis=0)
+    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]),
+           xlabel="x, forward (mm)", ylabel="y (mm)", zlabel="z (mm)")
+    ax.set_box_aspect(hi - lo)
+    ax.view_init(elev=20, azim=-60)
+
+
+def _draw_panel(ax, panel: Panel) -> None:
+    for series in panel.series:
+        ax.plot(series.x, series.y, lw=0.8, label=series.name)
+    if panel.shade:
+        ax.axvspan(*panel.shade, color="tab:green", alpha=0.08, label="steady window")
+    if panel.equal_axes:
+        ax.set_aspect("equal", adjustable="datalim")
+    ax.set(title=panel.title, xlabel=panel.xlabel, ylabel=panel.ylabel)
+    ax.grid(alpha=0.3)
+    if len(panel.series) > 1 and len(panel.series) <= 12:
+        ax.legend(fontsize=6)
+
+
+def _surface_snapshot(data: RunData):
+    for name in (PROFILE_INSTANTS[1], *data.snapshots):
+        snap = data.snapshots.get(name)
+        if snap is not None and snap.triangles is not None:
+            return name, snap
+    return None, None
+
+
+def surface_png(data: RunData) -> bytes | None:
+    """The mantle surface of mantle/marker (maximum contraction, else at rest) as PNG bytes; None without one."""
+    name, snap = _surface_snapshot(data)
+    if snap is None:
+        return None
+    fig = plt.figure(figsize=(6.0, 4.5))
+    ax = fig.add_subplot(projection="3d")
+    draw_surface(ax, snap.triangles, snap.colours)
+    ax.set_title(f"mantle/marker at {name} (t = {snap.t:.2f} s): blue = hoop compression", fontsize=9)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    plt.close(fig)
+    return buffer.getvalue()
+
+
+def write_png(data: RunData, figures: list[Panel], path: Path) -> None:
+    """report.png: every panel, the surface and the pulse table on one sheet."""
+    columns = 3
+    rows = math.ceil((len(figures) + 2) / columns)
+    fig = plt.figure(figsize=(16.0, 3.3 * rows))
+    for i, panel in enumerate(figures):
+        _draw_panel(fig.add_subplot(rows, columns, i + 1), panel)
+    name, snap = _surface_snapshot(data)
+    if snap is not None:
+        ax = fig.add_subplot(rows, columns, len(figures) + 1, projection="3d")
+        draw_surface(ax, snap.triangles, snap.colours)
+        ax.set_title(f"mantle/marker, {name}", fontsize=10)
+    ax = fig.add_subplot(rows, columns, len(figures) + 2)
+    ax.axis("off")
+    text = "\n".join(f"{k:<18} {v}" for k, v in table_rows(data))
+    ax.text(0.0, 1.0, text, family="monospace", fontsize=8, va="top", transform=ax.transAxes)
+    fig.suptitle(f"run report: {data.source}", fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def _plotly_div(panel: Panel) -> str:
+    import plotly.graph_objects as go
+
+    fig = go.Figure([go.Scatter(x=s.x, y=s.y, name=s.name, mode="lines", line={"width": 1}) for s in panel.series])
+    if panel.shade:
+        fig.add_vrect(x0=panel.shade[0], x1=panel.shade[1], fillcolor="green", opacity=0.08, line_width=0,
+                      annotation_text="steady window", annotation_position="top left")
+    fig.update_layout(title=panel.title, xaxis_title=panel.xlabel, yaxis_title=panel.ylabel, height=360,
+                      margin={"l": 60, "r": 20, "t": 50, "b": 50}, showlegend=len(panel.series) > 1)
+    if panel.equal_axes:
+        fig.update_yaxes(scaleanchor="x", scaleratio=1)
+    return fig.to_html(full_html=False, include_plotlyjs=False, div_id=f"plot-{panel.key}")
+
+
+def _table(rows: Sequence[tuple[str, str]], table_id: str) -> str:
+    body = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
+    return f'<table id="{table_id}">{body}</table>'
+
+
+def report_record(data: RunData) -> dict:
+    """The report's figures as plain data (the HTML's report-data block)."""
+    metrics = None if isinstance(data.summary, str) else dataclasses.asdict(data.summary)
+    return {"source": str(data.source), "start_time": data.start_time, "metrics": metrics,
+            "problem": data.summary if isinstance(data.summary, str) else None,
+            "settings": {k: (None if v == math.inf else v) for k, v in dataclasses.asdict(data.settings).items()}}
+
+
+def write_html(data: RunData, figures: list[Panel], path: Path) -> None:
+    """report.html: one file with plotly.js, the figures' data and the surface image embedded."""
+    from plotly.offline import get_plotlyjs
+
+    surface = surface_png(data)
+    image = (f'<img id="surface" alt="mantle surface" src="data:image/png;base64,'
+             f'{base64.b64encode(surface).decode()}">' if surface else "<p>no TRIANGLE_LIST mantle/marker in the bag</p>")
+    notes = "".join(f"<li>{html.escape(w)}</li>" for w in data.bag_warnings)
+    record = json.dumps(report_record(data)).replace("</", "<\\/")
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>Run report: {html.escape(str(data.source))}</title>
+<style>body{{font-family:sans-serif;margin:1.5em;max-width:1300px}} .grid{{display:grid;
+grid-template-columns:repeat(2,1fr);gap:8px}} th{{text-align:left;padding-right:1em}}
+td,th{{font-size:13px;vertical-align:top}} img{{max-width:100%}}</style>
+<script type="text/javascript">{get_plotlyjs()}</script></head><body>
+<h1>Run report</h1><p>{html.escape(str(data.source))}</p>{f"<ul>{notes}</ul>" if notes else ""}
+<h2>Pulse table (steady window)</h2>{_table(table_rows(data), "pulse-table")}
+<h2>Time series</h2><div class="grid">{"".join(_plotly_div(p) for p in figures)}</div>
+<h2>The mantle surface (mantle/marker)</h2>{image}
+<h2>Configuration</h2>{_table(list(configuration(data).items()), "configuration")}
+<h2>Package versions</h2>{_table(list(versions().items()), "versions")}
+<script type="application/json" id="report-data">{record}</script>
+</body></html>
+"""
+    path.write_text(page)
+
+
+def write_report(data: RunData, out_dir: Path) -> tuple[Path, Path]:
+    """Write report.html and report.png of ``data`` into ``out_dir``; returns their paths."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    figures = panels(data)
+    html_path, png_path = out_dir / "report.html", out_dir / "report.png"
+    write_html(data, figures, html_path)
+    write_png(data, figures, png_path)
+    return html_path, png_path
+
+
+def write_bag_report(bag: Path, out_dir: Path, settings: ReportSettings | None = None) -> str:
+    """Read the run of ``bag`` and write its report into ``out_dir``; the lines that say where (or why not)."""
+    try:
+        html_path, png_path = write_report(read_run(bag, settings), out_dir)
+    except BagError as error:
+        return f"report: none: {error}"
+    return f"report: {html_path}\nreport: {png_path}"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="report", description=__doc__.splitlines()[0])
+    parser.add_argument("bag", type=Path, help="a bag directory or .mcap file (replayed or recovered too)")
+    parser.add_argument("-o", "--output-dir", type=Path, help="where to write (default: the bag's parent)")
+    parser.add_argument("--settle-time", type=float, help="s of start-up left out of the table")
+    parser.add_argument("--vehicle-mass", type=float, help="kg, for the cost of transport")
+    parser.add_argument("--duration", type=float, help="s of run time summarised (default: the whole bag)")
+    parser.add_argument("--namespace", help="the topics' namespace (default /cephalopod)")
+    args = parser.parse_args(argv)
+    overrides = {k: v for k, v in {"settle_time": args.settle_time, "vehicle_mass": args.vehicle_mass,
+                                   "duration": args.duration, "namespace": args.namespace}.items() if v is not None}
+    for name in ("settle_time", "vehicle_mass", "duration"):
+        if name in overrides and not (math.isfinite(overrides[name]) and overrides[name] >= 0):
+            print(f"report: --{name.replace('_', '-')} = {overrides[name]}: must be a finite number >= 0",
+                  file=sys.stderr)
+            return 2
+    try:
+        record = read_run_config(args.bag)
+        settings = dataclasses.replace(settings_of(record) if record else ReportSettings(), **overrides)
+    except (KeyError, ValueError, TypeError) as error:
+        print(f"report: {args.bag.parent / RUN_CONFIG_FILE} is not the bring-up's config: {error}", file=sys.stderr)
+        return 2
+    lines = write_bag_report(args.bag, args.output_dir or args.bag.resolve().parent, settings)
+    print(lines, file=sys.stderr if lines.startswith("report: none") else sys.stdout)
+    return 1 if lines.startswith("report: none") else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,188 @@
+"""A recorded run read back from its bag: what the run report shows.
+
+The bag is read with the logger's reader (``cephalopod_logger.bag_reader``,
+which also reads a bag cut short by a killed recorder), the states are put in
+the bring-up's :class:`~cephalopod_bringup.summary.RunTrace` and summarised by
+the bring-up's ``summarize``, so the report's figures are the summary's.
+
+The run's origin is found as the bring-up finds it: the start of the coupling
+step whose drive state first carries the first non-zero voltage command. The
+profiles r(z) are taken in the last complete steady pulse: at its maximum
+contraction (minimum volume) and at mid-refill (the first state after it
+whose volume is back half way to the pulse's maximum); "at rest" is the first
+state of the bag, before the first command (else it is named the first recorded state).
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from cephalopod_driver.lockstep import stamp_s
+from cephalopod_logger.bag_reader import Bag
+from cephalopod_logger.topics import DEFAULT_NAMESPACE, resolve
+from cephalopod_sim.simulator_node import NODE_PARAMETERS
+from cephalopod_study.cycles import NoSteadyPulses, pulse_boundaries
+from cephalopod_study.metrics import Metrics
+
+from cephalopod_bringup.config import RunConfig
+from cephalopod_bringup.summary import RunTrace, summarize
+
+RUN_CONFIG_FILE = "config.json"   # written by the bring-up beside the bag
+PROFILE_INSTANTS = ("at rest", "maximum contraction", "mid-refill")
+FIRST_RECORDED = "first recorded state"   # in place of "at rest" when the bag starts after the run's origin
+
+
+@dataclass(frozen=True)
+class ReportSettings:
+    """How the run is cut and summarised (the bring-up's config, or the ``report`` options)."""
+
+    settle_time: float = RunConfig.settle_time
+    vehicle_mass: float = RunConfig.vehicle_mass
+    duration: float = math.inf          # s of run time summarised; inf: to the end of the bag
+    step: float = NODE_PARAMETERS["step"][0]   # s, the coupling step
+    namespace: str = DEFAULT_NAMESPACE
+
+
+@dataclass
+class Snapshot:
+    """The mantle at one instant: its profile and, when the bag has it, the marker's triangles."""
+
+    t: float                     # s of run time
+    volume: float                # m^3
+    r: np.ndarray                # m
+    z: np.ndarray                # m
+    triangles: np.ndarray | None = None   # (n, 3, 3) m, the mantle/marker surface in the body frame
+    colours: np.ndarray | None = None     # (n, 3, 4) RGBA per vertex
+
+
+@dataclass
+class RunData:
+    """A run as the report shows it."""
+
+    source: Path
+    settings: ReportSettings
+    trace: RunTrace
+    start_time: float | None     # s, simulated time of the run's origin
+    summary: Metrics | str       # the bring-up's summary, or why there is none
+    snapshots: dict[str, Snapshot] = field(default_factory=dict)
+    config: dict[str, Any] = field(default_factory=dict)   # the run's configuration, when known
+    bag_warnings: list[str] = field(default_factory=list)
+
+
+def config_record(config: RunConfig) -> dict[str, Any]:
+    """The bring-up's configuration as plain data (``config.json`` beside the bag)."""
+    return {"namespace": config.namespace, "duration": config.duration, "duration_clock": config.duration_clock,
+            "settle_time": config.settle_time, "vehicle_mass": config.vehicle_mass,
+            "sim_mode": config.sim_mode, "rate_factor": config.rate_factor, "sim_config": config.sim_config,
+            "sim_parameters": config.sim_parameters, "driver_parameters": config.driver_parameters,
+            "voltage_times": list(config.voltage.times), "voltage_volts": list(config.voltage.volts),
+            "voltage_rate": config.voltage_rate}
+
+
+def settings_of(record: dict[str, Any]) -> ReportSettings:
+    """ReportSettings from a ``config_record``."""
+    duration = record["duration"] if record.get("duration_clock", "sim") == "sim" else math.inf
+    step = float(record.get("sim_parameters", {}).get("step", NODE_PARAMETERS["step"][0]))
+    return ReportSettings(settle_time=record["settle_time"], vehicle_mass=record["vehicle_mass"],
+                          duration=duration, step=step, namespace=record["namespace"])
+
+
+def read_run_config(bag_dir: Path) -> dict[str, Any]:
+    """The bring-up's ``config.json`` beside the bag; empty when there is none (a bag recorded elsewhere)."""
+    path = Path(bag_dir).parent / RUN_CONFIG_FILE
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def run_origin(trace: RunTrace, step: float) -> float | None:
+    """Simulated time of the run's origin: the first coupling step under the first non-zero command."""
+    first = next((v for v in trace.motor["voltage_command"] if v != 0.0), None)
+    if first is None:
+        return None
+    took_effect = trace.command_took_effect(first, -math.inf)
+    return None if took_effect is None else took_effect - step
+
+
+def _profile_stamps(trace: RunTrace, start: float, settings: ReportSettings) -> dict[str, float]:
+    """Simulated stamps of the states whose profiles the report shows."""
+    first = trace.mantle["t"][0]
+    stamps = {PROFILE_INSTANTS[0] if first <= start else FIRST_RECORDED: first}
+    run = trace.to_trace(start)
+    try:
+        bounds = pulse_boundaries(run, settings.settle_time)
+    except NoSteadyPulses:
+        return stamps
+    bounds = bounds[run.t[bounds] <= settings.duration]
+    if len(bounds) < 2:
+        return stamps
+    pulse = slice(bounds[-2], bounds[-1] + 1)
+    volume = run.volume[pulse]
+    lowest = int(np.argmin(volume))
+    half = 0.5 * (volume[lowest] + volume.max())
+    refill = lowest + int(np.argmax(volume[lowest:] >= half))
+    stamps[PROFILE_INSTANTS[1]] = float(run.t[pulse][lowest] + start)
+    stamps[PROFILE_INSTANTS[2]] = float(run.t[pulse][refill] + start)
+    return stamps
+
+
+def marker_arrays(marker) -> tuple[np.ndarray, np.ndarray] | None:
+    """A TRIANGLE_LIST marker's triangles (n, 3, 3) and vertex colours (n, 3, 4); None for another type."""
+    if marker.type != 11 or not marker.points:   # visualization_msgs/Marker.TRIANGLE_LIST
+        return None
+    points = np.array([(p.x, p.y, p.z) for p in marker.points], dtype=float).reshape(-1, 3, 3)
+    if len(marker.colors) == len(marker.points):
+        colours = np.array([(c.r, c.g, c.b, c.a) for c in marker.colors], dtype=float).reshape(-1, 3, 4)
+    else:
+        c = marker.color
+        colours = np.broadcast_to(np.array([c.r, c.g, c.b, c.a], dtype=float), points.shape[:2] + (4,)).copy()
+    return points, colours
+
+
+def _snapshots(bag: Bag, stamps: dict[str, float], start: float, settings: ReportSettings) -> dict[str, Snapshot]:
+    """One more pass over the bag: the profile (and the nearest marker) at each stamp."""
+    state_topic = resolve("mantle/state", settings.namespace)
+    marker_topic = resolve("mantle/marker", settings.namespace)
+    topics = [state_topic] + ([marker_topic] if marker_topic in bag.topics() else [])
+    wanted = {t: name for name, t in stamps.items()}
+    found: dict[str, Snapshot] = {}
+    nearest: dict[str, tuple[float, Any]] = {}
+    for message in bag.messages(topics):
+        msg = message.decode()
+        t = stamp_s(msg.header.stamp)
+        if message.topic == state_topic and t in wanted:
+            found[wanted[t]] = Snapshot(t - start, msg.volume, np.asarray(msg.r), np.asarray(msg.z))
+        elif message.topic == marker_topic:
+            for name, at in stamps.items():
+                if name not in nearest or abs(t - at) < abs(nearest[name][0] - at):
+                    nearest[name] = (t, msg)
+    for name, (_, marker) in nearest.items():
+        arrays = marker_arrays(marker)
+        if name in found and arrays is not None:
+            found[name].triangles, found[name].colours = arrays
+    return {name: found[name] for name in stamps if name in found}
+
+
+def read_run(bag_path: Path, settings: ReportSettings | None = None) -> RunData:
+    """The run recorded in ``bag_path``; ``settings`` None: the bring-up's config.json beside it, else defaults."""
+    bag_path = Path(bag_path)
+    config = read_run_config(bag_path)
+    if settings is None:
+        settings = settings_of(config) if config else ReportSettings()
+    bag = Bag(bag_path)
+    state_topic = resolve("mantle/state", settings.namespace)
+    motor_topic = resolve("motor/state", settings.namespace)
+    trace = RunTrace()
+    for message in bag.messages(bag.check_topics([state_topic, motor_topic])):
+        if message.topic == state_topic:
+            trace.add_mantle(message.decode())
+        else:
+            trace.add_motor(message.decode())
+    start = run_origin(trace, settings.step) if trace.motor_count else None
+    summary = summarize(trace, settings.settle_time, start, settings.vehicle_mass, settings.duration)
+    data = RunData(bag_path, settings, trace, start, summary, config=config, bag_warnings=list(bag.warnings))
+    if start is not None and trace.mantle_count:
+        data.snapshots = _snapshots(bag, _profile_stamps(trace, start, settings), start, settings)
+    return data
