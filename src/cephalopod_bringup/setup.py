@@ -12,7 +12,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
-        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml") + glob("config/*.json")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,
@@ -25,6 +25,7 @@ setup(
             "bringup = cephalopod_bringup.bringup:main",
             "voltage_cmd = cephalopod_bringup.voltage_cmd:main",
             "report = cephalopod_bringup.report:main",
+            "foxglove_live = cephalopod_bringup.foxglove_live:main",
         ],
     },
 )
