@@ -1,4 +1,4 @@
-"""System test: the live Foxglove view, with the simulator, the driver and ``foxglove_live`` as real processes.
+"""System test: the live Foxglove view, with the simulator, the driver and ``foxglove_live`` as processes.
 
 A WebSocket client speaks the Foxglove protocol to the server: it reads the advertised channels,
 subscribes and decodes mantle/state and mantle/marker from the advertised ros2msg schemas alone

@@ -1,4 +1,4 @@
-"""System test: the run report the bring-up writes, the same report from ``report BAG``, and the page in a browser.
+"""System test: the bring-up's run report, the same report from ``report BAG``, the page in a browser.
 
 One short demo run (fast mode, 8 s) with the real nodes; its report is checked against the bring-up's
 summary (the same figures), against the bag read by an independent reader (rosbags: the same samples)
@@ -102,7 +102,8 @@ def test_the_reports_figures_are_the_summarys_and_the_bags(demo_run):
     # The velocity figure holds the bag's mantle/state velocities, on run time, up to the duration.
     store = get_typestore(Stores.ROS2_JAZZY)
     msg_dir = ROOT / "src" / "cephalopod_msgs" / "msg"
-    store.register(get_types_from_msg((msg_dir / "MantleState.msg").read_text(), "cephalopod_msgs/msg/MantleState"))
+    store.register(get_types_from_msg((msg_dir / "MantleState.msg").read_text(),
+                                      "cephalopod_msgs/msg/MantleState"))
     t, v = [], []
     with AnyReader([run_dir / "bag"], default_typestore=store) as reader:
         connections = [c for c in reader.connections if c.topic == "/cephalopod/mantle/state"]
@@ -139,7 +140,8 @@ def test_report_rebuilds_the_same_report_from_the_bag(demo_run, tmp_path):
 
 
 def test_report_names_a_bad_bag_and_a_bad_option(tmp_path):
-    missing = subprocess.run(["report", str(tmp_path / "nothing")], capture_output=True, text=True, timeout=120)
+    missing = subprocess.run(["report", str(tmp_path / "nothing")], capture_output=True, text=True,
+                             timeout=120)
     assert missing.returncode == 1 and "does not exist" in missing.stderr
     bad = subprocess.run(["report", str(tmp_path), "--settle-time", "-1"], capture_output=True, text=True,
                          timeout=120)
@@ -153,8 +155,8 @@ def test_the_html_report_in_a_headless_browser(demo_run):
         pytest.skip("Debian's chromium is not installed (apt-get install chromium): no browser check")
     run_dir, _ = demo_run
     shot = run_dir / "report_screenshot.png"
-    flags = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--enable-logging=stderr",
-             "--v=0", "--window-size=1300,4200", "--virtual-time-budget=15000"]
+    flags = [browser, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+             "--enable-logging=stderr", "--v=0", "--window-size=1300,4200", "--virtual-time-budget=15000"]
     url = (run_dir / "report.html").as_uri()
     run = subprocess.run([*flags, f"--screenshot={shot}", url], capture_output=True, text=True, timeout=180)
     assert run.returncode == 0, run.stderr[-2000:]

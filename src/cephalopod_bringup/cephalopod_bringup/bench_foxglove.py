@@ -79,7 +79,7 @@ def run_case(case: str, duration: float, log_dir: Path) -> str:
         time.sleep(duration)
         cpu1, wall1 = _cpu(processes), time.monotonic()
         line = ", ".join(f"{n} {100 * (cpu1[n] - cpu0[n]) / (wall1 - wall0):.1f} %" for n in processes)
-        if reader:
+        if reader and probe:
             reader.stop.set()
             rtf = (reader.clock - clock0) / (wall1 - wall0)
             line += (f"; {(reader.count - count0) / (wall1 - wall0):.0f} messages/s to the client, "

@@ -113,7 +113,8 @@ class RunMonitor:
         """
         deadline = time.monotonic() + START_TIMEOUT_S
         logger = 1 if "logger" in {p.name for p in group.processes} else 0
-        want_subscribers = {"motor/voltage_cmd": 1 + logger, "mantle/state": 1 + logger, "motor/state": 1 + logger}
+        topics = ("motor/voltage_cmd", "mantle/state", "motor/state")
+        want_subscribers = {topic: 1 + logger for topic in topics}
         while time.monotonic() < deadline:
             self._check_alive(group)
             time.sleep(0.1)

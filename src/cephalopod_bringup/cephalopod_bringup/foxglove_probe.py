@@ -1,11 +1,12 @@
-"""A minimal Foxglove WebSocket client: the advertised channels, subscriptions, messages decoded by their schema.
+"""A minimal Foxglove WebSocket client: advertised channels, subscriptions, messages decoded by their schema.
 
 Used by the live view's system test and benchmark, and handy to check a server without the app:
 
     python -m cephalopod_bringup.foxglove_probe ws://localhost:8765 /cephalopod/mantle/state
 
-It speaks the Foxglove WebSocket protocol v1 (subprotocol ``foxglove.sdk.v1``, as the SDK's server requires): JSON ``advertise`` from the
-server, JSON ``subscribe`` from the client, binary ``messageData`` frames
+It speaks the Foxglove WebSocket protocol v1 (under the subprotocol name
+``foxglove.sdk.v1``, which the SDK's server requires): JSON ``advertise`` from
+the server, JSON ``subscribe`` from the client, binary ``messageData`` frames
 (opcode 1, uint32 subscription id, uint64 log time, payload) back. The
 payloads are decoded with mcap_ros2 from the advertised ros2msg schema only.
 """
@@ -21,8 +22,9 @@ from typing import Any, Callable
 from mcap.records import Schema
 from mcap_ros2.decoder import DecoderFactory
 from websockets.sync.client import ClientConnection, connect
+from websockets.typing import Subprotocol
 
-SUBPROTOCOL = "foxglove.sdk.v1"   # the SDK server's name for protocol v1 (the app also offers foxglove.websocket.v1)
+SUBPROTOCOL = "foxglove.sdk.v1"   # the SDK server's name for protocol v1
 MESSAGE_DATA = 1   # binary opcode of a server's message
 HEADER = struct.Struct("<BIQ")
 
@@ -33,7 +35,7 @@ class FoxgloveProbe:
     def __init__(self, url: str, open_timeout: float = 30.0) -> None:
         self._stack = contextlib.ExitStack()
         self.ws: ClientConnection = self._stack.enter_context(
-            connect(url, subprotocols=[SUBPROTOCOL], open_timeout=open_timeout, max_size=None))
+            connect(url, subprotocols=[Subprotocol(SUBPROTOCOL)], open_timeout=open_timeout, max_size=None))
         self.channels: dict[str, dict[str, Any]] = {}
         self._decoders: dict[int, Callable[[bytes], Any]] = {}
         self._topic_of: dict[int, str] = {}
@@ -80,7 +82,8 @@ class FoxgloveProbe:
             raise ValueError(f"{topic}: no decoder for {channel['encoding']} / {channel['schemaEncoding']}")
         sub_id, self._next_id = self._next_id, self._next_id + 1
         self._decoders[sub_id], self._topic_of[sub_id] = decoder, topic
-        self.ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": sub_id, "channelId": channel["id"]}]}))
+        request = {"op": "subscribe", "subscriptions": [{"id": sub_id, "channelId": channel["id"]}]}
+        self.ws.send(json.dumps(request))
 
     def receive(self, timeout_s: float) -> tuple[str, int, Any] | None:
         """The next subscribed message as (topic, log time ns, decoded message); None after ``timeout_s``."""

@@ -1,4 +1,4 @@
-"""The run report: ``report.html`` (interactive Plotly figures, self-contained) and ``report.png`` (matplotlib).
+"""The run report: ``report.html`` (interactive Plotly figures, self-contained), ``report.png`` (matplotlib).
 
     report BAG_DIR [-o OUT_DIR] [--settle-time S] [--vehicle-mass KG] [--duration S]
 
@@ -43,7 +43,8 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 MAX_POINTS = 20000   # samples per plotted series; longer runs are drawn with a stride (the table uses all)
 PACKAGES = ("numpy", "scipy", "numba", "matplotlib", "plotly", "mcap", "mcap-ros2-support", "foxglove-sdk",
-            "ros-jazzy-rclpy", "cephalopod_bringup", "cephalopod_sim", "cephalopod_driver", "cephalopod_study")
+            "ros-jazzy-rclpy", "cephalopod_bringup", "cephalopod_sim", "cephalopod_driver",
+            "cephalopod_study")
 # (panel key, title, y label, trace field, scale to the plotted unit)
 TIME_PANELS = (
     ("velocity", "swimming velocity", "V (cm/s)", "velocity", 100.0),
@@ -53,6 +54,10 @@ TIME_PANELS = (
     ("current", "motor current", "I (A)", "current", 1.0),
     ("voltage", "motor voltage", "u (V)", "voltage", 1.0),
     ("crank_angle", "crank angle", "angle (rad)", "crank_angle", 1.0),
+)
+PULSE_PANELS = (
+    ("pulse_velocity", "velocity, every steady pulse", "V (cm/s)", "velocity", 100.0),
+    ("pulse_volume", "volume, every steady pulse", "U (mL)", "volume", 1e6),
 )
 
 
@@ -89,20 +94,21 @@ def panels(data: RunData) -> list[Panel]:
     s = slice(None, None, _stride(int(keep.sum())))
     end = float(run.t[keep][-1])
     shade = (data.settings.settle_time, end) if end > data.settings.settle_time else None
-    out = [Panel(key, title, "run time (s)", ylabel, [Series(title, run.t[keep][s], getattr(run, name)[keep][s] * k)],
-                 shade) for key, title, ylabel, name, k in TIME_PANELS]
+    out = [Panel(key, title, "run time (s)", ylabel,
+                 [Series(title, run.t[keep][s], getattr(run, name)[keep][s] * k)], shade)
+           for key, title, ylabel, name, k in TIME_PANELS]
     try:
         bounds = pulse_boundaries(run, data.settings.settle_time)
         bounds = bounds[run.t[bounds] <= data.settings.duration]
     except NoSteadyPulses:
         bounds = np.array([], dtype=int)
-    for key, title, ylabel, name, k in (("pulse_velocity", "velocity, every steady pulse", "V (cm/s)", "velocity", 100.0),
-                                        ("pulse_volume", "volume, every steady pulse", "U (mL)", "volume", 1e6)):
+    pulses = list(zip(bounds[:-1], bounds[1:]))
+    for key, title, ylabel, name, k in PULSE_PANELS:
         series = [Series(f"pulse {i + 1} (t = {run.t[i0]:.2f} s)", run.t[i0:i1 + 1] - run.t[i0],
-                         getattr(run, name)[i0:i1 + 1] * k) for i, (i0, i1) in enumerate(zip(bounds[:-1], bounds[1:]))]
+                         getattr(run, name)[i0:i1 + 1] * k) for i, (i0, i1) in enumerate(pulses)]
         out.append(Panel(key, title, "time in the pulse (s)", ylabel, series))
-    profiles = [Series(f"{name} (t = {snap.t:.2f} s, {snap.volume * 1e6:.1f} mL)", (snap.z - snap.z.mean()) * 1e3,
-                       snap.r * 1e3) for name, snap in data.snapshots.items()]
+    profiles = [Series(f"{name} (t = {snap.t:.2f} s, {snap.volume * 1e6:.1f} mL)",
+                       (snap.z - snap.z.mean()) * 1e3, snap.r * 1e3) for name, snap in data.snapshots.items()]
     out.append(Panel("profile", "mantle profile r(z)", "z - mean z, forward (mm)", "r (mm)", profiles,
                      equal_axes=True))
     return out
@@ -117,7 +123,8 @@ def table_rows(data: RunData) -> list[tuple[str, str]]:
             ("mean speed", f"{m.mean_speed * 100:+.2f} cm/s (+ apex first)"),
             ("speed drift", f"{m.speed_drift * 100:+.2f} cm/s (later half minus earlier half of the pulses)"),
             ("contraction", f"{m.contraction_volume * 1e6:.1f} mL per pulse"),
-            ("electric power", f"{m.electrical_power:.3f} W"), ("thrust power", f"{m.thrust_power * 1e3:.3f} mW"),
+            ("electric power", f"{m.electrical_power:.3f} W"),
+            ("thrust power", f"{m.thrust_power * 1e3:.3f} mW"),
             ("elastic power", f"{m.elastic_power * 1e3:.3f} mW (energy put in)"),
             ("eta (eq. 23)", f"{m.eta:.4f} +/- {m.eta_spread:.4f} between pulses"),
             ("eta_E (energy)", f"{m.eta_energy:.4f} thrust work / elastic energy"),
@@ -141,7 +148,8 @@ def configuration(data: RunData) -> dict[str, str]:
                                          for k, v in data.config.items()}}
     if not data.config:
         known.update({f"report {k}": str(v) for k, v in dataclasses.asdict(data.settings).items()})
-    known["run origin"] = "not found" if data.start_time is None else f"{data.start_time:.3f} s of simulated time"
+    known["run origin"] = ("not found" if data.start_time is None
+                           else f"{data.start_time:.3f} s of simulated time")
     return known
 
 
@@ -149,8 +157,9 @@ def configuration(data: RunData) -> dict[str, str]:
 def draw_surface(ax, triangles: np.ndarray, colours: np.ndarray) -> None:
     """The marker's triangles on a 3D axis, each face in the mean colour of its vertices (mm)."""
     faces, face_colours = triangles * 1e3, colours.mean(axis=1)
-    ax.add_collection3d(Poly3DCollection(faces, facecolors=face_colours, edgecolors=face_colours, linewidths=0.2,
-                                         shade=True, lightsource=matplotlib.colors.LightSource(225, 35)))
+    ax.add_collection3d(Poly3DCollection(faces, facecolors=face_colours, edgecolors=face_colours,
+                                         linewidths=0.2, shade=True,
+                                         lightsource=matplotlib.colors.LightSource(225, 35)))
     lo, hi = faces.reshape(-1, 3).min(axis=0), faces.reshape(-1, 3).max(axis=0)
     ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]),
            xlabel="x, forward (mm)", ylabel="y (mm)", zlabel="z (mm)")
@@ -180,7 +189,7 @@ def _surface_snapshot(data: RunData):
 
 
 def surface_png(data: RunData) -> bytes | None:
-    """The mantle surface of mantle/marker (maximum contraction, else at rest) as PNG bytes; None without one."""
+    """The mantle surface of mantle/marker (maximum contraction, else another instant) as PNG, or None."""
     name, snap = _surface_snapshot(data)
     if snap is None:
         return None
@@ -219,7 +228,8 @@ def write_png(data: RunData, figures: list[Panel], path: Path) -> None:
 def _plotly_div(panel: Panel) -> str:
     import plotly.graph_objects as go
 
-    fig = go.Figure([go.Scatter(x=s.x, y=s.y, name=s.name, mode="lines", line={"width": 1}) for s in panel.series])
+    fig = go.Figure([go.Scatter(x=s.x, y=s.y, name=s.name, mode="lines", line={"width": 1})
+                     for s in panel.series])
     if panel.shade:
         fig.add_vrect(x0=panel.shade[0], x1=panel.shade[1], fillcolor="green", opacity=0.08, line_width=0,
                       annotation_text="steady window", annotation_position="top left")
@@ -240,7 +250,8 @@ def report_record(data: RunData) -> dict:
     metrics = None if isinstance(data.summary, str) else dataclasses.asdict(data.summary)
     return {"source": str(data.source), "start_time": data.start_time, "metrics": metrics,
             "problem": data.summary if isinstance(data.summary, str) else None,
-            "settings": {k: (None if v == math.inf else v) for k, v in dataclasses.asdict(data.settings).items()}}
+            "settings": {k: (None if v == math.inf else v)
+                         for k, v in dataclasses.asdict(data.settings).items()}}
 
 
 def write_html(data: RunData, figures: list[Panel], path: Path) -> None:
@@ -249,7 +260,8 @@ def write_html(data: RunData, figures: list[Panel], path: Path) -> None:
 
     surface = surface_png(data)
     image = (f'<img id="surface" alt="mantle surface" src="data:image/png;base64,'
-             f'{base64.b64encode(surface).decode()}">' if surface else "<p>no TRIANGLE_LIST mantle/marker in the bag</p>")
+             f'{base64.b64encode(surface).decode()}">' if surface
+             else "<p>no TRIANGLE_LIST mantle/marker in the bag</p>")
     notes = "".join(f"<li>{html.escape(w)}</li>" for w in data.bag_warnings)
     record = json.dumps(report_record(data)).replace("</", "<\\/")
     page = f"""<!DOCTYPE html>
@@ -281,7 +293,7 @@ def write_report(data: RunData, out_dir: Path) -> tuple[Path, Path]:
 
 
 def write_bag_report(bag: Path, out_dir: Path, settings: ReportSettings | None = None) -> str:
-    """Read the run of ``bag`` and write its report into ``out_dir``; the lines that say where (or why not)."""
+    """Read the run of ``bag``, write its report into ``out_dir``; the lines that say where (or why not)."""
     try:
         html_path, png_path = write_report(read_run(bag, settings), out_dir)
     except BagError as error:
@@ -298,8 +310,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, help="s of run time summarised (default: the whole bag)")
     parser.add_argument("--namespace", help="the topics' namespace (default /cephalopod)")
     args = parser.parse_args(argv)
-    overrides = {k: v for k, v in {"settle_time": args.settle_time, "vehicle_mass": args.vehicle_mass,
-                                   "duration": args.duration, "namespace": args.namespace}.items() if v is not None}
+    given = {"settle_time": args.settle_time, "vehicle_mass": args.vehicle_mass, "duration": args.duration,
+             "namespace": args.namespace}
+    overrides = {k: v for k, v in given.items() if v is not None}
     for name in ("settle_time", "vehicle_mass", "duration"):
         if name in overrides and not (math.isfinite(overrides[name]) and overrides[name] >= 0):
             print(f"report: --{name.replace('_', '-')} = {overrides[name]}: must be a finite number >= 0",
@@ -309,7 +322,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         record = read_run_config(args.bag)
         settings = dataclasses.replace(settings_of(record) if record else ReportSettings(), **overrides)
     except (KeyError, ValueError, TypeError) as error:
-        print(f"report: {args.bag.parent / RUN_CONFIG_FILE} is not the bring-up's config: {error}", file=sys.stderr)
+        print(f"report: {args.bag.parent / RUN_CONFIG_FILE} is not the bring-up's config: {error}",
+              file=sys.stderr)
         return 2
     lines = write_bag_report(args.bag, args.output_dir or args.bag.resolve().parent, settings)
     print(lines, file=sys.stderr if lines.startswith("report: none") else sys.stdout)

@@ -75,7 +75,8 @@ class RunData:
 
 def config_record(config: RunConfig) -> dict[str, Any]:
     """The bring-up's configuration as plain data (``config.json`` beside the bag)."""
-    return {"namespace": config.namespace, "duration": config.duration, "duration_clock": config.duration_clock,
+    return {"namespace": config.namespace, "duration": config.duration,
+            "duration_clock": config.duration_clock,
             "settle_time": config.settle_time, "vehicle_mass": config.vehicle_mass,
             "sim_mode": config.sim_mode, "rate_factor": config.rate_factor, "sim_config": config.sim_config,
             "sim_parameters": config.sim_parameters, "driver_parameters": config.driver_parameters,
@@ -141,7 +142,8 @@ def marker_arrays(marker) -> tuple[np.ndarray, np.ndarray] | None:
     return points, colours
 
 
-def _snapshots(bag: Bag, stamps: dict[str, float], start: float, settings: ReportSettings) -> dict[str, Snapshot]:
+def _snapshots(bag: Bag, stamps: dict[str, float], start: float,
+               settings: ReportSettings) -> dict[str, Snapshot]:
     """One more pass over the bag: the profile (and the nearest marker) at each stamp."""
     state_topic = resolve("mantle/state", settings.namespace)
     marker_topic = resolve("mantle/marker", settings.namespace)
@@ -166,7 +168,8 @@ def _snapshots(bag: Bag, stamps: dict[str, float], start: float, settings: Repor
 
 
 def read_run(bag_path: Path, settings: ReportSettings | None = None) -> RunData:
-    """The run recorded in ``bag_path``; ``settings`` None: the bring-up's config.json beside it, else defaults."""
+    """The run recorded in ``bag_path``; ``settings`` None: the bring-up's config.json beside it, else
+    the defaults."""
     bag_path = Path(bag_path)
     config = read_run_config(bag_path)
     if settings is None:

@@ -104,7 +104,7 @@ def _descriptor(description: str, default, valid) -> ParameterDescriptor:
 
 
 def _invalid_choice(name: str, value) -> str | None:
-    """Why ``value`` is not one of the choices of the string parameter ``name``; None when it is (or has none)."""
+    """Why ``value`` is not one of the string parameter ``name``'s choices; None if it is (or has none)."""
     choices = NODE_PARAMETERS.get(name, (None, None, None))[2]
     if isinstance(choices, tuple) and isinstance(choices[0], str) and value not in choices:
         return f"parameter '{name}' must be one of {', '.join(choices)}, got {value!r}"
