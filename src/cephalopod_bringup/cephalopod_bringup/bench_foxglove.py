@@ -6,8 +6,10 @@ each process (share of one core, user + system) and the simulated time that
 passed (the loop's real-time factor, from /clock through the server), in three
 cases: without the server, with ``foxglove_live`` and a client on /clock only,
 and with a client (``foxglove_probe``) subscribed to every channel and reading
-as fast as it can. It prints the
-figures; it asserts nothing.
+as fast as it can. First it times the simulator's ``mantle/marker``
+(``ros_messages.mantle_marker``) in both styles: building the message and
+serializing it (what ``publish`` costs), by CPU time. It prints the figures;
+it asserts nothing.
 
     python -m cephalopod_bringup.bench_foxglove [--duration 20]
 """
@@ -50,6 +52,35 @@ class Reader(threading.Thread):
             self.count += 1
             if received[0] == "/clock":
                 self.clock = received[2].clock.sec + received[2].clock.nanosec * 1e-9
+
+
+def marker_cost(repeats: int = 100) -> list[str]:
+    """CPU per mantle/marker message, surface and wireframe, of a contracted prototype mantle."""
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import Header
+
+    from cephalopod_sim import ros_messages
+    from cephalopod_sim.shell import ShellModel, ShellParams
+
+    model = ShellModel(ShellParams())
+    rest = model.outputs()
+    model.set_cable_tension(20.0)
+    model.advance(0.3)
+    out = model.outputs()
+    lines = []
+    for style in ros_messages.MARKER_STYLES:
+        cpu0 = time.process_time()
+        for _ in range(repeats):
+            marker = ros_messages.mantle_marker(out, Header(frame_id="odom"), NS, rest.r, style)
+        cpu1 = time.process_time()
+        for _ in range(repeats):
+            data = serialize_message(marker)
+        cpu2 = time.process_time()
+        build, serialize = (cpu1 - cpu0) / repeats, (cpu2 - cpu1) / repeats
+        lines.append(f"mantle/marker {style:<9} {len(marker.points)} points, {len(data)} bytes: build "
+                     f"{build * 1e3:.2f} ms, serialize {serialize * 1e3:.2f} ms of CPU "
+                     f"({(build + serialize) * 1e3:.1f} % of a core at the default 10 Hz)")
+    return lines
 
 
 def run_case(case: str, duration: float, log_dir: Path) -> str:
@@ -106,6 +137,8 @@ def main(argv: list[str] | None = None) -> None:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"CPU per process (share of one core) over {args.duration:g} s; load average before "
           f"{os.getloadavg()[0]:.1f}, {psutil.cpu_count()} cores")
+    for line in marker_cost():
+        print(line, flush=True)
     with tempfile.TemporaryDirectory(prefix="bench_foxglove_") as tmp:
         for case in CASES:
             print(run_case(case, args.duration, Path(tmp)), flush=True)

@@ -74,10 +74,14 @@ def surface_triangles(r: np.ndarray, z: np.ndarray, segments: int = SURFACE_SEGM
     d/dk x d/dphi, outward where the profile runs apex to nozzle (z decreasing), so the
     winding is counter-clockwise seen from outside and consistent over the surface.
     """
+    return grid_triangles(surface_grid(r, z, segments))
+
+
+def surface_grid(r: np.ndarray, z: np.ndarray, segments: int = SURFACE_SEGMENTS) -> np.ndarray:
+    """The vertices of the surface of revolution, shape (len(r), segments, xyz)."""
     phi = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
-    grid = np.stack([np.broadcast_to(z[:, None], (len(z), segments)),
+    return np.stack([np.broadcast_to(z[:, None], (len(z), segments)),
                      r[:, None] * np.cos(phi), r[:, None] * np.sin(phi)], axis=-1)
-    return grid_triangles(grid)
 
 
 def grid_triangles(grid: np.ndarray) -> np.ndarray:
@@ -125,13 +129,16 @@ def mantle_marker(out, header: Header, namespace: str, rest_r: np.ndarray | None
     marker.type = Marker.TRIANGLE_LIST
     marker.scale.x = marker.scale.y = marker.scale.z = 1.0
     marker.color = ColorRGBA(r=1.0, g=1.0, b=1.0, a=1.0)
-    triangles = surface_triangles(r[rings], z[rings])
-    marker.points = [Point(x=x, y=y, z=w) for x, y, w in triangles.reshape(-1, 3).tolist()]
+    # One Point per vertex and one colour per ring, referenced by every triangle that shares them.
+    vertices = [Point(x=x, y=y, z=w) for x, y, w in surface_grid(r[rings], z[rings]).reshape(-1, 3).tolist()]
     strain = r[rings] / np.asarray(rest_r, dtype=float)[rings] - 1.0 if rest_r is not None \
         else np.zeros(len(rings))
-    rgb = np.broadcast_to(hoop_strain_colour(strain)[:, None, :], (len(rings), SURFACE_SEGMENTS, 3))
-    marker.colors = [ColorRGBA(r=cr, g=cg, b=cb, a=SURFACE_ALPHA)
-                     for cr, cg, cb in grid_triangles(rgb).reshape(-1, 3).tolist()]
+    colours = [ColorRGBA(r=cr, g=cg, b=cb, a=SURFACE_ALPHA)
+               for cr, cg, cb in hoop_strain_colour(strain).tolist()]
+    index = np.arange(len(vertices)).reshape(len(rings), SURFACE_SEGMENTS, 1)
+    order = grid_triangles(index).reshape(-1).tolist()
+    marker.points = [vertices[i] for i in order]
+    marker.colors = [colours[i // SURFACE_SEGMENTS] for i in order]
     return marker
 
 
