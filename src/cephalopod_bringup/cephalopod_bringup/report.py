@@ -41,6 +41,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
+TEXT_WIDTH = 80      # characters per line of the PNG's text panels
 MAX_POINTS = 20000   # samples per plotted series; longer runs are drawn with a stride (the table uses all)
 PACKAGES = ("numpy", "scipy", "numba", "matplotlib", "plotly", "mcap", "mcap-ros2-support", "foxglove-sdk",
             "ros-jazzy-rclpy", "cephalopod_bringup", "cephalopod_sim", "cephalopod_driver",
@@ -204,9 +205,10 @@ def surface_png(data: RunData) -> bytes | None:
 
 
 def write_png(data: RunData, figures: list[Panel], path: Path) -> None:
-    """report.png: every panel, the surface and the pulse table on one sheet."""
+    """report.png: every panel, the surface, the pulse table, the configuration and versions on one sheet."""
     columns = 3
-    rows = math.ceil((len(figures) + 2) / columns)
+    texts = [table_rows(data), list(configuration(data).items()), list(versions().items())]
+    rows = math.ceil((len(figures) + 1 + len(texts)) / columns)
     fig = plt.figure(figsize=(16.0, 3.3 * rows))
     for i, panel in enumerate(figures):
         _draw_panel(fig.add_subplot(rows, columns, i + 1), panel)
@@ -215,12 +217,13 @@ def write_png(data: RunData, figures: list[Panel], path: Path) -> None:
         ax = fig.add_subplot(rows, columns, len(figures) + 1, projection="3d")
         draw_surface(ax, snap.triangles, snap.colours)
         ax.set_title(f"mantle/marker, {name}", fontsize=10)
-    ax = fig.add_subplot(rows, columns, len(figures) + 2)
-    ax.axis("off")
-    text = "\n".join(f"{k:<18} {v}" for k, v in table_rows(data))
-    ax.text(0.0, 1.0, text, family="monospace", fontsize=8, va="top", transform=ax.transAxes)
+    for i, rows_of_text in enumerate(texts):
+        ax = fig.add_subplot(rows, columns, len(figures) + 2 + i)
+        ax.axis("off")
+        text = "\n".join(f"{k:<18} {v}"[:TEXT_WIDTH] for k, v in rows_of_text)
+        ax.text(0.0, 1.0, text, family="monospace", fontsize=7, va="top", transform=ax.transAxes)
     fig.suptitle(f"run report: {data.source}", fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.98))
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
