@@ -3,10 +3,11 @@
 Starts the simulator and the driver (real time, prototype, 8.67 V from
 ``voltage_cmd``) and measures, over ``--duration`` s of wall time, the CPU of
 each process (share of one core, user + system) and the simulated time that
-passed (the loop's real-time factor, from /clock through the server), in three
+passed (the loop's real-time factor, from /clock taken here over ROS), in three
 cases: without the server, with ``foxglove_live`` and a client on /clock only,
 and with a client (``foxglove_probe``) subscribed to every channel and reading
-as fast as it can. First it times the simulator's ``mantle/marker``
+as fast as it can (without decoding: the client's CPU is this process's).
+First it times the simulator's ``mantle/marker``
 (``ros_messages.mantle_marker``) in both styles: building the message and
 serializing it (what ``publish`` costs), by CPU time. It prints the figures;
 it asserts nothing.
@@ -24,6 +25,10 @@ import time
 from pathlib import Path
 
 import psutil
+import rclpy
+from cephalopod_driver.lockstep import DirectSubscription, stamp_s
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
 
 from cephalopod_bringup.foxglove_probe import FoxgloveProbe
 from cephalopod_bringup.processes import ProcessGroup
@@ -37,21 +42,36 @@ def _cpu(processes: dict[str, psutil.Process]) -> dict[str, float]:
 
 
 class Reader(threading.Thread):
-    """Reads every message of the probe's subscriptions, keeping the count, the bytes and the last /clock."""
+    """Reads every message of the probe's subscriptions and counts them."""
 
     def __init__(self, probe: FoxgloveProbe) -> None:
         super().__init__(daemon=True)
-        self.probe, self.count, self.clock = probe, 0, float("nan")
+        self.probe, self.count = probe, 0
         self.stop = threading.Event()
 
     def run(self) -> None:
         while not self.stop.is_set():
-            received = self.probe.receive(0.5)
-            if received is None:
-                continue
-            self.count += 1
-            if received[0] == "/clock":
-                self.clock = received[2].clock.sec + received[2].clock.nanosec * 1e-9
+            if self.probe.receive(0.5, decode=False) is not None:   # the client's CPU is not the server's
+                self.count += 1
+
+
+class SimClock:
+    """The simulator's time, from /clock, taken by a node of this process."""
+
+    def __init__(self) -> None:
+        rclpy.init()
+        self.node = rclpy.create_node("bench_foxglove_clock")
+        self.clock = DirectSubscription(self.node, Clock, "/clock", QoSProfile(depth=100))
+        self.latest = float("nan")
+
+    def now(self) -> float:
+        for msg in self.clock.take_all():
+            self.latest = stamp_s(msg.clock)
+        return self.latest
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        rclpy.shutdown()
 
 
 def marker_cost(repeats: int = 100) -> list[str]:
@@ -83,7 +103,7 @@ def marker_cost(repeats: int = 100) -> list[str]:
     return lines
 
 
-def run_case(case: str, duration: float, log_dir: Path) -> str:
+def run_case(case: str, duration: float, log_dir: Path, sim: SimClock) -> str:
     ros = ["--ros-args", "-r", f"__ns:={NS}"]
     with ProcessGroup(log_dir=log_dir / case.replace(" ", "_").replace(",", "")) as group:
         group.start("simulator", ["simulator", *ros])
@@ -105,16 +125,17 @@ def run_case(case: str, duration: float, log_dir: Path) -> str:
             reader.start()
             time.sleep(1.0)
         processes = {p.name: psutil.Process(p.popen.pid) for p in group.processes}
-        cpu0, wall0, clock0 = _cpu(processes), time.monotonic(), reader.clock if reader else float("nan")
+        cpu0, wall0, clock0 = _cpu(processes), time.monotonic(), sim.now()
         count0 = reader.count if reader else 0
-        time.sleep(duration)
-        cpu1, wall1 = _cpu(processes), time.monotonic()
+        while time.monotonic() < wall0 + duration:
+            time.sleep(0.1)
+            sim.now()
+        cpu1, wall1, clock1 = _cpu(processes), time.monotonic(), sim.now()
         line = ", ".join(f"{n} {100 * (cpu1[n] - cpu0[n]) / (wall1 - wall0):.1f} %" for n in processes)
+        line += f"; real-time factor {(clock1 - clock0) / (wall1 - wall0):.3f}"
         if reader and probe:
             reader.stop.set()
-            rtf = (reader.clock - clock0) / (wall1 - wall0)
-            line += (f"; {(reader.count - count0) / (wall1 - wall0):.0f} messages/s to the client, "
-                     f"real-time factor {rtf:.3f}")
+            line += f", {(reader.count - count0) / (wall1 - wall0):.0f} messages/s to the client"
             reader.join()
             probe.close()
         return f"{case:<36} {line}"
@@ -139,9 +160,13 @@ def main(argv: list[str] | None = None) -> None:
           f"{os.getloadavg()[0]:.1f}, {psutil.cpu_count()} cores")
     for line in marker_cost():
         print(line, flush=True)
-    with tempfile.TemporaryDirectory(prefix="bench_foxglove_") as tmp:
-        for case in CASES:
-            print(run_case(case, args.duration, Path(tmp)), flush=True)
+    sim = SimClock()
+    try:
+        with tempfile.TemporaryDirectory(prefix="bench_foxglove_") as tmp:
+            for case in CASES:
+                print(run_case(case, args.duration, Path(tmp), sim), flush=True)
+    finally:
+        sim.close()
 
 
 if __name__ == "__main__":

@@ -9,17 +9,25 @@ Each project topic (the logger's default set) is advertised, once its publisher
 is seen on the graph, as a channel with the topic's name, a ``ros2msg`` schema
 (the installed .msg text with its dependencies, the logger's
 ``msg_definitions.schema_text``: the same schemas as the bags) and ``cdr``
-message encoding; the messages are forwarded as their serialized CDR bytes,
-taken with raw subscriptions, never decoded. A channel that no client
-subscribes to costs only the raw take. The subscriptions are best effort, so a
-slow client can never hold a publisher back.
+message encoding. The node subscribes to a topic on ROS only while a client
+subscribes to its channel (the server's listener tells it), so an unwatched
+topic costs nothing; it takes the serialized CDR bytes itself every
+``FORWARD_PERIOD`` (raw ``DirectSubscription``s, no executor callback per
+message) and forwards them undecoded. The subscriptions are best effort, so a
+slow client can never hold a publisher back, and the process runs at a lower
+CPU priority (``NICENESS``), so that on a loaded machine it yields to the
+loop's 1 kHz lockstep exchange.
 """
 from __future__ import annotations
 
+import os
+import threading
 import time
+from collections import Counter
 
 import foxglove
 from cephalopod_driver import signals
+from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_logger.msg_definitions import UnknownTypeError, message_class, schema_text
 from cephalopod_logger.topics import DEFAULT_TOPICS
 from rcl_interfaces.msg import ParameterDescriptor
@@ -27,7 +35,9 @@ from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-POLL_PERIOD = 0.5   # s of wall time between two looks at the graph for topics not yet advertised
+POLL_PERIOD = 0.5      # s of wall time between two looks at the graph for topics not yet advertised
+FORWARD_PERIOD = 0.02  # s of wall time between two takes of the waiting messages
+NICENESS = 10          # added to the process's nice value: the live view gives way to the loop
 QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
@@ -36,30 +46,52 @@ def ros2msg_schema(type_name: str) -> foxglove.Schema:
     return foxglove.Schema(name=type_name, encoding="ros2msg", data=schema_text(type_name).encode())
 
 
+class Watchers:
+    """The server's listener: how many client subscriptions each topic has (called on the server's thread)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._count: Counter[str] = Counter()
+
+    def on_subscribe(self, _client, channel) -> None:
+        with self._lock:
+            self._count[channel.topic] += 1
+
+    def on_unsubscribe(self, _client, channel) -> None:
+        with self._lock:
+            self._count[channel.topic] -= 1
+
+    def watched(self) -> set[str]:
+        with self._lock:
+            return {topic for topic, n in self._count.items() if n > 0}
+
+
 class FoxgloveLive(Node):
     """Serves the project's topics on a Foxglove WebSocket server."""
 
     def __init__(self) -> None:
         super().__init__("foxglove_live")
+        os.nice(NICENESS)
         self.declare_parameter("host", "127.0.0.1", ParameterDescriptor(
             description="address the WebSocket server binds (0.0.0.0: every interface)", read_only=True))
         self.declare_parameter("port", 8765, ParameterDescriptor(
-            description="WebSocket port, 1-65535 (0: any free port, logged)", read_only=True))
+            description="WebSocket port, 0-65535 (0: any free port, logged)", read_only=True))
         port = self.get_parameter("port").value
         if not 0 <= port <= 65535:
             raise ValueError(f"parameter 'port' = {port}: must be in [0, 65535]")
-        self.wanted = {self._full_name(t) for t in DEFAULT_TOPICS}
+        self.wanted = {self.resolve_topic_name(t) for t in DEFAULT_TOPICS}
+        self.types: dict[str, type] = {}                      # advertised topic -> message class
         self.channels: dict[str, foxglove.Channel] = {}
+        self._watched_subs: dict[str, DirectSubscription] = {}   # the watched topics
+        self.watchers = Watchers()
         self.server = foxglove.start_server(name=f"cephalopod twin {self.get_namespace()}",
-                                            host=self.get_parameter("host").value, port=port)
+                                            host=self.get_parameter("host").value, port=port,
+                                            server_listener=self.watchers)
         self.get_logger().info(f"Foxglove WebSocket server on ws://{self.get_parameter('host').value}:"
                                f"{self.server.port}; topics: {', '.join(sorted(self.wanted))}")
 
-    def _full_name(self, topic: str) -> str:
-        return self.resolve_topic_name(topic)
-
     def advertise_new_topics(self) -> None:
-        """A channel and a raw subscription for each wanted topic whose publisher has appeared."""
+        """A channel for each wanted topic whose publisher has appeared."""
         for name, types in self.get_topic_names_and_types():
             if name not in self.wanted or name in self.channels or not types:
                 continue
@@ -68,26 +100,37 @@ class FoxgloveLive(Node):
             except UnknownTypeError as error:
                 self.get_logger().warning(f"{name}: not served ({error})", once=True)
                 continue
-            channel = foxglove.Channel(name, schema=schema, message_encoding="cdr")
-            self.channels[name] = channel
-            self.create_subscription(cls, name, self._forwarder(channel), QOS, raw=True)
+            self.types[name] = cls
+            self.channels[name] = foxglove.Channel(name, schema=schema, message_encoding="cdr")
             self.get_logger().info(f"serving {name} [{types[0]}]")
 
-    def _forwarder(self, channel: foxglove.Channel):
-        def forward(data: bytes) -> None:
-            if channel.has_sinks():
+    def follow_watchers(self) -> None:
+        """A raw ROS subscription for each watched channel, none for the others."""
+        watched = self.watchers.watched()
+        for name in watched - self._watched_subs.keys():
+            if name in self.types:
+                self._watched_subs[name] = DirectSubscription(self, self.types[name], name, QOS, raw=True)
+        for name in self._watched_subs.keys() - watched:
+            self.destroy_subscription(self._watched_subs.pop(name).subscription)
+
+    def forward(self) -> None:
+        """Every message waiting, as its CDR bytes, to its channel."""
+        for name, subscription in self._watched_subs.items():
+            channel = self.channels[name]
+            for data in subscription.take_all():
                 channel.log(data, log_time=time.time_ns())
-        return forward
 
     def run(self, executor: Executor) -> None:
-        """Serve the subscriptions; look for new topics every POLL_PERIOD."""
+        """Forward every FORWARD_PERIOD; look for new topics every POLL_PERIOD; serve the executor."""
         next_poll = 0.0
         try:
             while self.context.ok():
                 if time.monotonic() >= next_poll:
                     self.advertise_new_topics()
                     next_poll = time.monotonic() + POLL_PERIOD
-                executor.spin_once(timeout_sec=0.05)
+                self.follow_watchers()
+                self.forward()
+                executor.spin_once(timeout_sec=FORWARD_PERIOD)
         finally:
             self.server.stop()
 

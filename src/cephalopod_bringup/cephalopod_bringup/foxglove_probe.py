@@ -85,8 +85,9 @@ class FoxgloveProbe:
         request = {"op": "subscribe", "subscriptions": [{"id": sub_id, "channelId": channel["id"]}]}
         self.ws.send(json.dumps(request))
 
-    def receive(self, timeout_s: float) -> tuple[str, int, Any] | None:
-        """The next subscribed message as (topic, log time ns, decoded message); None after ``timeout_s``."""
+    def receive(self, timeout_s: float, decode: bool = True) -> tuple[str, int, Any] | None:
+        """The next subscribed message as (topic, log time ns, message decoded, or its CDR bytes when not
+        ``decode``); None after ``timeout_s``."""
         deadline = time.monotonic() + timeout_s
         while (remaining := deadline - time.monotonic()) > 0:
             try:
@@ -98,7 +99,9 @@ class FoxgloveProbe:
                 continue
             opcode, sub_id, log_time = HEADER.unpack_from(frame)
             if opcode == MESSAGE_DATA and sub_id in self._decoders:
-                return self._topic_of[sub_id], log_time, self._decoders[sub_id](frame[HEADER.size:])
+                payload = frame[HEADER.size:]
+                message = self._decoders[sub_id](payload) if decode else payload
+                return self._topic_of[sub_id], log_time, message
         return None
 
 

@@ -64,9 +64,10 @@ class _TakenDirectly(CallbackGroup):
 class DirectSubscription:
     """A subscription whose messages the node takes itself, blocking with a timeout or not at all."""
 
-    def __init__(self, node: Node, msg_type: type, topic: str, qos: QoSProfile = LOCKSTEP_QOS) -> None:
+    def __init__(self, node: Node, msg_type: type, topic: str, qos: QoSProfile = LOCKSTEP_QOS,
+                 raw: bool = False) -> None:
         self.subscription = node.create_subscription(
-            msg_type, topic, lambda _msg: None, qos, callback_group=_TakenDirectly())
+            msg_type, topic, lambda _msg: None, qos, callback_group=_TakenDirectly(), raw=raw)
         self._wait_set = _rclpy.WaitSet(1, 0, 0, 0, 0, 0, node.context.handle)
 
     def take(self, timeout_s: float) -> Any | None:
@@ -93,10 +94,10 @@ class DirectSubscription:
         return self.take_all()
 
     def take_all(self) -> list[Any]:
-        """Every message waiting now, oldest first."""
+        """Every message waiting now, oldest first (serialized bytes for a ``raw`` subscription)."""
         taken = []
         handle, msg_type = self.subscription.handle, self.subscription.msg_type
-        while (msg := handle.take_message(msg_type, False)) is not None:
+        while (msg := handle.take_message(msg_type, self.subscription.raw)) is not None:
             taken.append(msg[0])
         return taken
 
