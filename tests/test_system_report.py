@@ -139,6 +139,25 @@ def test_report_rebuilds_the_same_report_from_the_bag(demo_run, tmp_path):
     assert (tmp_path / "report.png").stat().st_size > 0
 
 
+def test_report_reads_a_bag_whose_recorder_was_killed(demo_run, tmp_path):
+    """No metadata.yaml, the MCAP cut at two thirds: the report covers the complete chunks and says so."""
+    run_dir, _ = demo_run
+    cut = tmp_path / "recovered"
+    cut.mkdir()
+    (mcap,) = (run_dir / "bag").glob("*.mcap")
+    data = mcap.read_bytes()
+    (cut / mcap.name).write_bytes(data[: 2 * len(data) // 3])
+    rebuilt = subprocess.run(["report", str(cut), "--settle-time", str(SETTLE)], capture_output=True,
+                             text=True, timeout=300)
+    assert rebuilt.returncode == 0, rebuilt.stdout + rebuilt.stderr
+    page = (tmp_path / "report.html").read_text()
+    assert "ends without its footer" in page and "has no metadata.yaml" in page
+    (full,) = plot_data((run_dir / "report.html").read_text(), "velocity")
+    (part,) = plot_data(page, "velocity")
+    assert 0 < len(part["x"]) < len(full["x"])
+    np.testing.assert_array_equal(part["y"], full["y"][:len(part["y"])])
+
+
 def test_report_names_a_bad_bag_and_a_bad_option(tmp_path):
     missing = subprocess.run(["report", str(tmp_path / "nothing")], capture_output=True, text=True,
                              timeout=120)
