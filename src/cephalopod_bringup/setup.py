@@ -12,7 +12,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
-        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml") + glob("config/*.json")),
         (f"share/{PACKAGE}/launch", glob("launch/*.launch.py")),
     ],
     install_requires=["setuptools"],
@@ -26,6 +26,8 @@ setup(
         "console_scripts": [
             "bringup = cephalopod_bringup.bringup:main",
             "voltage_cmd = cephalopod_bringup.voltage_cmd:main",
+            "report = cephalopod_bringup.report:main",
+            "foxglove_live = cephalopod_bringup.foxglove_live:main",
         ],
     },
 )

@@ -123,9 +123,10 @@ class StampProbe:
 
     def __init__(self, namespace: str) -> None:
         import rclpy
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+
         from cephalopod_driver.lockstep import DirectSubscription
         from cephalopod_msgs.msg import MantleState
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
 
         rclpy.init()
         self.node = rclpy.create_node("bench_system_probe")

@@ -20,18 +20,20 @@ from datetime import datetime
 from pathlib import Path
 
 import rclpy
-from cephalopod_common.nodes import ros_context
-from cephalopod_common.parameters import ParameterError
-from cephalopod_common.processes import ProcessGroup
-from cephalopod_driver.lockstep import DirectSubscription
-from cephalopod_msgs.msg import MantleState, MotorState
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 
 from cephalopod_bringup.config import RunConfig, load_run_config
+from cephalopod_bringup.report import write_bag_report
+from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record
 from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize, summary_record
+from cephalopod_common.nodes import ros_context
+from cephalopod_common.parameters import ParameterError
+from cephalopod_common.processes import ProcessGroup
+from cephalopod_driver.lockstep import DirectSubscription
+from cephalopod_msgs.msg import MantleState, MotorState
 
 START_TIMEOUT_S = 60.0
 
@@ -106,15 +108,21 @@ class RunMonitor:
                 self.started_at = took_effect - self._step
 
     def wait_until_up(self, group: ProcessGroup) -> None:
-        """Wait for the first mantle and motor states (the loop runs) and the logger's subscription."""
+        """Wait for the first mantle and motor states (the loop runs) and the logger's subscriptions.
+
+        The run starts only once the logger's subscriptions to the states the summary is made of
+        are matched, so that the bag's report is the summary's.
+        """
         deadline = time.monotonic() + START_TIMEOUT_S
-        want_subscribers = 2 if "logger" in {p.name for p in group.processes} else 1
+        logger = 1 if "logger" in {p.name for p in group.processes} else 0
+        topics = ("motor/voltage_cmd", "mantle/state", "motor/state")
+        want_subscribers = {topic: 1 + logger for topic in topics}
         while time.monotonic() < deadline:
             self._check_alive(group)
             time.sleep(0.1)
             self.take()
             if (self.trace.mantle_count and self.trace.motor_count
-                    and self.node.count_subscribers("motor/voltage_cmd") >= want_subscribers):
+                    and all(self.node.count_subscribers(t) >= n for t, n in want_subscribers.items())):
                 return
         raise RuntimeError(f"the nodes did not come up within {START_TIMEOUT_S:.0f} s")
 
@@ -174,6 +182,8 @@ def main(argv: list[str] | None = None) -> int:
     bag_dir = None if (args.no_record or not config.logger.enabled) else run_dir / "bag"
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"[bringup] run directory {run_dir}; node logs in {run_dir / 'logs'}", flush=True)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / RUN_CONFIG_FILE).write_text(json.dumps(config_record(config), indent=1) + "\n")
 
     group = ProcessGroup(log_dir=run_dir / "logs")
     code = 0
@@ -201,9 +211,10 @@ def main(argv: list[str] | None = None) -> int:
                             config.duration if config.duration_clock == "sim" else math.inf)
         text = format_summary(summary, monitor.loop, config, bag_dir)
         print(text, flush=True)
-        run_dir.mkdir(parents=True, exist_ok=True)
         (run_dir / "summary.txt").write_text(text + "\n")
         (run_dir / "summary.json").write_text(json.dumps(summary_record(summary, monitor.loop), indent=1) + "\n")
+        if bag_dir is not None:
+            print(write_bag_report(bag_dir, run_dir), flush=True)
         if isinstance(summary, str):
             code = 1
     return code

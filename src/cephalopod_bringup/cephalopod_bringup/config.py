@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from cephalopod_common.parameters import Parameters, ParameterError, build, load_yaml, param
+from cephalopod_common.parameters import ParameterError, Parameters, build, load_yaml, param
 from cephalopod_sim.simulator_params import SimulatorParams
 
 
@@ -19,11 +19,11 @@ class VoltageSchedule:
     volts: tuple[float, ...]
 
     @classmethod
-    def constant(cls, volts: float) -> "VoltageSchedule":
+    def constant(cls, volts: float) -> VoltageSchedule:
         return cls((0.0,), (volts,))
 
     @classmethod
-    def from_csv(cls, path: Path) -> "VoltageSchedule":
+    def from_csv(cls, path: Path) -> VoltageSchedule:
         """Read ``time_s,voltage_V`` rows (a header line first), times increasing from >= 0."""
         if not path.is_file():
             raise ParameterError("voltage.schedule", f"no such file {path}")

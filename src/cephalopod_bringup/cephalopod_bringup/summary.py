@@ -15,12 +15,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from cephalopod_bringup.config import RunConfig
 from cephalopod_common.nodes import stamp_s
 from cephalopod_sim.vehicle import Trace
 from cephalopod_study.cycles import NoSteadyPulses
 from cephalopod_study.metrics import Metrics, steady_metrics
-
-from cephalopod_bringup.config import RunConfig
 
 MANTLE_FIELDS = ("volume", "volume_rate", "velocity", "position", "thrust_power", "elastic_power",
                  "cable_tension")

@@ -12,15 +12,14 @@ import sys
 import time
 from pathlib import Path
 
-from cephalopod_common.nodes import run_node
 from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 
-from cephalopod_common.parameters import ParameterError
-
 from cephalopod_bringup.config import VoltageSchedule
+from cephalopod_common.nodes import run_node
+from cephalopod_common.parameters import ParameterError
 
 
 class VoltageCommander(Node):

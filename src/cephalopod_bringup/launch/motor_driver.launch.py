@@ -7,9 +7,8 @@ from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from cephalopod_common.nodes import shipped_file
-
 from cephalopod_bringup.config import load_run_config
+from cephalopod_common.nodes import shipped_file
 
 
 def generate_launch_description() -> LaunchDescription:

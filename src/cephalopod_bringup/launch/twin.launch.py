@@ -17,9 +17,8 @@ from launch.conditions import IfCondition
 from launch.launch_description_sources import PythonLaunchDescriptionSource
 from launch.substitutions import LaunchConfiguration
 
-from cephalopod_common.nodes import shipped_file
-
 from cephalopod_bringup.config import load_run_config
+from cephalopod_common.nodes import shipped_file
 
 HERE = Path(__file__).parent  # the installed share/cephalopod_bringup/launch
 

@@ -26,7 +26,8 @@ LOCK_DIR = Path("/tmp/cephalopod_ros_domains")
 DOMAIN_IDS = range(1, 101)  # 0 is the default domain; above 101 collides with ephemeral ports
 
 
-def _reserve_domain() -> tuple[int, IO[str]]:
+def reserve_domain() -> tuple[int, IO[str]]:
+    """A ROS_DOMAIN_ID no other test on this machine holds, and its lock (held until the handle is closed)."""
     LOCK_DIR.mkdir(parents=True, exist_ok=True)
     start = os.getpid() % len(DOMAIN_IDS)
     for offset in range(len(DOMAIN_IDS)):
@@ -43,7 +44,7 @@ def _reserve_domain() -> tuple[int, IO[str]]:
 @pytest.fixture(autouse=True)
 def ros_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
     """Give the test a ROS_DOMAIN_ID of its own and keep discovery on localhost."""
-    domain, handle = _reserve_domain()
+    domain, handle = reserve_domain()
     monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     try:

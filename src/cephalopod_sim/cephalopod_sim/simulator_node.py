@@ -29,12 +29,6 @@ import time
 from pathlib import Path
 
 from builtin_interfaces.msg import Time
-from cephalopod_common.nodes import run_node, shipped_file, to_stamp
-from cephalopod_common.parameters import ParameterError
-from cephalopod_common.ros_parameters import ParameterBridge
-from cephalopod_driver.coupling import advance_shell, band_state
-from cephalopod_driver.lockstep import DirectSubscription
-from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.exceptions import ParameterException
@@ -46,13 +40,19 @@ from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker
 
+from cephalopod_common.nodes import run_node, shipped_file, to_stamp
+from cephalopod_common.parameters import ParameterError
+from cephalopod_common.ros_parameters import ParameterBridge
+from cephalopod_driver.coupling import advance_shell, band_state
+from cephalopod_driver.lockstep import DirectSubscription
+from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState
 from cephalopod_sim import ros_messages
 from cephalopod_sim.pacing import Pacer
 from cephalopod_sim.schedule import Schedule
-from cephalopod_sim.simulator_params import READ_ONLY, SimulatorParams
-from cephalopod_sim.vehicle import require_tension_drive
 from cephalopod_sim.shell import ShellDivergenceError, ShellModel, ShellParams
 from cephalopod_sim.shell.model import compile_kernels
+from cephalopod_sim.simulator_params import READ_ONLY, SimulatorParams
+from cephalopod_sim.vehicle import require_tension_drive
 
 SHELL_PREFIX = "shell"
 SERVICE_PERIOD = 0.02   # s of wall time between two turns of the executor
@@ -82,6 +82,7 @@ class Simulator(Node):
         self._warm_up()
         self.model = ShellModel(self._shell_parameters.params)
         self._out = self.model.outputs()
+        self._rest_r = self._out.r   # m, the radii at rest: the marker's hoop strain
         self._time_base = 0.0     # simulated time accumulated before the last reset (s)
         self.reset_count = 0
         self._tension = 0.0       # N, held over the present step
@@ -161,6 +162,7 @@ class Simulator(Node):
         self._time_base = self.sim_time
         self.model = ShellModel(self._shell_parameters.params)
         self._out = self.model.outputs()
+        self._rest_r = self._out.r
         self._tension = 0.0
         self.reset_count += 1
         self.divergence = None
@@ -243,7 +245,8 @@ class Simulator(Node):
             self.pub_pose.publish(ros_messages.pose(self._out, header))
             self.pub_velocity.publish(ros_messages.velocity(self._out, header))
         if due["marker"]:
-            self.pub_marker.publish(ros_messages.mantle_marker(self._out, header, self.get_namespace()))
+            self.pub_marker.publish(ros_messages.mantle_marker(self._out, header, self.get_namespace(),
+                                                               self._rest_r, self.params.marker_style))
         if due["clock"]:
             self.pub_clock.publish(Clock(clock=stamp))
 

@@ -11,6 +11,7 @@ from cephalopod_common.parameters import Parameters, param
 from cephalopod_sim.pacing import MODES
 
 READ_ONLY = ("config", "mode", "rate_factor", "step", "clock_rate")   # read at start only
+MARKER_STYLES = ("surface", "wireframe")
 
 
 @dataclass(frozen=True)
@@ -26,6 +27,8 @@ class SimulatorParams(Parameters):
     state_rate: float = param(200.0, (0.0, 1000.0), "Hz", "mantle/state publication rate, simulated time")
     pose_rate: float = param(100.0, (0.0, 1000.0), "Hz", "pose and velocity publication rate, simulated time")
     marker_rate: float = param(10.0, (0.0, 100.0), "Hz", "mantle/marker publication rate, simulated time")
+    marker_style: str = param("surface", MARKER_STYLES, "", "mantle/marker: surface (triangles coloured by "
+                              "hoop strain) or wireframe")
     clock_rate: float = param(100.0, (1.0, 1000.0), "Hz", "/clock publication rate, simulated time")
     diagnostics_rate: float = param(1.0, (0.1, 10.0), "Hz", "/diagnostics publication rate, wall time")
     driver_timeout: float = param(0.5, (0.01, 60.0), "s", "wall time to wait for the drive's answer before "
