@@ -17,10 +17,10 @@ from pathlib import Path
 
 import foxglove.layouts as fl
 
-from cephalopod_bringup.config import shipped_config
 from cephalopod_logger.topics import DEFAULT_NAMESPACE, resolve
 
 LAYOUT_FILE = "foxglove_layout.json"
+SOURCE_CONFIG = Path(__file__).resolve().parent.parent / "config"   # the committed layout is regenerated there
 # (title, y axis, message path relative to the namespace)
 PLOTS = (
     ("velocity", "V (m/s)", "velocity.twist.linear.x"),
@@ -60,7 +60,7 @@ def layout_json(namespace: str = DEFAULT_NAMESPACE) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="foxglove_layout", description=__doc__.splitlines()[0])
     parser.add_argument("--namespace", default=DEFAULT_NAMESPACE)
-    parser.add_argument("-o", "--output", type=Path, default=shipped_config(LAYOUT_FILE))
+    parser.add_argument("-o", "--output", type=Path, default=SOURCE_CONFIG / LAYOUT_FILE)
     args = parser.parse_args(argv)
     args.output.write_text(layout_json(args.namespace))
     print(f"foxglove_layout: {args.output}")
