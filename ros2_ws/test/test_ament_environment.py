@@ -11,8 +11,9 @@ from pathlib import Path
 
 import pytest
 from ament_index_python import get_package_share_directory, get_resource
-from cephalopod_logger.msg_definitions import SEPARATOR, schema_text
 from rosidl_adapter.parser import parse_message_string
+
+from cephalopod_logger.msg_definitions import SEPARATOR, schema_text
 
 WS = Path(__file__).resolve().parents[1]
 # A type of each package the project publishes, and what its definition nests (in part).

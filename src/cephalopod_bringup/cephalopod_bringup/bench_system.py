@@ -311,7 +311,8 @@ def main(argv: list[str] | None = None) -> None:
         parser.error(f"--cases: unknown {unknown}; valid: {', '.join(CASES)}")
     cpu0 = time.process_time()
     reference = in_process_reference(config)
-    print(f"in-process CoupledVehicle: {config.simulator.config}, {config.schedule().at(0.0):g} V, {config.duration:g} s, "
+    print(f"in-process CoupledVehicle: {config.simulator.config}, {config.schedule().at(0.0):g} V, "
+          f"{config.duration:g} s, "
           f"window after {config.settle_time:g} s ({time.process_time() - cpu0:.1f} s of CPU)")
     for name in cases:
         busy, flood = CASES[name]

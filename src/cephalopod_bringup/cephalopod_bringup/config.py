@@ -4,6 +4,7 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass, field
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -33,16 +34,19 @@ class VoltageSchedule:
             rows = csv.reader(handle)
             header = next(rows, None)
             if header is None or [h.strip() for h in header[:2]] != ["time_s", "voltage_V"]:
-                raise ParameterError("voltage.schedule", f"{path}:1: the header must be 'time_s,voltage_V', got {header}")
+                raise ParameterError("voltage.schedule",
+                                     f"{path}:1: the header must be 'time_s,voltage_V', got {header}")
             for line, row in enumerate(rows, start=2):
                 if not row or not "".join(row).strip():
                     continue
                 try:
                     t, v = float(row[0]), float(row[1])
                 except (ValueError, IndexError):
-                    raise ParameterError("voltage.schedule", f"{path}:{line}: expected two numbers 'time_s,voltage_V', got {row}") from None
+                    raise ParameterError("voltage.schedule", f"{path}:{line}: expected two numbers "
+                                         f"'time_s,voltage_V', got {row}") from None
                 if not (math.isfinite(t) and math.isfinite(v)) or t < 0 or (times and t <= times[-1]):
-                    raise ParameterError("voltage.schedule", f"{path}:{line}: time_s must be finite, >= 0 and increasing; voltage finite")
+                    raise ParameterError("voltage.schedule", f"{path}:{line}: time_s must be finite, >= 0 and "
+                                         "increasing; voltage finite")
                 times.append(t)
                 volts.append(v)
         if not times:
@@ -53,7 +57,7 @@ class VoltageSchedule:
         """The voltage at run time ``t`` (s)."""
         if t <= self.times[0]:
             return self.volts[0]
-        for (t0, v0), (t1, v1) in zip(zip(self.times, self.volts), zip(self.times[1:], self.volts[1:])):
+        for (t0, v0), (t1, v1) in pairwise(zip(self.times, self.volts, strict=True)):
             if t <= t1:
                 return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
         return self.volts[-1]

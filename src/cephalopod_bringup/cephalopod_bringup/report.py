@@ -27,6 +27,7 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import metadata
+from itertools import pairwise
 from pathlib import Path
 
 import matplotlib
@@ -110,7 +111,7 @@ def panels(data: RunData) -> list[Panel]:
         bounds = bounds[run.t[bounds] <= data.settings.duration]
     except NoSteadyPulses:
         bounds = np.array([], dtype=int)
-    pulses = list(zip(bounds[:-1], bounds[1:]))
+    pulses = list(pairwise(bounds))
     for key, title, ylabel, name, k in PULSE_PANELS:
         series = [Series(f"pulse {i + 1} (t = {run.t[i0]:.2f} s)", run.t[i0:i1 + 1] - run.t[i0],
                          getattr(run, name)[i0:i1 + 1] * k) for i, (i0, i1) in enumerate(pulses)]

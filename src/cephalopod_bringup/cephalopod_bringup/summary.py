@@ -102,7 +102,7 @@ class RunTrace:
 
     def command_took_effect(self, voltage: float, after: float) -> float | None:
         """Stamp of the first motor state at or after ``after`` under the command ``voltage`` (V); None yet."""
-        for t, command in zip(self.motor["t"], self.motor["voltage_command"]):
+        for t, command in zip(self.motor["t"], self.motor["voltage_command"], strict=True):
             if t >= after and command == voltage:
                 return t
         return None

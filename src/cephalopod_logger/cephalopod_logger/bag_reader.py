@@ -211,10 +211,11 @@ class Bag:
 
 def file_complete(path: Path) -> bool:
     """Whether an MCAP file was closed: its summary, footer and end magic are there."""
+    errors: tuple[type[BaseException], ...] = (OSError, *truncation_errors())
     try:
         with open(path, "rb") as handle:
             return make_reader(handle).get_summary() is not None
-    except (OSError, *truncation_errors()):
+    except errors:
         return False
 
 

@@ -37,7 +37,7 @@ from mcap.writer import Writer as McapWriter
 from . import bag_metadata
 from .bag_metadata import STATUS_KEY, BagInfo, FileInfo, TopicInfo
 from .bag_reader import Bag, BagError, file_complete, unfinished
-from .bag_writer import COMPRESSIONS, LIBRARY, WriterOptions, finish_mcap
+from .bag_writer import COMPRESSIONS, DEFAULT_OPTIONS, LIBRARY, WriterOptions, finish_mcap
 
 RECOVERED_KEY = "cephalopod_logger.recovered"
 
@@ -137,7 +137,7 @@ def _rewrite(bag: Bag, path: Path, target: Path, tally: _Tally, options: WriterO
 
 
 def recover(bag_dir: Path, output: Path | None = None,
-            options: WriterOptions = WriterOptions()) -> tuple[BagInfo, list[FileReport]]:
+            options: WriterOptions = DEFAULT_OPTIONS) -> tuple[BagInfo, list[FileReport]]:
     """Recover the unfinished bag ``bag_dir`` in place, or into the new directory ``output``.
 
     BagError when ``bag_dir`` is no bag, is closed already, or ``output`` exists.

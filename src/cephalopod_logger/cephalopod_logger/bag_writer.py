@@ -26,6 +26,8 @@ from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 
+from cephalopod_common.parameters import ParameterError, Parameters, param
+
 from . import bag_metadata
 from .bag_metadata import STATUS_KEY, BagInfo, FileInfo, TopicInfo
 from .bag_reader import unfinished
@@ -46,35 +48,25 @@ class BagWriteError(OSError):
 
 
 @dataclass(frozen=True)
-class WriterOptions:
+class WriterOptions(Parameters):
     """How the bag is written. Sizes in bytes, durations in s; 0 means no limit."""
 
-    chunk_size: int = 512 * 1024
-    max_chunk_interval_s: float = 1.0
-    compression: str = "zstd"
-    max_file_size: int = 0
-    max_file_duration_s: float = 0.0
-    metadata_interval_s: float = 1.0
+    chunk_size: int = param(512 * 1024, (1024, 2**31), "bytes", "MCAP chunk size")
+    max_chunk_interval_s: float = param(1.0, (0.0, 86400.0), "s", "a chunk ends this long after its first "
+                                        "message: what a kill -9 can lose at most (0: chunks end by size only)")
+    compression: str = param("zstd", tuple(COMPRESSIONS), "", "MCAP chunk compression")
+    max_file_size: int = param(0, (0, 2**62), "bytes", "a new .mcap file at this size (0: no limit; else at "
+                               "least 2 chunks)")
+    max_file_duration_s: float = param(0.0, (0.0, 1e9), "s", "a new .mcap file after this long (0: no limit)")
+    metadata_interval_s: float = param(1.0, (1e-3, 3600.0), "s", "metadata.yaml is rewritten this often")
 
-    def validate(self) -> None:
-        if self.chunk_size < 1024:
-            raise ValueError(f"chunk_size must be >= 1024 bytes, got {self.chunk_size}")
-        if self.max_chunk_interval_s < 0:
-            raise ValueError(f"max_chunk_interval_s must be >= 0 s (0: chunks end by size only), "
-                             f"got {self.max_chunk_interval_s}")
-        if self.compression not in COMPRESSIONS:
-            raise ValueError(f"compression must be one of {sorted(COMPRESSIONS)}, "
-                             f"got {self.compression!r}")
-        if self.max_file_size < 0:
-            raise ValueError(f"max_file_size must be >= 0 bytes (0: no limit), got {self.max_file_size}")
+    def check(self) -> None:
         if self.max_file_size and self.max_file_size < 2 * self.chunk_size:
-            raise ValueError(f"max_file_size must be 0 or >= 2 * chunk_size = "
-                             f"{2 * self.chunk_size} bytes, got {self.max_file_size}")
-        if self.max_file_duration_s < 0:
-            raise ValueError(f"max_file_duration_s must be >= 0 s (0: no limit), "
-                             f"got {self.max_file_duration_s}")
-        if self.metadata_interval_s <= 0:
-            raise ValueError(f"metadata_interval_s must be > 0 s, got {self.metadata_interval_s}")
+            raise ParameterError("max_file_size", f"{self.max_file_size} must be 0 or >= 2 * chunk_size = "
+                                 f"{2 * self.chunk_size} bytes")
+
+
+DEFAULT_OPTIONS = WriterOptions()
 
 
 def finish_mcap(writer: McapWriter, info: BagInfo) -> None:
@@ -127,8 +119,7 @@ class _ChunkFile:
 class BagWriter:
     """A rosbag2 MCAP bag being written; not thread-safe (use it from one writer thread)."""
 
-    def __init__(self, bag_dir: Path, options: WriterOptions = WriterOptions()):
-        options.validate()
+    def __init__(self, bag_dir: Path, options: WriterOptions = DEFAULT_OPTIONS):
         self.bag_dir = Path(bag_dir)
         self.options = options
         self._topics: dict[str, TopicInfo] = {}
@@ -254,7 +245,7 @@ class BagWriter:
     def _on_chunk_written(self) -> None:
         """Everything added so far is in the file: it would survive a kill -9."""
         self._chunk_started = None
-        for live, durable in zip(self._files, self._durable.files):
+        for live, durable in zip(self._files, self._durable.files, strict=True):
             durable.starting_time_ns, durable.end_time_ns = live.starting_time_ns, live.end_time_ns
             durable.message_count = live.message_count
         for topic in self._durable.topics:

@@ -23,13 +23,13 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-import rclpy
-from rclpy.exceptions import InvalidHandle
-from rclpy.executors import ExternalShutdownException
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.utilities import remove_ros_args
+
+from cephalopod_common.nodes import BAD_START, run_node
+from cephalopod_common.parameters import ParameterError
 
 from .bag_writer import COMPRESSIONS, BagWriteError, BagWriter, WriterOptions
 from .msg_definitions import UnknownTypeError, message_class, schema_text
@@ -236,56 +236,65 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     return args
 
 
+class Logger(Node):
+    """The logger node: records through ``writer`` until a signal, ``--duration`` or a write error."""
+
+    def __init__(self, args: argparse.Namespace, writer: WriterThread) -> None:
+        super().__init__("logger", start_parameter_services=False)
+        self.args, self.writer = args, writer
+        self.recorder = Recorder(self, args.topics, writer, args.qos_depth, contract_types(args.namespace))
+        self.started = time.monotonic()
+        self.get_logger().info(f"recording to {args.output}")
+
+    def run(self, executor: Executor) -> None:
+        """Take what waits every take period, poll the graph every poll period (no executor: no services)."""
+        next_poll = self.started
+        while self.context.ok() and self.writer.error is None:
+            now = time.monotonic()
+            if self.args.duration and now - self.started >= self.args.duration:
+                break
+            if now >= next_poll:
+                self.recorder.poll_graph()
+                next_poll = now + self.args.poll_period
+            self.recorder.take_all()
+            time.sleep(self.args.take_period)
+        self.recorder.take_all()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv if argv is None else argv)
     args = parse_args(remove_ros_args(argv)[1:])
     try:
-        options = WriterOptions(chunk_size=args.chunk_size,
-                                max_chunk_interval_s=args.max_chunk_interval,
-                                compression=args.compression,
-                                max_file_size=args.max_bag_size,
-                                max_file_duration_s=args.max_bag_duration)
-        options.validate()
-        bag = BagWriter(args.output, options)
-    except (ValueError, BagWriteError) as exc:
+        bag = BagWriter(args.output, WriterOptions(chunk_size=args.chunk_size,
+                                                   max_chunk_interval_s=args.max_chunk_interval,
+                                                   compression=args.compression,
+                                                   max_file_size=args.max_bag_size,
+                                                   max_file_duration_s=args.max_bag_duration))
+    except (ParameterError, BagWriteError) as exc:
         print(f"logger: error: {exc}", file=sys.stderr)
-        return 2
+        return BAD_START
     writer = WriterThread(bag)
     writer.start()
-    rclpy.init(args=argv)  # SIGINT and SIGTERM shut the context down: the loop below ends
-    node = rclpy.create_node("logger", start_parameter_services=False)
-    recorder = Recorder(node, args.topics, writer, args.qos_depth, contract_types(args.namespace))
-    node.get_logger().info(f"recording to {args.output}")
-    started = next_poll = time.monotonic()
+    started: list[Logger] = []
+
+    def make_logger() -> Logger:
+        started.append(Logger(args, writer))
+        return started[-1]
+
+    run_node("logger", make_logger, (), argv)
+    received = dict(started[0].recorder.received) if started else {}
+    writer.stop()
     try:
-        while node.context.ok() and writer.error is None:
-            now = time.monotonic()
-            if args.duration and now - started >= args.duration:
-                break
-            if now >= next_poll:
-                recorder.poll_graph()
-                next_poll = now + args.poll_period
-            recorder.take_all()
-            time.sleep(args.take_period)
-        recorder.take_all()
-    except (KeyboardInterrupt, ExternalShutdownException, InvalidHandle, _rclpy.RCLError):
-        pass  # shut down while taking: what was taken is queued
-    finally:
-        received = dict(recorder.received)
-        node.destroy_node()
-        rclpy.try_shutdown()
-        writer.stop()
-        try:
-            info = bag.close()
-        except BagWriteError as exc:
-            writer.error = writer.error or exc
-            info = bag.close()
+        info = bag.close()
+    except BagWriteError as exc:
+        writer.error = writer.error or exc
+        info = bag.close()
     recorded = {t.name: t.message_count for t in info.topics}
-    wall = time.monotonic() - started
+    wall = time.monotonic() - (started[0].started if started else time.monotonic())
     print(f"logger: bag {args.output} {bag.status}: {info.message_count} messages in "
           f"{len(info.files)} file(s); received {received}; recorded {recorded}; "
           f"largest writer backlog {writer.max_backlog}; CPU {time.process_time():.2f} s "
-          f"in {wall:.1f} s ({100 * time.process_time() / wall:.1f} % of one core)", flush=True)
+          f"in {wall:.1f} s ({100 * time.process_time() / max(wall, 1e-9):.1f} % of one core)", flush=True)
     missing = [t for t in args.topics if not received.get(t)]
     if missing:
         print(f"logger: warning: no message on {missing}: not in the bag", flush=True)

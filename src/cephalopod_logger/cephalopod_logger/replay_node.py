@@ -17,11 +17,15 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-import rclpy
 from builtin_interfaces.msg import Time
+from rclpy.duration import Duration
+from rclpy.executors import Executor
+from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
+
+from cephalopod_common.nodes import BAD_START, run_node
 
 from .bag_reader import Bag, BagError
 from .msg_definitions import UnknownTypeError, message_class
@@ -74,6 +78,7 @@ def _publisher_qos(bag: Bag, topic: str) -> QoSProfile:
 
 
 def _stamp(ns: int) -> Time:
+    """Integer nanoseconds (a bag's log time, since the epoch) as a stamp, exactly."""
     return Time(sec=ns // 10**9, nanosec=ns % 10**9)
 
 
@@ -130,7 +135,27 @@ class Player:
     def flush(self, timeout_s: float = 5.0) -> None:
         """Wait until reliable subscribers acknowledged everything (so nothing is cut at exit)."""
         for pub in self.publishers.values():
-            pub.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout_s))
+            pub.wait_for_all_acked(Duration(seconds=timeout_s))
+
+
+class Replay(Node):
+    """The replay node: one pass over the bag (or passes, with ``--loop``), then the rest of its queue."""
+
+    def __init__(self, args: argparse.Namespace, bag: Bag, topics: list[str]) -> None:
+        super().__init__("replay")
+        self.args = args
+        self.player = Player(self, bag, topics, args.rate, args.clock)
+
+    def run(self, executor: Executor) -> None:
+        log = self.get_logger()
+        time.sleep(self.args.delay)
+        if self.args.wait_subscribers and not self.player.wait_for_subscribers(self.args.wait_subscribers):
+            return
+        log.info(f"replaying {self.args.bag}: {len(self.player.topics)} topics at rate {self.args.rate}")
+        while self.player.play_once() and self.args.loop:
+            log.info("loop: starting again")
+        if self.context.ok():
+            self.player.flush()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -145,30 +170,20 @@ def main(argv: Sequence[str] | None = None) -> int:
                 message_class(type_name)
     except (BagError, UnknownTypeError) as exc:
         print(f"replay: error: {exc}", file=sys.stderr)
-        return 2
+        return BAD_START
     if args.clock and "/clock" in topics:
         topics.remove("/clock")
         print("replay: --clock given: the recorded /clock is not replayed", file=sys.stderr)
-    rclpy.init(args=argv)
-    node = rclpy.create_node("replay")
-    player = Player(node, bag, topics, args.rate, args.clock)
-    log = node.get_logger()
-    try:
-        time.sleep(args.delay)
-        if args.wait_subscribers and not player.wait_for_subscribers(args.wait_subscribers):
-            return 0
-        log.info(f"replaying {args.bag}: {len(topics)} topics at rate {args.rate}")
-        while player.play_once() and args.loop:
-            log.info("loop: starting again")
-        if node.context.ok():
-            player.flush()
-    except KeyboardInterrupt:
-        pass
-    finally:
-        print(f"replay: published {player.published}", flush=True)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    started: list[Replay] = []
+
+    def make_replay() -> Replay:
+        started.append(Replay(args, bag, topics))
+        return started[-1]
+
+    code = run_node("replay", make_replay, (), argv)
+    if started:
+        print(f"replay: published {started[0].player.published}", flush=True)
+    return code
 
 
 if __name__ == "__main__":

@@ -42,6 +42,8 @@ from typing import Any
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
+from cephalopod_common.nodes import stamp_s
+
 from .bag_reader import Bag, BagError
 from .tank_data import TankData, TankDataError, read_tank_csv, savgol_velocity
 from .topics import DEFAULT_NAMESPACE, resolve
@@ -93,7 +95,7 @@ def run_series(bag: Bag, topic: str, field: str) -> Series:
         except AttributeError:
             raise BagError(f"topic {topic} has no field {field!r}") from None
         stamp = getattr(getattr(decoded, "header", None), "stamp", None)
-        t = stamp.sec + stamp.nanosec * 1e-9 if stamp is not None else 0.0
+        t = stamp_s(stamp) if stamp is not None else 0.0
         times.append(t if t > 0 else msg.log_time_ns * 1e-9)
         values.append(value)
     if len(times) < 3:

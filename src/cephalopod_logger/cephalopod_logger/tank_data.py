@@ -74,7 +74,7 @@ def read_tank_csv(path: str | Path) -> TankData:
         if len(row) != len(header):
             raise TankDataError(f"{path}:{number}: {len(row)} values, expected {len(header)} "
                                 f"({','.join(header)})")
-        for name, text in zip(header, row):
+        for name, text in zip(header, row, strict=True):
             try:
                 value = float(text)
             except ValueError:
@@ -122,7 +122,7 @@ def write_tank_csv(path: str | Path, data: TankData, comment: str = "") -> Path:
     """Write ``data`` in the tank CSV format (``comment`` as ``#`` lines before the header); return the path."""
     header = "time_s,displacement_m" + (",current_A" if data.current is not None else "")
     lines = [f"# {line}" for line in comment.splitlines()] + [header]
-    for k, (t, x) in enumerate(zip(data.time, data.displacement)):
+    for k, (t, x) in enumerate(zip(data.time, data.displacement, strict=True)):
         extra = f",{data.current[k]:.4f}" if data.current is not None else ""
         lines.append(f"{t:.4f},{x:.7f}{extra}")
     Path(path).write_text("\n".join(lines) + "\n")
