@@ -23,26 +23,21 @@ from cephalopod_common.nodes import shipped_file
 HERE = Path(__file__).parent  # the installed share/cephalopod_bringup/launch
 
 
-def _include(name: str, *args: str, **kwargs) -> IncludeLaunchDescription:
-    return IncludeLaunchDescription(
-        PythonLaunchDescriptionSource(str(HERE / f"{name}.launch.py")),
-        launch_arguments={a: LaunchConfiguration(a) for a in args}.items(), **kwargs)
+def _include(name: str, **kwargs) -> IncludeLaunchDescription:
+    """A per-node launch file of this directory; it declares its own arguments (namespace, config, ...)
+    with the demo's defaults, and the command line sets them for all of them."""
+    return IncludeLaunchDescription(PythonLaunchDescriptionSource(str(HERE / f"{name}.launch.py")), **kwargs)
 
 
 def generate_launch_description() -> LaunchDescription:
     demo = load_run_config(shipped_file("cephalopod_bringup", "config/demo.yaml"))
     return LaunchDescription([
-        DeclareLaunchArgument("namespace", default_value=demo.namespace),
-        DeclareLaunchArgument("config", default_value=demo.simulator.config,
-                              description="morphology: prototype, modified or a shell YAML path"),
-        DeclareLaunchArgument("mode", default_value=demo.simulator.mode,
-                              description="pace of simulated time: realtime, scaled or fast"),
-        DeclareLaunchArgument("rate_factor", default_value=str(demo.simulator.rate_factor)),
         DeclareLaunchArgument("record", default_value=str(demo.logger.enabled).lower(),
                               description="start the logger"),
         DeclareLaunchArgument("bag", default_value=str(Path(demo.logger.output_dir) / "twin_bag"),
                               description="the logger's new bag directory"),
-        _include("logger", "namespace", "bag", condition=IfCondition(LaunchConfiguration("record"))),
-        _include("simulator", "namespace", "config", "mode", "rate_factor"),
-        _include("motor_driver", "namespace"),
+        _include("logger", launch_arguments=[("bag", LaunchConfiguration("bag"))],   # logger's has no default
+                 condition=IfCondition(LaunchConfiguration("record"))),
+        _include("simulator"),
+        _include("motor_driver"),
     ])

@@ -24,7 +24,7 @@ import copy
 import dataclasses
 import difflib
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, SupportsFloat, TypeVar, cast
@@ -178,6 +178,15 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
         return {}
     if not isinstance(data, dict):
         raise ParameterError(str(path), "the parameter file must hold a mapping of sections")
+    return data
+
+
+def load_sections(path: str | Path, known: Sequence[str]) -> dict[str, Any]:
+    """The top-level mapping of a YAML file whose keys must be among ``known`` ("did you mean" otherwise)."""
+    data = load_yaml(path)
+    for key in data:
+        if key not in known:
+            raise ParameterError(f"{path}: {key}", unknown_message(str(key), list(known)))
     return data
 
 

@@ -30,9 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from cephalopod_common.parameters import build
+from cephalopod_common.parameters import ParameterError, build, load_sections
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 
@@ -121,14 +119,9 @@ def load_config(path: str | Path) -> StudyConfig:
     """Read and check a study configuration file."""
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-    except (OSError, yaml.YAMLError) as exc:
-        raise ConfigError(f"{path}: cannot read the study configuration: {exc}") from exc
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: must hold a mapping")
-    unknown = sorted(set(data) - set(KEYS))
-    if unknown:
-        raise ConfigError(f"{path}: unknown keys {unknown}; known: {', '.join(KEYS)}")
+        data = load_sections(path, KEYS)
+    except ParameterError as exc:
+        raise ConfigError(str(exc)) from exc
     base = path.parent
 
     def params(key: str, loader: Any, file: Any) -> Any:

@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import yaml
 
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
@@ -22,6 +23,22 @@ STIFF = (("shell.material.young_modulus", 150e3),)
 def config_paths() -> tuple[dict[str, Path], Path]:
     """(shell YAML per morphology, driver YAML) of the shipped configuration."""
     return SHELL_CONFIGS, DRIVE_CONFIG
+
+
+@pytest.fixture
+def study_file(tmp_path: Path, config_paths):
+    """``study_file(**keys)``: a short study YAML of the modified mantle (21 nodes, 3 s, a stiff mantle)."""
+    shell_configs, drive_config = config_paths
+
+    def write(**keys) -> Path:
+        config = {"drive": str(drive_config), "morphologies": {"modified": str(shell_configs["modified"])},
+                  "duration": 3.0, "settle_time": 1.0, "n_nodes": 21, "trace_pulses": 1,
+                  "overrides": {"shell.material.young_modulus": "150e3"}, **keys}
+        path = tmp_path / "study.yaml"
+        path.write_text(yaml.safe_dump(config))
+        return path
+
+    return write
 
 
 @pytest.fixture

@@ -7,7 +7,6 @@ import math
 
 import numpy as np
 import pytest
-import yaml
 
 from cephalopod_sim.vehicle import CoupledVehicle
 from cephalopod_study import report
@@ -101,14 +100,8 @@ def test_pool_rejects_a_bad_worker_count():
 
 
 @pytest.fixture
-def config_file(tmp_path, config_paths):
-    shell_configs, drive_config = config_paths
-    config = {"drive": str(drive_config), "morphologies": {"modified": str(shell_configs["modified"])},
-              "voltages": [8.0], "duration": 3.0, "settle_time": 1.0, "n_nodes": 21, "trace_pulses": 1,
-              "overrides": {"shell.material.young_modulus": "150e3"}}
-    path = tmp_path / "study.yaml"
-    path.write_text(yaml.safe_dump(config))
-    return path
+def config_file(study_file):
+    return study_file(voltages=[8.0])
 
 
 def test_command_sweeps_and_writes_tables_and_figures(config_file, tmp_path, make_spec, capsys):

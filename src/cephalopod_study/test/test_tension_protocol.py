@@ -94,15 +94,9 @@ def test_a_sampled_half_sine_trace_plays_as_the_half_sine(shells, drive, tmp_pat
 
 
 @pytest.fixture
-def config_file(tmp_path, config_paths):
-    shell_configs, drive_config = config_paths
-    config = {"drive": str(drive_config), "morphologies": {"modified": str(shell_configs["modified"])},
-              "protocol": ["vehicle", "tension"], "pulse_rates": [1.0], "duration": 3.0, "settle_time": 1.0,
-              "n_nodes": 21, "trace_pulses": 1, "voltage_search": {"tolerance": 0.02, "max_probes": 8},
-              "overrides": {"shell.material.young_modulus": "150e3"}}
-    path = tmp_path / "study.yaml"
-    path.write_text(yaml.safe_dump(config))
-    return path
+def config_file(study_file):
+    return study_file(protocol=["vehicle", "tension"], pulse_rates=[1.0],
+                      voltage_search={"tolerance": 0.02, "max_probes": 8})
 
 
 def test_one_table_for_both_protocols_with_a_sweep(config_file, tmp_path, shells, drive):

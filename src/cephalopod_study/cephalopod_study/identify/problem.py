@@ -25,8 +25,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
+from cephalopod_common.parameters import ParameterError, load_sections
 from cephalopod_driver.model import DriveParams
 from cephalopod_logger.tank_data import TankData, TankDataError, read_tank_csv
 from cephalopod_sim.shell import ShellParams
@@ -233,14 +233,9 @@ def load_problem(path: str | Path, fits: Sequence[str] = (), solver: dict[str, A
     """Read and check an identification YAML; ``fits`` (``NAME=LOW:HIGH``) add or replace parameters."""
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-    except (OSError, yaml.YAMLError) as exc:
-        raise ProblemError(f"{path}: cannot read the identification set-up: {exc}") from exc
-    if not isinstance(data, dict):
-        raise ProblemError(f"{path}: must hold a mapping")
-    unknown = sorted(set(data) - set(KEYS))
-    if unknown:
-        raise ProblemError(f"{path}: unknown keys {unknown}; known: {', '.join(KEYS)}")
+        data = load_sections(path, KEYS)
+    except ParameterError as exc:
+        raise ProblemError(str(exc)) from exc
     base = path.parent
     for key in ("shell", "drive", "recordings"):
         if not data.get(key):
