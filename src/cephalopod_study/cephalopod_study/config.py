@@ -143,7 +143,7 @@ def load_config(path: str | Path) -> StudyConfig:
             if not isinstance(data[key], list) or not data[key]:
                 raise ConfigError(f"{path}: {key} must be a non-empty list of numbers")
             axis = (name, [float(v) for v in data[key]])
-    run = {k: data[k] for k in ("duration", "settle_time", "n_nodes", "coupling_step", "vehicle_mass",
+    run: dict[str, Any] = {k: data[k] for k in ("duration", "settle_time", "n_nodes", "coupling_step", "vehicle_mass",
                                 "kappa", "trace_pulses") if k in data}
     if "voltage_search" in data:
         try:
