@@ -44,7 +44,7 @@ def test_the_simulator_describes_the_new_parameter_with_its_range(node_processes
     assert spin_until(rclpy_node, future.done, 10.0)
     (descriptor,) = future.result().descriptors
     assert descriptor.name == "shell.fluid.probe_coefficient"
-    assert "a throwaway parameter of the test (N s/m); valid [0, 2] N s/m" == descriptor.description
+    assert descriptor.description == "a throwaway parameter of the test; valid [0, 2] N s/m"
     (valid,) = descriptor.floating_point_range
     assert (valid.from_value, valid.to_value) == (0.0, 2.0)
 

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from importlib import metadata
 from itertools import pairwise
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 import numpy as np
@@ -52,8 +53,8 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 TEXT_WIDTH = 80      # characters per line of the PNG's text panels
 MAX_POINTS = 20000   # samples per plotted series; longer runs are drawn with a stride (the table uses all)
 PACKAGES = ("numpy", "scipy", "numba", "matplotlib", "plotly", "mcap", "mcap-ros2-support", "foxglove-sdk",
-            "ros-jazzy-rclpy", "cephalopod_bringup", "cephalopod_sim", "cephalopod_driver",
-            "cephalopod_study")
+            "ros-jazzy-rclpy", "cephalopod_common", "cephalopod_bringup", "cephalopod_sim", "cephalopod_driver",
+            "cephalopod_logger", "cephalopod_study")
 # (panel key, title, y label, trace field, scale to the plotted unit)
 TIME_PANELS = (
     ("velocity", "swimming velocity", "V (cm/s)", "velocity", 100.0),
@@ -151,10 +152,21 @@ def versions() -> dict[str, str]:
     return found
 
 
+def _dotted(record: dict[str, Any], prefix: str = "") -> dict[str, str]:
+    """A nested record as one line per leaf, ``nodes.simulator.parameters.mode: fast``."""
+    lines: dict[str, str] = {}
+    for key, value in record.items():
+        name = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, dict) and value:
+            lines.update(_dotted(value, name))
+        else:
+            lines[name] = value if isinstance(value, str) else json.dumps(value)
+    return lines
+
+
 def configuration(data: RunData) -> dict[str, str]:
     """What is known of the run's configuration: the bring-up's config.json, else the report's settings."""
-    known = {"bag": str(data.source), **{k: json.dumps(v) if not isinstance(v, str) else v
-                                         for k, v in data.config.items()}}
+    known = {"bag": str(data.source), **_dotted(data.config)}
     if not data.config:
         known.update({f"report {k}": str(v) for k, v in dataclasses.asdict(data.settings).items()})
     known["run origin"] = ("not found" if data.start_time is None

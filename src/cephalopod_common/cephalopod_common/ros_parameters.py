@@ -29,7 +29,7 @@ def descriptor(name: str, spec: Spec | None, read_only: bool = False) -> Paramet
     result = ParameterDescriptor(name=name, read_only=read_only)
     if spec is None:
         return result
-    unit = f" ({spec.unit})" if spec.unit else ""
+    unit = f" ({spec.unit})" if spec.unit and spec.bounds is None else ""   # a range states its unit
     valid = f"; valid {spec.valid_text()}" if spec.valid_text() else ""
     result.description = f"{spec.description}{unit}{valid}"
     if spec.bounds is not None and spec.kind is float:
