@@ -344,8 +344,8 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
     request = SetParameters.Request(parameters=[ParameterMsg(   # the shell's own stroke mode: no drive
         name="shell.actuation.mode", value=ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="stroke"))])
     result = _call(rclpy_node, SetParameters, f"{NS}/simulator/set_parameters", request).results[0]
-    assert not result.successful and result.reason.startswith("shell.actuation.mode: 'stroke'; the coupled vehicle "
-                                                              "drives the shell by the cable tension"), result.reason
+    assert not result.successful and result.reason.startswith(
+        "shell.actuation.mode: 'stroke'; the cable tension drives the shell here"), result.reason
 
     count = len(states)
     assert spin_until(rclpy_node, lambda: len(states) > count + 20, 5.0), "no states after the bad input"
@@ -355,7 +355,7 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
 
 
 @pytest.mark.parametrize("parameter, message", [
-    ("shell.actuation.mode:=stroke", "simulator: shell.actuation.mode: 'stroke'; the coupled vehicle drives"),
+    ("shell.actuation.mode:=stroke", "simulator: shell.actuation.mode: 'stroke'; the cable tension drives"),
     ("mode:=warp", "simulator: mode: 'warp' is not valid; valid: one of realtime, scaled, fast"),
     ("shell.material.young_modulus:=-5.0", "shell.material.young_modulus"),
 ])

@@ -82,11 +82,11 @@ SHELL_TRACE_FIELDS = tuple(f.name for f in fields(Trace) if f.name in SCALAR_NAM
 
 
 def require_tension_drive(shell_params: ShellParams) -> None:
-    """The coupling drives the shell by the cable tension (the drive's answer): refuse the shell's own
-    stroke mode, which would leave the mantle without the drive's actuation."""
+    """Where the cable tension drives the shell (the drive's answer, or a prescribed tension), refuse the
+    shell's own stroke mode, which would leave the mantle without that actuation."""
     if shell_params.actuation.mode != "tension":
-        raise ParameterError("shell.actuation.mode", f"{shell_params.actuation.mode!r}; the coupled vehicle "
-                             "drives the shell by the cable tension, so it needs 'tension'")
+        raise ParameterError("shell.actuation.mode", f"{shell_params.actuation.mode!r}; the cable tension "
+                             "drives the shell here, so it needs 'tension'")
 
 
 class CoupledVehicle:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from cephalopod_common.parameters import ParameterError, Parameters, param
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellDivergenceError, ShellParams
-from cephalopod_sim.vehicle import CoupledVehicle, Trace
+from cephalopod_sim.vehicle import CoupledVehicle, Trace, require_tension_drive
 
 from .cycles import NoSteadyPulses, pulse_boundaries
 from .metrics import Metrics, steady_metrics
@@ -75,9 +75,8 @@ class RunSpec(Parameters):
         """(shell, drive) with the overrides applied (OverrideError, or ValueError for a shell the protocol
         cannot drive)."""
         shell, drive = apply_overrides(self.shell, self.drive, dict(self.overrides))
-        if self.protocol == "tension" and shell.actuation.mode != "tension":
-            raise ValueError(f"shell.actuation.mode: {shell.actuation.mode!r}; the tension protocol "
-                             f"prescribes the cable tension, so it needs 'tension'")
+        if self.protocol == "tension":
+            require_tension_drive(shell)   # the vehicle protocol's CoupledVehicle checks it itself
         return shell, drive
 
     def vehicle(self) -> CoupledVehicle:
