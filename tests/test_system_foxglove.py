@@ -12,8 +12,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from cephalopod_bringup.foxglove_probe import FoxgloveProbe
+
+pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
 
 ROOT = Path(__file__).resolve().parents[1]
 NS = "/cephalopod"

@@ -20,6 +20,8 @@ import yaml
 
 from cephalopod_common.testing import reserve_domain
 
+pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
+
 ROOT = Path(__file__).resolve().parents[1]
 DEMO_CONFIG = ROOT / "src" / "cephalopod_bringup" / "config" / "demo.yaml"
 DURATION, SETTLE = 8.0, 3.0
