@@ -71,19 +71,11 @@ def hoop_strain_colour(strain: np.ndarray) -> np.ndarray:
     return np.where(s < 0.0, WHITE + (WHITE - COMPRESSION) * s, WHITE + (STRETCH - WHITE) * s)
 
 
-def surface_triangles(r: np.ndarray, z: np.ndarray, segments: int = SURFACE_SEGMENTS) -> np.ndarray:
-    """The surface of revolution of the profile (r[k], z[k]) as triangles, shape (n, 3 vertices, xyz).
-
-    Vertex (k, j) is profile point k at revolution angle 2 pi j / segments, drawn at
-    (z, r cos phi, r sin phi). The triangles are ``grid_triangles``'s: every normal is
-    d/dk x d/dphi, outward where the profile runs apex to nozzle (z decreasing), so the
-    winding is counter-clockwise seen from outside and consistent over the surface.
-    """
-    return grid_triangles(surface_grid(r, z, segments))
-
-
 def surface_grid(r: np.ndarray, z: np.ndarray, segments: int = SURFACE_SEGMENTS) -> np.ndarray:
-    """The vertices of the surface of revolution, shape (len(r), segments, xyz)."""
+    """The vertices of the surface of revolution, shape (len(r), segments, xyz).
+
+    Vertex (k, j) is profile point k at revolution angle 2 pi j / segments, drawn at (z, r cos phi, r sin phi).
+    """
     phi = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
     return np.stack([np.broadcast_to(z[:, None], (len(z), segments)),
                      r[:, None] * np.cos(phi), r[:, None] * np.sin(phi)], axis=-1)
@@ -93,7 +85,9 @@ def grid_triangles(grid: np.ndarray) -> np.ndarray:
     """Per-vertex values on a (rings, segments, d) grid, closed around the axis, as (n, 3, d) triangles.
 
     The quad between rings k, k+1 and angles j, j+1 is cut into (k j, k+1 j, k j+1) and
-    (k+1 j, k+1 j+1, k j+1); the same order serves positions and colours.
+    (k+1 j, k+1 j+1, k j+1); the same order serves positions and colours. On ``surface_grid``
+    every normal is d/dk x d/dphi, outward where the profile runs apex to nozzle (z decreasing):
+    the winding is counter-clockwise seen from outside and consistent over the surface.
     """
     nxt = np.roll(grid, -1, axis=1)                       # angle j + 1
     a, b, c, d = grid[:-1], grid[1:], nxt[1:], nxt[:-1]   # (k j), (k+1 j), (k+1 j+1), (k j+1)
@@ -110,7 +104,7 @@ def mantle_marker(out, header: Header, namespace: str, rest_r: np.ndarray | None
                   style: str = "surface") -> Marker:
     """The mantle as a marker placed at the vehicle's pose, in the body frame.
 
-    ``surface``: a TRIANGLE_LIST surface of revolution (``surface_triangles``) through
+    ``surface``: a TRIANGLE_LIST surface of revolution (``surface_grid``, ``grid_triangles``) through
     SURFACE_RINGS profile nodes, each vertex coloured by its node's hoop strain
     r / r_rest - 1 (``hoop_strain_colour``; ``rest_r``: the radii at rest, white where it is
     None). ``wireframe``: a LINE_LIST of meridians and hoops. Points are relative to the
