@@ -26,9 +26,9 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 from cephalopod_bringup.config import load_run_config
+from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.nodes import stamp_s
 from cephalopod_common.testing import spin_until
-from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState, MotorState
 
 pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
@@ -107,8 +107,8 @@ def _in_process_states(idle_steps: int, steps: int, voltage: float):
     """CoupledVehicle: ``idle_steps`` at 0 V (the ROS loop before the command), then ``voltage``."""
     from cephalopod_common.nodes import shipped_file
     from cephalopod_driver.model import DriveParams
+    from cephalopod_sim.morphologies import config_path
     from cephalopod_sim.shell import ShellParams
-    from cephalopod_sim.simulator_node import config_path
     from cephalopod_sim.vehicle import CoupledVehicle
 
     vehicle = CoupledVehicle(ShellParams.from_yaml(config_path("prototype")),
@@ -283,8 +283,8 @@ def test_the_drive_killed_and_restarted(node_processes, rclpy_node):
 
 def test_divergence_is_reported_and_a_reset_recovers(node_processes, rclpy_node):
     """A far too soft mantle, pulled hard, crosses its axis: ERROR diagnostic, then reset with sane E."""
+    from cephalopod_sim.morphologies import config_path
     from cephalopod_sim.shell import ShellParams
-    from cephalopod_sim.simulator_node import config_path
 
     young = _young_modulus_parameter(ShellParams.from_yaml(config_path("prototype")))
     node_processes.start("simulator", ["simulator", *_args(**{young[0]: young[1] / 100.0})])

@@ -30,9 +30,9 @@ from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 
 from cephalopod_bringup.foxglove_probe import FoxgloveProbe
+from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.nodes import stamp_s
 from cephalopod_common.processes import ProcessGroup
-from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_sim.simulator_params import MARKER_STYLES
 
 NS = "/cephalopod"

@@ -64,8 +64,8 @@ HOG = [sys.executable, "-c", "while True: pass"]
 def in_process_reference(config: RunConfig) -> dict:
     """The in-process CoupledVehicle's steady metrics at the run's voltage and duration."""
     from cephalopod_driver.model import DriveParams
+    from cephalopod_sim.morphologies import config_path
     from cephalopod_sim.shell import ShellParams
-    from cephalopod_sim.simulator_node import config_path
     from cephalopod_sim.vehicle import CoupledVehicle
     from cephalopod_study.metrics import steady_metrics
 
@@ -125,7 +125,7 @@ class StampProbe:
         import rclpy
         from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-        from cephalopod_driver.lockstep import DirectSubscription
+        from cephalopod_common.lockstep import DirectSubscription
         from cephalopod_msgs.msg import MantleState
 
         rclpy.init()

@@ -29,10 +29,10 @@ from cephalopod_bringup.config import RunConfig, load_run_config
 from cephalopod_bringup.report import write_bag_report
 from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record
 from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize, summary_record
+from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.nodes import ros_context
 from cephalopod_common.parameters import ParameterError
 from cephalopod_common.processes import ProcessGroup
-from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_msgs.msg import MantleState, MotorState
 
 START_TIMEOUT_S = 60.0

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import foxglove.layouts as fl
 
-from cephalopod_logger.topics import DEFAULT_NAMESPACE, resolve
+from cephalopod_common.topics import DEFAULT_NAMESPACE, resolve
 
 LAYOUT_FILE = "foxglove_layout.json"
 SOURCE_CONFIG = Path(__file__).resolve().parent.parent / "config"   # the committed layout is regenerated there

@@ -32,12 +32,12 @@ from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.nodes import run_node
 from cephalopod_common.parameters import ParameterError, Parameters, param
 from cephalopod_common.ros_parameters import ParameterBridge
-from cephalopod_driver.lockstep import DirectSubscription
+from cephalopod_common.topics import DEFAULT_TOPICS
 from cephalopod_logger.msg_definitions import UnknownTypeError, message_class, schema_text
-from cephalopod_logger.topics import DEFAULT_TOPICS
 
 POLL_PERIOD = 0.5      # s of wall time between two looks at the graph for topics not yet advertised
 FORWARD_PERIOD = 0.02  # s of wall time between two takes of the waiting messages

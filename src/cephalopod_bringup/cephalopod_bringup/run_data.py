@@ -26,8 +26,8 @@ import numpy as np
 from cephalopod_bringup.config import RunConfig
 from cephalopod_bringup.summary import RunTrace, summarize
 from cephalopod_common.nodes import stamp_s
+from cephalopod_common.topics import DEFAULT_NAMESPACE, resolve
 from cephalopod_logger.bag_reader import Bag
-from cephalopod_logger.topics import DEFAULT_NAMESPACE, resolve
 from cephalopod_sim.simulator_params import SimulatorParams
 from cephalopod_study.cycles import NoSteadyPulses, pulse_boundaries
 from cephalopod_study.metrics import Metrics

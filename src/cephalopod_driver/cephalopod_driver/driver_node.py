@@ -36,18 +36,17 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header
 
+from cephalopod_common.lockstep import LATEST_QOS, SERVICE_PERIOD, DirectSubscription, answer_requests
 from cephalopod_common.nodes import run_node, shipped_file, stamp_s, to_stamp
 from cephalopod_common.parameters import ParameterError
 from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
 from .coupling import BandState, drive_answer
-from .lockstep import LATEST_QOS, DirectSubscription, answer_requests
 from .model import DriveOutput, DriveParams, DriveTrain
 from .params import NODE_SECTION, NodeParams
 
 DIAGNOSTIC_PERIOD = 0.5  # s of wall time
-SERVICE_PERIOD = 0.02    # s of wall time: the executor (parameters, services, timers) is served this often
 MAX_STEP = 0.1           # s: a longer coupling step in an AttachmentState is refused
 HARDWARE_ID = "maxon RE 25 118743 + GP 32 C 51:1 + crank"
 JOINT = "crank"

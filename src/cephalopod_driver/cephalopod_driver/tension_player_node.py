@@ -19,13 +19,12 @@ from rclpy.executors import Executor
 from rclpy.node import Node
 from std_msgs.msg import Header
 
+from cephalopod_common.lockstep import SERVICE_PERIOD, DirectSubscription, answer_requests
 from cephalopod_common.nodes import run_node, shipped_file, stamp_s
 from cephalopod_common.parameters import ParameterError, Parameters, param
 from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_msgs.msg import AttachmentState, CableTension
 
-from .driver_node import SERVICE_PERIOD
-from .lockstep import DirectSubscription, answer_requests
 from .tension_trace import TensionTrace, TraceError
 
 

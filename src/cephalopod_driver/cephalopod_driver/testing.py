@@ -19,10 +19,10 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header
 
+from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.nodes import stamp_s
 from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
-from .lockstep import DirectSubscription
 from .standin import BandStandIn
 
 NS = "/cephalopod"

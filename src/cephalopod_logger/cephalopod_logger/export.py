@@ -19,8 +19,9 @@ from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+from cephalopod_common.topics import DEFAULT_NAMESPACE, resolve
+
 from .bag_reader import Bag, BagError
-from .topics import DEFAULT_NAMESPACE, resolve
 
 
 def flatten(obj: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:

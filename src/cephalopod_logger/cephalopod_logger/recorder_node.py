@@ -30,11 +30,11 @@ from rclpy.utilities import remove_ros_args
 
 from cephalopod_common.nodes import BAD_START, run_node
 from cephalopod_common.parameters import ParameterError
+from cephalopod_common.topics import DEFAULT_NAMESPACE, DEFAULT_TOPICS, contract_types, resolve
 
 from .bag_writer import COMPRESSIONS, BagWriteError, BagWriter, WriterOptions
 from .msg_definitions import UnknownTypeError, message_class, schema_text
 from .qos_profiles import contract_qos, qos_to_dict, recording_qos, unmatched_by
-from .topics import DEFAULT_NAMESPACE, DEFAULT_TOPICS, contract_types, resolve
 
 _STOP = object()
 

@@ -26,11 +26,11 @@ from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
 
 from cephalopod_common.nodes import BAD_START, run_node
+from cephalopod_common.topics import DEFAULT_NAMESPACE, resolve
 
 from .bag_reader import Bag, BagError
 from .msg_definitions import UnknownTypeError, message_class
 from .qos_profiles import qos_from_dict
-from .topics import DEFAULT_NAMESPACE, resolve
 
 MIN_DEPTH = 1000  # the publishers' history, so that a burst at a high rate factor is kept
 SLEEP_SLICE_S = 0.1

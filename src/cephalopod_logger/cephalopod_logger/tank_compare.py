@@ -43,10 +43,10 @@ import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
 from cephalopod_common.nodes import stamp_s
+from cephalopod_common.topics import DEFAULT_NAMESPACE, resolve
 
 from .bag_reader import Bag, BagError
 from .tank_data import TankData, TankDataError, read_tank_csv, savgol_velocity
-from .topics import DEFAULT_NAMESPACE, resolve
 
 LOG = logging.getLogger(__name__)
 

@@ -11,10 +11,10 @@ import pytest
 from mcap.reader import make_reader
 
 from cephalopod_common.testing import command, spin_until, wait_for
+from cephalopod_common.topics import DEFAULT_TOPICS, resolve
 from cephalopod_logger.bag_metadata import STATUS_KEY
 from cephalopod_logger.bag_reader import Bag
 from cephalopod_logger.testing import published_counts, traffic
-from cephalopod_logger.topics import DEFAULT_TOPICS, resolve
 
 
 def start_logger(node_processes, bag_dir, *extra):

@@ -26,7 +26,6 @@ from __future__ import annotations
 import gc
 import math
 import time
-from pathlib import Path
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -40,13 +39,14 @@ from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker
 
-from cephalopod_common.nodes import run_node, shipped_file, to_stamp
+from cephalopod_common.lockstep import SERVICE_PERIOD, DirectSubscription
+from cephalopod_common.nodes import run_node, to_stamp
 from cephalopod_common.parameters import ParameterError
 from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_driver.coupling import advance_shell, band_state
-from cephalopod_driver.lockstep import DirectSubscription
 from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState
 from cephalopod_sim import ros_messages
+from cephalopod_sim.morphologies import config_path
 from cephalopod_sim.pacing import Pacer
 from cephalopod_sim.schedule import Schedule
 from cephalopod_sim.shell import ShellDivergenceError, ShellModel, ShellParams
@@ -55,16 +55,8 @@ from cephalopod_sim.simulator_params import READ_ONLY, SimulatorParams
 from cephalopod_sim.vehicle import require_tension_drive
 
 SHELL_PREFIX = "shell"
-SERVICE_PERIOD = 0.02   # s of wall time between two turns of the executor
 RESEND_PERIOD = 0.02    # s of wall time: an unanswered coupling request is sent again this often
 MAX_CATCH_UP = 0.25     # s of wall time: a loop further behind its pace gives the delay up instead of racing
-
-
-def config_path(config: str) -> Path:
-    """A shipped morphology by name (``prototype``, ``modified``) or a YAML path."""
-    if config.endswith((".yaml", ".yml")) or "/" in config:
-        return Path(config).expanduser()
-    return shipped_file("cephalopod_sim", f"config/{config}.yaml")
 
 
 class Simulator(Node):

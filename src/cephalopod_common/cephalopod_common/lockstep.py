@@ -35,6 +35,8 @@ LOCKSTEP_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
 # Only the newest command matters: a flood of commands neither queues nor slows the loop,
 # and a lost command is replaced by the next one.
 LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+# s of wall time: a lockstep loop turns its node's executor (parameters, services, timers) this often.
+SERVICE_PERIOD = 0.02
 
 
 class _TakenDirectly(CallbackGroup):
