@@ -9,11 +9,35 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .params import GeometryParams
+
+class Profile(Protocol):
+    """What the geometry reads of a profile's declaration (params.GeometryParams, validated there)."""
+
+    @property
+    def kind(self) -> str: ...
+
+    @property
+    def sphere_radius(self) -> float: ...
+
+    @property
+    def cylinder_length(self) -> float: ...
+
+    @property
+    def profile_length(self) -> float: ...
+
+    @property
+    def points(self) -> list[list[float]] | None: ...
+
+    @property
+    def band_start(self) -> float: ...
+
+    @property
+    def band_end(self) -> float: ...
 
 
 def hemisphere_cylinder(R: float, cylinder: float, L: float, X: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -51,7 +75,7 @@ def from_points(points: list[list[float]] | np.ndarray, X: np.ndarray) -> tuple[
     return spline_r(u), spline_z(u), theta
 
 
-def profile_length(g: GeometryParams) -> float:
+def profile_length(g: Profile) -> float:
     """Arc length L of the reference profile (m)."""
     if g.kind == "hemisphere_cylinder":
         return g.profile_length
@@ -92,7 +116,7 @@ class Grid:
         return len(self.X)
 
 
-def build_grid(g: GeometryParams, n_nodes: int) -> Grid:
+def build_grid(g: Profile, n_nodes: int) -> Grid:
     """Discretise the reference profile on ``n_nodes`` uniform nodes.
 
     The element reference strains are computed from the discretised profile

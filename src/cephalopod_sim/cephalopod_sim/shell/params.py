@@ -16,6 +16,8 @@ from typing import Any
 
 from cephalopod_common.parameters import ParameterError, Parameters, from_yaml, param, rebuild
 
+from .geometry import profile_length
+
 HOOP_LAWS = ("green", "biot")
 ACTUATION_MODES = ("tension", "stroke")
 PROFILE_KINDS = ("hemisphere_cylinder", "points")
@@ -52,9 +54,6 @@ class GeometryParams(Parameters):
 
     def length(self) -> float:
         """The profile's arc length (m)."""
-        if self.kind == "hemisphere_cylinder":
-            return self.profile_length
-        from .geometry import profile_length  # local: geometry imports params
         return profile_length(self)
 
     def _check_points(self) -> None:
