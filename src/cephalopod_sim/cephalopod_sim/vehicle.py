@@ -14,14 +14,13 @@ and ``cable/tension``.
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields, make_dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cephalopod_common.parameters import ParameterError
+from cephalopod_common.parameters import ParameterError, Parameters, param
 from cephalopod_driver.coupling import advance_shell, band_state, drive_answer
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 
@@ -89,15 +88,22 @@ def require_tension_drive(shell_params: ShellParams) -> None:
                              "drives the shell here, so it needs 'tension'")
 
 
+@dataclass(frozen=True)
+class VehicleSettings(Parameters):
+    """The settings of the in-process coupling."""
+
+    coupling_step: float = param(1e-3, (1e-6, 0.1), "s", "coupling step dt: the drive and the shell exchange "
+                                 "the band's state and the tension once per step")
+
+
 class CoupledVehicle:
     """DriveTrain and ShellModel stepped together at a fixed coupling step."""
 
     def __init__(self, shell_params: ShellParams, drive_params: DriveParams,
-                 n_nodes: int | None = None, coupling_step: float = 1e-3) -> None:
-        if not (math.isfinite(coupling_step) and 1e-6 <= coupling_step <= 0.1):
-            raise ValueError(f"coupling_step: {coupling_step!r} s is outside its valid range [1e-06, 0.1] s")
+                 n_nodes: int | None = None, coupling_step: float = VehicleSettings.coupling_step) -> None:
+        settings = VehicleSettings(coupling_step=coupling_step)   # validated: ParameterError names it
         require_tension_drive(shell_params)
-        self.coupling_step = float(coupling_step)
+        self.coupling_step = settings.coupling_step
         self.shell = ShellModel(shell_params, n_nodes=n_nodes)
         self.drive = DriveTrain(drive_params)
         self._out = self.shell.outputs()
