@@ -87,10 +87,9 @@ def _dense_jacobian(model: ShellModel) -> np.ndarray:
     """Full Jacobian [[0, I], [Kq, Kv]] of the local terms at the model's state (dense)."""
     q, v = model.state
     n3 = q.size
-    Kq, Kv = np.zeros((n3, 11)), np.zeros((n3, 11))
-    scratch = [np.zeros(n3) for _ in range(3)]
-    integ.jacobian(q, v, model._P, *model._geo, np.zeros(len(slots.G)), Kq, Kv, scratch[0], scratch[1],
-                   np.zeros(len(slots.D)), scratch[2])
+    ws = integ.Workspace.allocate(model.grid.n, len(slots.G), len(slots.D))
+    integ.jacobian(q, v, model._P, model._mesh, ws)
+    Kq, Kv = ws.Kq, ws.Kv
     A = np.zeros((2 * n3, 2 * n3))
     A[:n3, n3:] = np.eye(n3)
     p = integ.HALF_BAND
@@ -120,9 +119,9 @@ def reference_rtf(params: ShellParams, n: int, n_steps: int) -> tuple[float, flo
     """Explicit Heun in plain Python/numpy (``pure_python(rhs)``) at 0.9 x its stable step; (rtf, step)."""
     model = ShellModel(params, n)
     h = 0.9 * heun_stable_step(model)
-    q, v = model.state
+    q, v = (x.reshape(-1, 3) for x in model.state)
     P = model._P.copy()
-    geo = model._geo
+    mesh = model._mesh
     G, D = np.zeros(len(slots.G)), np.zeros(len(slots.D))
     a1, a2 = np.zeros_like(q), np.zeros_like(q)
     f = pure_python(k.rhs)
@@ -131,9 +130,9 @@ def reference_rtf(params: ShellParams, n: int, n_steps: int) -> tuple[float, flo
     start = time.process_time()
     for _ in range(n_steps):
         P[slots.P.TENSION] = half_sine_pulse(t, amp, rate)
-        f(q, v, P, *geo, G, False, a1, D)
+        f(q, v, P, mesh, G, False, a1, D)
         q1, v1 = q + h * v, v + h * a1
-        f(q1, v1, P, *geo, G, False, a2, D)
+        f(q1, v1, P, mesh, G, False, a2, D)
         q, v = q + 0.5 * h * (v + v1), v + 0.5 * h * (a1 + a2)
         t += h
     cpu = time.process_time() - start
@@ -143,16 +142,16 @@ def reference_rtf(params: ShellParams, n: int, n_steps: int) -> tuple[float, flo
 
 
 @njit(cache=True)
-def _rhs_loop(calls, q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, a, D):
+def _rhs_loop(calls, q, v, P, mesh, G, a, D):
     acc = 0.0
     for _ in range(calls):
-        k.rhs(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, False, a, D)
+        k.rhs(q, v, P, mesh, G, False, a, D)
         acc += a[0]
     return acc
 
 
 @njit(cache=True)
-def _heun_loop(n_steps, h, amp, rate, q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX):
+def _heun_loop(n_steps, h, amp, rate, q, v, P, mesh):
     """The explicit reference with the compiled right-hand side (same scheme as ``reference_rtf``)."""
     G, D = np.zeros(len(slots.G)), np.zeros(len(slots.D))
     a1, a2 = np.zeros_like(q), np.zeros_like(q)
@@ -160,9 +159,9 @@ def _heun_loop(n_steps, h, amp, rate, q, v, P, r0, r0e, lam0, bet0, mu0, sin0, b
     for _ in range(n_steps):
         phase = (t * rate) % 1.0
         P[slots.P.TENSION] = amp * np.sin(2.0 * np.pi * phase) if phase < 0.5 else 0.0
-        k.rhs(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, False, a1, D)
+        k.rhs(q, v, P, mesh, G, False, a1, D)
         q1, v1 = q + h * v, v + h * a1
-        k.rhs(q1, v1, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, G, False, a2, D)
+        k.rhs(q1, v1, P, mesh, G, False, a2, D)
         q, v = q + 0.5 * h * (v + v1), v + 0.5 * h * (a1 + a2)
         t += h
     return t
@@ -171,9 +170,9 @@ def _heun_loop(n_steps, h, amp, rate, q, v, P, r0, r0e, lam0, bet0, mu0, sin0, b
 def compiled_explicit_rtf(params: ShellParams, n: int, h: float, n_steps: int) -> float:
     """Real-time factor of the explicit Heun scheme with the numba right-hand side, at step h."""
     model = ShellModel(params, n)
-    q, v = model.state
+    q, v = (x.reshape(-1, 3) for x in model.state)
     args = (params.nominal_drive.tension_amplitude, params.nominal_drive.pulse_rate, q, v, model._P.copy(),
-            *model._geo)
+            model._mesh)
     _heun_loop(1, h, *args)
     start = time.process_time()
     t = _heun_loop(n_steps, h, *args)
@@ -183,18 +182,18 @@ def compiled_explicit_rtf(params: ShellParams, n: int, h: float, n_steps: int) -
 def rhs_cost(params: ShellParams, n: int, calls: int, python: bool) -> float:
     """CPU seconds per right-hand-side call (numba kernel in a compiled loop, or plain Python)."""
     model = ShellModel(params, n)
-    q, v = model.state
+    q, v = (x.reshape(-1, 3) for x in model.state)
     v = v + 1e-3
     G, D, a = np.zeros(len(slots.G)), np.zeros(len(slots.D)), np.zeros_like(q)
     if not python:
-        _rhs_loop(1, q, v, model._P, *model._geo, G, a, D)
+        _rhs_loop(1, q, v, model._P, model._mesh, G, a, D)
         start = time.process_time()
-        _rhs_loop(calls, q, v, model._P, *model._geo, G, a, D)
+        _rhs_loop(calls, q, v, model._P, model._mesh, G, a, D)
         return (time.process_time() - start) / calls
     f = pure_python(k.rhs)
     start = time.process_time()
     for _ in range(calls):
-        f(q, v, model._P, *model._geo, G, False, a, D)
+        f(q, v, model._P, model._mesh, G, False, a, D)
     return (time.process_time() - start) / calls
 
 

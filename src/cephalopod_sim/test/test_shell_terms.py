@@ -10,7 +10,7 @@ import pytest
 from cephalopod_sim.shell import ShellModel, ShellOutputs, ShellParams, terms
 from cephalopod_sim.shell.outputs import SCALAR_NAMES
 from cephalopod_sim.shell.run import Recorder
-from cephalopod_sim.shell.slots import D, G
+from cephalopod_sim.shell.slots import TH, D, G, R, Z
 
 
 def _radially_moving(params: ShellParams, speed: float) -> ShellModel:
@@ -72,26 +72,24 @@ def test_jet_thrust_and_drag_terms_are_eq_18_and_16() -> None:
 def test_cable_term_pulls_the_band_inward_with_the_whole_tension() -> None:
     model = ShellModel(ShellParams(), n_nodes=31)
     model.set_cable_tension(12.0)
-    q, v = model.state
+    q, v = (x.reshape(-1, 3) for x in model.state)
     a, Dv = np.zeros_like(q), np.zeros(len(D))
-    terms.cable_load(q, v, model._P, model.grid.r0, model.grid.band, a, Dv)
+    terms.cable_load(q, v, model._P, model._mesh, a, Dv)
     assert Dv[D.cable_tension] == pytest.approx(12.0)
-    assert np.sum(a[0::3]) == pytest.approx(-12.0) and np.all(a[0::3] <= 0.0)
-    assert not np.any(a[1::3]) and not np.any(a[2::3])
+    assert np.sum(a[:, R]) == pytest.approx(-12.0) and np.all(a[:, R] <= 0.0)
+    assert not np.any(a[:, Z]) and not np.any(a[:, TH])
 
 
 def test_internal_resultants_vanish_at_rest_and_restore_a_stretch() -> None:
     model = ShellModel(ShellParams(), n_nodes=31)
-    g = model.grid
-    q, v = model.state
+    q, v = (x.reshape(-1, 3) for x in model.state)
     a, Dv = np.zeros_like(q), np.zeros(len(D))
-    args = (model._P, g.r0e, g.lam0, g.bet0, g.mu0, g.sin0, g.dX)
-    terms.internal_resultants(q, v, *args, a, Dv, True)
+    terms.internal_resultants(q, v, model._P, model._mesh, a, Dv, True)
     assert np.max(np.abs(a)) < 1e-9 and Dv[D.elastic_energy] == pytest.approx(0.0, abs=1e-15)
-    q[0::3] *= 1.01                     # a uniform hoop stretch: stored energy, inward restoring forces
+    q[:, R] *= 1.01                     # a uniform hoop stretch: stored energy, inward restoring forces
     a[:] = 0.0
-    terms.internal_resultants(q, v, *args, a, Dv, True)
-    assert Dv[D.elastic_energy] > 0.0 and np.sum(a[0::3]) < 0.0
+    terms.internal_resultants(q, v, model._P, model._mesh, a, Dv, True)
+    assert Dv[D.elastic_energy] > 0.0 and np.sum(a[:, R]) < 0.0
 
 
 def test_every_declared_output_reaches_shell_outputs_and_the_traces() -> None:
@@ -130,3 +128,19 @@ def test_every_declared_output_reaches_mantle_state_and_the_vehicle_trace() -> N
     values = dict(zip(msg.diagnostic_names, msg.diagnostic_values, strict=True))
     assert list(msg.diagnostic_names) == list(SCALAR_NAMES)
     assert values["nozzle_laminar_force"] == 0.0 and values["thrust"] == out.thrust == msg.thrust
+
+
+def test_every_load_parameter_has_a_slot_the_model_fills() -> None:
+    """The parameter slots come from ShellParams' declarations: each float field of the load sections."""
+    from cephalopod_common.parameters import leaves
+    from cephalopod_sim.shell.slots import KERNEL_SECTIONS, P
+
+    params = ShellParams().replace(fluid={"nozzle_laminar_resistance": 3e5}, boundary={"fa_plus": 2.5})
+    model = ShellModel(params, n_nodes=21)
+    filled = 0
+    for name, f, value in leaves(params):
+        if name.split(".")[0] in KERNEL_SECTIONS and isinstance(value, float):
+            assert model._P[getattr(P, f.name)] == value, name
+            filled += 1
+    assert filled >= 15
+    assert model._P[P.nozzle_laminar_resistance] == 3e5 and model._P[P.fa_plus] == 2.5

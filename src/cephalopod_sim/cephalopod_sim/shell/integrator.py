@@ -36,17 +36,19 @@ Why this method:
   kept: each stage solve is short independent 3x3 products, multiplications only.
 
 The state, tolerance and diagnostics vectors are indexed by the named slots of
-slots.py (ST, TOL, D).
+slots.py (ST, TOL, D); the kernels' arrays travel as two structures, the grid's
+(``kernels.Mesh``) and the integrator's buffers (``Workspace``).
 """
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from .kernels import global_quantities, rhs
-from .slots import ST, TOL, D, G
+from .kernels import Mesh, global_quantities, rhs
+from .slots import ST, TOL, D, G, R, Z
 
 # ROS34PW2 (Rang & Angermann 2005), Hairer's convention
 GAMMA = 4.3586652150845900e-01
@@ -64,33 +66,70 @@ E_COEF = B_COEF - np.array([3.7810903145819369e-01, -9.6042292212423178e-02, 0.5
 # Transformed form (Hairer & Wanner II, sec. IV.7), u_i = sum_j (G + GAMMA I)_ij K_j, which needs no
 # products with A:  (I - GAMMA h A) u_i = GAMMA h F(y + sum_j AT_ij u_j) + GAMMA sum_j CT_ij u_j,
 # y_n+1 = y_n + sum_i MT_i u_i, error = sum_i ET_i u_i.
-_GINV = np.linalg.inv(np.column_stack([G_COEF, np.zeros(4)]) + GAMMA * np.eye(4))
-AT = np.tril(np.column_stack([A_COEF, np.zeros(4)]) @ _GINV, -1)
-CT = np.tril(np.diag(np.full(4, 1.0 / GAMMA)) - _GINV, -1)
+N_STAGES = len(B_COEF)
+_GINV = np.linalg.inv(np.column_stack([G_COEF, np.zeros(N_STAGES)]) + GAMMA * np.eye(N_STAGES))
+AT = np.tril(np.column_stack([A_COEF, np.zeros(N_STAGES)]) @ _GINV, -1)
+CT = np.tril(np.diag(np.full(N_STAGES, 1.0 / GAMMA)) - _GINV, -1)
 MT = B_COEF @ _GINV
 ET = E_COEF @ _GINV
-N_WORK = 15
 # state slots integrated with the method's A = 0 scheme, from the global speed and the stage powers
+# (their sources, in this order, in ``integrate``)
 SCALAR_SLOTS = (ST.position, ST.dissipated_energy, ST.cable_work, ST.axial_load_work)
+N_INTEGRALS = len(SCALAR_SLOTS)
+# rows of Workspace.work: the stage increments kq, kv (N_STAGES each), then the stage state, the
+# transformed-form corrections, the stage right-hand sides and the accelerations (3N each)
+KQ, KV = 0, N_STAGES
+YS_Q, YS_V, GQ, GV, RQ, RV, ACC = range(2 * N_STAGES, 2 * N_STAGES + 7)
+N_WORK = ACC + 1
 HALF_BAND = 5
+
+
+class Workspace(NamedTuple):
+    """The integrator's buffers, allocated once per model (nothing is allocated per step).
+
+    ``integrate`` takes it, like the mesh, as a Workspace or as the plain tuple of its fields
+    (kernels.Mesh: the faster call).
+    """
+
+    Kq: np.ndarray      # (3N, 2 HALF_BAND + 1) banded da/dq (``jacobian``)
+    Kv: np.ndarray      # (3N, 2 HALF_BAND + 1) banded da/dv
+    S: np.ndarray       # (N, 27) block factors of W (``factor``)
+    work: np.ndarray    # (N_WORK, 3N) scratch vectors (rows KQ.. ACC)
+    nodal: np.ndarray   # (N_WORK, N, 3): the same rows as the kernels' nodal views
+    Gv: np.ndarray      # global quantities (slots.G), overwritten
+    Dv: np.ndarray      # diagnostics (slots.D), overwritten
+    scal: np.ndarray    # (N_STAGES, N_INTEGRALS) stage increments of the SCALAR_SLOTS integrals
+
+    @classmethod
+    def allocate(cls, n_nodes: int, n_globals: int, n_diagnostics: int) -> Workspace:
+        n3 = 3 * n_nodes
+        work = np.zeros((N_WORK, n3))
+        return cls(np.zeros((n3, 2 * HALF_BAND + 1)), np.zeros((n3, 2 * HALF_BAND + 1)),
+                   np.zeros((n_nodes, 27)), work, work.reshape(N_WORK, n_nodes, 3), np.zeros(n_globals),
+                   np.zeros(n_diagnostics), np.zeros((N_STAGES, N_INTEGRALS)))
 
 # status codes returned by ``integrate``
 OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME = 0, 1, 2, 3, 4, 5
 
 
 @njit(cache=True)
-def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, Kq, Kv, a0, a1, Dv, qp):
-    """Banded Kq = da/dq, Kv = da/dv (global couplings frozen), by coloured finite differences.
+def jacobian(q, v, P, mesh, ws):
+    """Banded ws.Kq = da/dq, ws.Kv = da/dv (global couplings frozen), by coloured finite differences.
 
-    Kq[i, p + j - i] holds d a_i / d y_j for |i - j| <= p = HALF_BAND.
+    Kq[i, p + j - i] holds d a_i / d y_j for |i - j| <= p = HALF_BAND. Uses the rows ACC, RQ and
+    YS_Q of ws.work as scratch.
     """
     n3 = q.shape[0]
     p = HALF_BAND
-    global_quantities(q, v, Gv)
-    rhs(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, True, a0, Dv)
+    Gv, Dv = ws.Gv, ws.Dv
+    a0, a1, qp = ws.work[ACC], ws.work[RQ], ws.work[YS_Q]
+    a0n, a1n, qpn = ws.nodal[ACC], ws.nodal[RQ], ws.nodal[YS_Q]
+    qn, vn = q.reshape((n3 // 3, 3)), v.reshape((n3 // 3, 3))
+    global_quantities(qn, vn, Gv)
+    rhs(qn, vn, P, mesh, Gv, True, a0n, Dv)
     for which in range(2):
         base = q if which == 0 else v
-        K = Kq if which == 0 else Kv
+        K = ws.Kq if which == 0 else ws.Kv
         for colour in range(9):
             node0, dof = colour // 3, colour % 3
             for k in range(n3):
@@ -99,9 +138,9 @@ def jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, Kq, Kv
                 col = 3 * j + dof
                 qp[col] += 1e-7 * max(abs(base[col]), 1e-2)
             if which == 0:
-                rhs(qp, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, True, a1, Dv)
+                rhs(qpn, vn, P, mesh, Gv, True, a1n, Dv)
             else:
-                rhs(q, qp, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, True, a1, Dv)
+                rhs(qn, qpn, P, mesh, Gv, True, a1n, Dv)
             for j in range(node0, n3 // 3, 3):
                 col = 3 * j + dof
                 inv = 1.0 / (qp[col] - base[col])
@@ -222,28 +261,28 @@ def _stage(Kq, S, gh, rq, rv, kq, kv):
 
 
 @njit(cache=True)
-def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX,
-              Kq, Kv, S, tol, work, Gv, Dv):
+def integrate(q, v, state, t_end, P, mesh, tol, ws):
     """Advance (q, v) in place from state[ST.t] to t_end with ROS34PW2 and adaptive steps.
 
     state: slots.ST (the position and the energy integrals are the method with A = 0: its
            explicit third-order Runge-Kutta scheme, on the stage values);
-    tol: slots.TOL;
-    S: (N, 27) block factors of W (``factor``); work: (N_WORK, 3N) scratch; Gv, Dv: scratch for
-    the global quantities and diagnostics (slots.G, slots.D), overwritten. Nothing is allocated per step.
+    mesh: the grid's arrays (kernels.Mesh); tol: slots.TOL; ws: the buffers (``Workspace``).
+    Nothing is allocated per step.
     (q, v) are only overwritten by an accepted state that passed the divergence
     guards: on a non-OK status they hold the last good state, at time state[ST.t].
     Returns a status code (OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME).
     """
+    mesh, ws = Mesh(*mesh), Workspace(*ws)
     n3 = q.shape[0]
     rtol = tol[TOL.rtol]
-    scal = np.empty((4, 4))          # stage increments of position, dissipation, cable, axial work
-    kq = work[0:4]
-    kv = work[4:8]
-    ys_q, ys_v = work[8], work[9]
-    gq, gv = work[10], work[11]
-    rq, rv = work[12], work[13]
-    acc = work[14]
+    Kq, Kv, S, work, nodal, Gv, Dv, scal = ws
+    kq = work[KQ:KQ + N_STAGES]
+    kv = work[KV:KV + N_STAGES]
+    ys_q, ys_v = work[YS_Q], work[YS_V]
+    gq, gv = work[GQ], work[GV]
+    rq, rv = work[RQ], work[RV]
+    acc = work[ACC]
+    ys_qn, ys_vn, accn = nodal[YS_Q], nodal[YS_V], nodal[ACC]
     t = state[ST.t]
     h = state[ST.h]
     while t < t_end:
@@ -254,8 +293,7 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
         elif t + 1.5 * h > t_end:
             h = 0.5 * (t_end - t)
         if state[ST.need_jacobian] > 0.5:
-            jacobian(q, v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, Kq, Kv,
-                     acc, rq, Dv, ys_q)
+            jacobian(q, v, P, mesh, ws)
             state[ST.since_jacobian] = 0.0
             state[ST.need_jacobian] = 0.0
             state[ST.jacobians] += 1.0
@@ -267,7 +305,7 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
                 return NAN
             state[ST.h_factored] = h
         ghf = GAMMA * state[ST.h_factored]
-        for i in range(4):
+        for i in range(N_STAGES):
             for k in range(n3):
                 sq = q[k]
                 sv = v[k]
@@ -282,13 +320,13 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
                 ys_v[k] = sv
                 gq[k] = cq
                 gv[k] = cv
-            rhs(ys_q, ys_v, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, False, acc, Dv)
+            rhs(ys_qn, ys_vn, P, mesh, Gv, False, accn, Dv)
             for k in range(n3):
                 rq[k] = GAMMA * (h * ys_v[k] + gq[k])
                 rv[k] = GAMMA * (h * acc[k] + gv[k])
             _stage(Kq, S, ghf, rq, rv, kq[i], kv[i])
             src = (Gv[G.V], Dv[D.dissipation], Dv[D.cable_power], Dv[D.axial_power])
-            for m in range(4):
+            for m in range(N_INTEGRALS):
                 u = GAMMA * h * src[m]
                 for j in range(i):
                     u += GAMMA * CT[i, j] * scal[j, m]
@@ -300,7 +338,7 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
             dv = 0.0
             qn = q[k]
             vn = v[k]
-            for i in range(4):
+            for i in range(N_STAGES):
                 qn += MT[i] * kq[i, k]
                 vn += MT[i] * kv[i, k]
                 dq += ET[i] * kq[i, k]
@@ -318,14 +356,14 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
         if not finite:
             err = 1e10
         if err <= 1.0:
-            status = _check(ys_q, ys_v, tol)
+            status = _check(ys_qn, ys_vn, tol)
             if status != OK:
                 state[ST.h] = h
                 return status
             t = t_end if last else t + h
-            for m in range(4):
+            for m in range(N_INTEGRALS):
                 inc = 0.0
-                for i in range(4):
+                for i in range(N_STAGES):
                     inc += MT[i] * scal[i, m]
                 state[SCALAR_SLOTS[m]] += inc
             for k in range(n3):
@@ -357,20 +395,21 @@ def integrate(q, v, state, t_end, P, r0, r0e, lam0, bet0, mu0, sin0, band, minv,
 
 @njit(cache=True)
 def _check(q, v, tol):
-    """Divergence guards on an accepted state."""
-    n = q.shape[0] // 3
-    for k in range(q.shape[0]):
-        if not (math.isfinite(q[k]) and math.isfinite(v[k])):
-            return NAN
+    """Divergence guards on an accepted state (q, v: (N, 3))."""
+    n = q.shape[0]
     for i in range(n):
-        if q[3 * i] < tol[TOL.min_radius]:
+        for c in range(3):
+            if not (math.isfinite(q[i, c]) and math.isfinite(v[i, c])):
+                return NAN
+    for i in range(n):
+        if q[i, R] < tol[TOL.min_radius]:
             return AXIS
-        if v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] > tol[TOL.max_speed] * tol[TOL.max_speed]:
+        if v[i, R] * v[i, R] + v[i, Z] * v[i, Z] > tol[TOL.max_speed] * tol[TOL.max_speed]:
             return SPEED
     U = 0.0
     for e in range(n - 1):
-        ra, rb = q[3 * e], q[3 * e + 3]
-        U += (ra * ra + ra * rb + rb * rb) * (q[3 * e + 1] - q[3 * e + 4])
+        ra, rb = q[e, R], q[e + 1, R]
+        U += (ra * ra + ra * rb + rb * rb) * (q[e, Z] - q[e + 1, Z])
     if U <= 0.0:
         return VOLUME
     return OK

@@ -26,15 +26,20 @@ Discretisation (docs/MODEL.md, D8: what an independent check found):
   bracket, which has no dissipation function and can pump energy in.
 
 The right-hand side is composed of the named load terms of terms.py (each beside its
-equation); the vectors P, G and D are indexed by the named slots of slots.py.
+equation); the vectors P, G and D are indexed by the named slots of slots.py. The state is
+one vector of 3N unknowns for the integrator (node i's r, z, theta at 3i, 3i + 1, 3i + 2);
+the kernels take its (N, 3) view, with the named columns R, Z, TH (the caller makes the
+view once: ``x.reshape((N, 3))``).
 """
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+import numpy as np
 from numba import njit
 
-from .slots import ST, D, G, P
+from .slots import ST, D, G, P, R, Z
 from .terms import (
     added_mass_force,
     apply_masses,
@@ -48,25 +53,45 @@ from .terms import (
 )
 
 
+class Mesh(NamedTuple):
+    """The grid's arrays the kernels read (geometry.Grid and the lumped masses): one argument.
+
+    The kernels called from Python once per step (``fill_outputs``, ``integrator.integrate``) take
+    it as a Mesh or as the plain tuple of its fields (``tuple(mesh)``, what ShellModel passes):
+    numba's dispatcher types a plain tuple in C, a named one in Python, some microseconds a call.
+    They name it again first thing (``Mesh(*mesh)``).
+    """
+
+    r0: np.ndarray      # (N,) reference node radius (m)
+    r0e: np.ndarray     # (N - 1,) reference element-midpoint radius (m)
+    lam0: np.ndarray    # (N - 1,) reference element strains
+    bet0: np.ndarray
+    mu0: np.ndarray
+    sin0: np.ndarray    # (N - 1,) sin(theta0) at element midpoints
+    band: np.ndarray    # (N,) band weights, summing to 1
+    minv: np.ndarray    # (N, 3) inverse lumped masses of r, z (with the added mass) and theta
+    dX: float           # node spacing (m)
+
+
 @njit(cache=True)
 def global_quantities(q, v, Gv):
     """Inner volume U and its rate (sec. 4.1.3), area-weighted speed V (docs/MODEL.md, D3), A_m, A_ref (eq. 16).
 
     U is the frustum sum of the polygonal profile (the discrete
     -pi int r^2 z' dX); U_dot is its exact time derivative; A_m is the
-    discrete -2 pi int r z' dX and V = -(2 pi / A_m) int z_dot r z' dX.
+    discrete -2 pi int r z' dX and V = -(2 pi / A_m) int z_dot r z' dX. q, v: (N, 3).
     """
-    n = q.shape[0] // 3
+    n = q.shape[0]
     U = 0.0
     Ud = 0.0
     Am = 0.0
     Vs = 0.0
     rmax = 0.0
     for e in range(n - 1):
-        ra, za = q[3 * e], q[3 * e + 1]
-        rb, zb = q[3 * e + 3], q[3 * e + 4]
-        vra, vza = v[3 * e], v[3 * e + 1]
-        vrb, vzb = v[3 * e + 3], v[3 * e + 4]
+        ra, za = q[e, R], q[e, Z]
+        rb, zb = q[e + 1, R], q[e + 1, Z]
+        vra, vza = v[e, R], v[e, Z]
+        vrb, vzb = v[e + 1, R], v[e + 1, Z]
         dz = za - zb
         s2 = ra * ra + ra * rb + rb * rb
         U += math.pi / 3.0 * s2 * dz
@@ -75,8 +100,8 @@ def global_quantities(q, v, Gv):
         Am += ae
         Vs += 0.5 * ae * (vza + vzb)
     for i in range(n):
-        if q[3 * i] > rmax:
-            rmax = q[3 * i]
+        if q[i, R] > rmax:
+            rmax = q[i, R]
     Gv[G.U] = U
     Gv[G.UDOT] = Ud
     Gv[G.AM] = Am
@@ -85,8 +110,8 @@ def global_quantities(q, v, Gv):
 
 
 @njit(cache=True)
-def rhs(q, v, Pv, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, freeze, a, Dv):
-    """Accelerations a (3N, interleaved r, z, theta) of the discrete eq. 10/20: the sum of the load terms.
+def rhs(q, v, Pv, mesh, Gv, freeze, a, Dv):
+    """Accelerations a of the discrete eq. 10/20, the sum of the load terms; q, v, a: (N, 3).
 
     With ``freeze`` the global couplings G (U_dot, V, A_m, A_ref) are taken as
     given and the energy and added-mass diagnostics are skipped (for the banded Jacobian);
@@ -95,10 +120,9 @@ def rhs(q, v, Pv, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, freeze, a,
     """
     if not freeze:
         global_quantities(q, v, Gv)
-    for k in range(a.shape[0]):
-        a[k] = 0.0
-    internal_resultants(q, v, Pv, r0e, lam0, bet0, mu0, sin0, dX, a, Dv, not freeze)
-    cable_load(q, v, Pv, r0, band, a, Dv)
+    a[:, :] = 0.0
+    internal_resultants(q, v, Pv, mesh, a, Dv, not freeze)
+    cable_load(q, v, Pv, mesh, a, Dv)
     thrust = jet_thrust(Gv, Pv)
     drag = drag_force(Gv, Pv)
     laminar = nozzle_laminar_force(Gv, Pv)
@@ -106,19 +130,19 @@ def rhs(q, v, Pv, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, freeze, a,
     Dv[D.drag] = drag
     Dv[D.nozzle_laminar_force] = laminar
     Dv[D.axial_power] = spread_axial_load(q, v, thrust + drag + laminar + Pv[P.FAXIAL], Gv, a)
-    boundary_loads(q, Pv, r0, a)
-    apply_masses(v, minv, a, Dv)
+    boundary_loads(q, Pv, mesh, a)
+    apply_masses(v, mesh, a, Dv)
     if not freeze:
         Dv[D.added_mass_force] = added_mass_force(q, a, Gv, Pv)
 
 
 @njit(cache=True)
-def fill_outputs(q, v, Pv, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, a, Dv, state):
-    """Every scalar output (outputs.py) into Dv at the state (q, v) at time state[0].
+def fill_outputs(q, v, Pv, mesh, Gv, a, Dv, state):
+    """Every scalar output (outputs.py) into Dv at the state (q, v; (N, 3)) at time state[0].
 
     state is the integrator's (slots.ST): t, the position and the energy integrals.
     """
-    rhs(q, v, Pv, r0, r0e, lam0, bet0, mu0, sin0, band, minv, dX, Gv, False, a, Dv)
+    rhs(q, v, Pv, Mesh(*mesh), Gv, False, a, Dv)
     Dv[D.t] = state[ST.t]
     Dv[D.volume] = Gv[G.U]
     Dv[D.volume_rate] = Gv[G.UDOT]

@@ -4,7 +4,9 @@ from __future__ import annotations
 import math
 import time
 from operator import attrgetter
+from typing import Any
 
+import numba
 import numpy as np
 
 from . import integrator as integ
@@ -13,7 +15,7 @@ from .errors import ParameterError, ShellDivergenceError
 from .geometry import Grid, build_grid
 from .outputs import SCALAR_NAMES, ShellOutputs
 from .params import ShellParams
-from .slots import PARAMETER_SOURCES, ST, TOL, D, G, P
+from .slots import PARAMETER_SOURCES, ST, TH, TOL, D, G, P, R, Z
 
 _STATUS_FIELD = {
     integ.NAN: ("nan", "a state component became NaN or infinite"),
@@ -41,6 +43,10 @@ class ShellModel:
         self.grid: Grid = build_grid(params.geometry, params.numerics.n_nodes)
         self._setup()
         self.reset()
+        self._integrate = _entry_point(integ.integrate, self._q, self._v, self._state, 0.0, self._P,
+                                       self._mesh_fields, self._tol, self._ws_fields)
+        self._fill_outputs = _entry_point(k.fill_outputs, self._qn, self._vn, self._P, self._mesh_fields,
+                                          self._G, self._an, self._D, self._state)
 
     # --- construction -------------------------------------------------------------------
     def _setup(self) -> None:
@@ -48,8 +54,7 @@ class ShellModel:
         m, f, a, nm = p.material, p.fluid, p.actuation, p.numerics
         Pv = np.zeros(len(P))
         for name, source in PARAMETER_SOURCES.items():
-            if source is not None:
-                Pv[getattr(P, name)] = float(attrgetter(source)(p))
+            Pv[getattr(P, name)] = float(attrgetter(source)(p))
         Pv[P.C] = m.young_modulus * m.half_thickness / (1.0 - m.poisson_ratio ** 2)
         Pv[P.CV] = 3.0 * m.shear_viscosity * m.half_thickness / (1.0 - m.poisson_ratio ** 2)
         Pv[P.J] = m.half_thickness ** 2 / 3.0
@@ -63,22 +68,20 @@ class ShellModel:
         Pv[P.MSHELL] = float(shell_mass.sum())
         self._P = Pv
         # lumped masses: translation with the added mass (eq. 17, 20), rotation 2 rho h J (docs/MODEL.md, D1)
-        minv = np.empty(3 * g.n)
-        minv[0::3] = 1.0 / ((1.0 + f.added_mass_coefficient) * shell_mass)
-        minv[1::3] = minv[0::3]
-        minv[2::3] = 1.0 / (shell_mass * Pv[P.J])
-        self._minv = minv
+        minv = np.empty((g.n, 3))
+        minv[:, R] = 1.0 / ((1.0 + f.added_mass_coefficient) * shell_mass)
+        minv[:, Z] = minv[:, R]
+        minv[:, TH] = 1.0 / (shell_mass * Pv[P.J])
+        self._mesh = k.Mesh(g.r0, g.r0e, g.lam0, g.bet0, g.mu0, g.sin0, g.band, minv, g.dX)
+        self._mesh_fields = tuple(self._mesh)     # the kernels' faster argument (kernels.Mesh)
         tol = {name: float(getattr(nm, name)) for name in TOL._fields if name != "min_radius"}
         tol["min_radius"] = nm.min_radius_fraction * float(g.r0.max())
         self._tol = np.array([tol[name] for name in TOL._fields])
-        n3 = 3 * g.n
-        bw = 2 * integ.HALF_BAND + 1
-        self._Kq = np.zeros((n3, bw))
-        self._Kv = np.zeros((n3, bw))
-        self._S = np.zeros((g.n, 27))
-        self._work = np.zeros((integ.N_WORK, n3))
-        self._a, self._G, self._D = np.zeros(n3), np.zeros(len(G)), np.zeros(len(D))
-        self._geo = (g.r0, g.r0e, g.lam0, g.bet0, g.mu0, g.sin0, g.band, self._minv, g.dX)
+        ws = integ.Workspace.allocate(g.n, len(G), len(D))
+        self._ws_fields = tuple(ws)
+        self._a, self._G, self._D = np.zeros(3 * g.n), ws.Gv, ws.Dv
+        self._an = self._a.reshape(g.n, 3)
+        self._scalars = self._D[:len(SCALAR_NAMES)]   # the outputs' slots of D (a view)
 
     @property
     def shell_mass(self) -> float:
@@ -99,15 +102,19 @@ class ShellModel:
     def reset(self) -> None:
         """Back to the unstrained state at rest, t = 0, zero tension and stroke."""
         g = self.grid
-        self._q = np.empty(3 * g.n)
-        self._q[0::3], self._q[1::3], self._q[2::3] = g.r0, g.z0, g.th0
-        self._v = np.zeros(3 * g.n)
+        self._q, self._v = np.empty(3 * g.n), np.zeros(3 * g.n)
+        self._nodal_views()
+        self._qn[:, R], self._qn[:, Z], self._qn[:, TH] = g.r0, g.z0, g.th0
         self._P[P.TENSION] = 0.0
         self._P[P.STROKE] = 0.0
         self._P[P.FAXIAL] = 0.0
         self._state = np.zeros(len(ST))
         self._state[ST.h] = min(1e-4, self.params.numerics.max_step)
         self._state[ST.need_jacobian] = 1.0
+
+    def _nodal_views(self) -> None:
+        """The (N, 3) views of q and v that the kernels take (columns R, Z, TH)."""
+        self._qn, self._vn = self._q.reshape(-1, 3), self._v.reshape(-1, 3)
 
     # --- inputs -------------------------------------------------------------------------
     def set_cable_tension(self, F: float) -> None:
@@ -142,8 +149,8 @@ class ShellModel:
             raise ParameterError("dt", f"{dt!r}; a finite step >= 0 s")
         if dt == 0.0:
             return
-        status = integ.integrate(self._q, self._v, self._state, self.t + dt, self._P, *self._geo,
-                                 self._Kq, self._Kv, self._S, self._tol, self._work, self._G, self._D)
+        status = self._integrate(self._q, self._v, self._state, self.t + dt, self._P, self._mesh_fields,
+                                 self._tol, self._ws_fields)
         if status != integ.OK:   # (q, v, t) hold the last good state; the failed step is not taken
             field, text = _STATUS_FIELD[status]
             raise ShellDivergenceError(self.t, field, text + f" in the step from t = {self.t:.6f} s")
@@ -151,13 +158,14 @@ class ShellModel:
     # --- outputs ------------------------------------------------------------------------
     def evaluate(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(accelerations, global quantities G, diagnostics D) at the current state (views of buffers)."""
-        k.rhs(self._q, self._v, self._P, *self._geo, self._G, False, self._a, self._D)
+        k.rhs(self._qn, self._vn, self._P, self._mesh, self._G, False, self._an, self._D)
         return self._a, self._G, self._D
 
     def outputs(self) -> ShellOutputs:
         """ShellOutputs at model.t: every scalar of outputs.SCALAR_OUTPUTS, and the profile."""
-        k.fill_outputs(self._q, self._v, self._P, *self._geo, self._G, self._a, self._D, self._state)
-        return ShellOutputs(*self._D[:len(SCALAR_NAMES)].tolist(), self._q[0::3].copy(), self._q[1::3].copy())
+        self._fill_outputs(self._qn, self._vn, self._P, self._mesh_fields, self._G, self._an, self._D,
+                           self._state)
+        return ShellOutputs(*self._scalars.tolist(), self._q[0::3].copy(), self._q[1::3].copy())
 
     # --- state access (tests, studies) ---------------------------------------------------
     @property
@@ -169,9 +177,19 @@ class ShellModel:
         """Replace the state (same layout as ``state``); the Jacobian is refreshed."""
         if q.shape != self._q.shape or v.shape != self._v.shape:
             raise ParameterError("state", f"arrays of shape {self._q.shape}")
-        self._q, self._v = np.array(q, dtype=float), np.array(v, dtype=float)
+        self._q, self._v = np.array(q, dtype=float, order="C"), np.array(v, dtype=float, order="C")
+        self._nodal_views()
         self._state[ST.need_jacobian] = 1.0
         self._state[ST.h_factored] = -1.0
+
+
+def _entry_point(kernel: Any, *args: Any) -> Any:
+    """The compiled entry point of ``kernel`` for the types of ``args``, compiled (or loaded from numba's
+    cache) now; a call to it skips numba's type dispatch, some microseconds a call. Every later call
+    must pass arguments of these types: the model's own buffers, which keep their types."""
+    signature = tuple(numba.typeof(arg) for arg in args)
+    kernel.compile(signature)
+    return kernel.overloads[signature].entry_point
 
 
 def compile_kernels(params: ShellParams | None = None, n_nodes: int | None = None) -> float:

@@ -1,43 +1,44 @@
 """The slot tables of the kernels' flat vectors: parameters P, global quantities G, diagnostics D.
 
-Each layout is generated from one table (layout.py); the kernels index by name (``P.CF``,
-``D.thrust``). ``PARAMETER_SOURCES`` names the ShellParams field (dotted YAML path) that a slot
-copies; the slots without one are derived in ``ShellModel._setup`` or are inputs set at run time.
+Each layout is generated from one table (layout.py); the kernels index by name (``P.nozzle_area``,
+``D.thrust``). The parameter slots are of two kinds:
+
+- one per float leaf of the ``ShellParams`` sections the loads read (``KERNEL_SECTIONS``), named as
+  the field (``P.water_density`` is ``fluid.water_density``): a new load parameter declared in
+  params.py gets its slot, and the model copies it in (``PARAMETER_SOURCES``), with no change here;
+- the quantities derived from them in ``ShellModel._setup`` (capitals, the paper's symbols) and the
+  inputs set at run time (``DERIVED_SLOTS``).
 """
 from __future__ import annotations
 
+from cephalopod_common.parameters import leaves
+
 from .layout import layout
 from .outputs import SCALAR_NAMES
+from .params import ShellParams
 
-PARAMETER_SOURCES: dict[str, str | None] = {
-    "C": None,             # E h / (1 - nu^2), membrane stiffness per 2 (eq. 11)
-    "CV": None,            # 3 upsilon h / (1 - nu^2), its Kelvin-Voigt counterpart
-    "NU": "material.poisson_ratio",
-    "J": None,             # h^2 / 3, bending-to-membrane ratio
-    "G2H": None,           # 2 h G, transverse shear stiffness
-    "V2H": None,           # 2 h upsilon, transverse shear viscosity
-    "HOOP": None,          # 1: Biot hoop strain, 0: Green (the paper's)
-    "RHOW": "fluid.water_density",
-    "CD": "fluid.drag_coefficient",
-    "CF": "fluid.nozzle_loss_coefficient",
-    "AN": "fluid.nozzle_area",
-    "REFILL": "fluid.refill_thrust_share",
-    "RLAM": "fluid.nozzle_laminar_resistance",
-    "MODE": None,          # 1: stroke mode, 0: tension mode
-    "KCAB": "actuation.cable_stiffness",
-    "TENSION": None,       # input: bundle tension (N)
-    "STROKE": None,        # input: cable stroke (m)
-    "FAXIAL": None,        # input: external axial force (N)
-    "FAM": "boundary.fa_minus",
-    "FBM": "boundary.fb_minus",
-    "LM": "boundary.l_minus",
-    "FAP": "boundary.fa_plus",
-    "FBP": "boundary.fb_plus",
-    "LP": "boundary.l_plus",
-    "B": "fluid.added_mass_coefficient",
-    "MSHELL": None,        # mass of the discretised shell (kg)
+# the sections of ShellParams whose float fields the load terms read (geometry and numerics are the
+# grid's and the integrator's; nominal_drive is the calibration input)
+KERNEL_SECTIONS = ("material", "fluid", "actuation", "boundary")
+DERIVED_SLOTS = (
+    "C",         # E h / (1 - nu^2), membrane stiffness per 2 (eq. 11)
+    "CV",        # 3 upsilon h / (1 - nu^2), its Kelvin-Voigt counterpart
+    "J",         # h^2 / 3, bending-to-membrane ratio
+    "G2H",       # 2 h G, transverse shear stiffness
+    "V2H",       # 2 h upsilon, transverse shear viscosity
+    "HOOP",      # 1: Biot hoop strain, 0: Green (the paper's)
+    "MODE",      # 1: stroke mode, 0: tension mode
+    "MSHELL",    # mass of the discretised shell (kg)
+    "TENSION",   # input: bundle tension (N)
+    "STROKE",    # input: cable stroke (m)
+    "FAXIAL",    # input: external axial force (N)
+)
+# slot name -> the dotted ShellParams path it copies
+PARAMETER_SOURCES: dict[str, str] = {
+    name.rsplit(".", 1)[1]: name for name, _, value in leaves(ShellParams)
+    if name.split(".", 1)[0] in KERNEL_SECTIONS and isinstance(value, float)
 }
-P = layout("P", PARAMETER_SOURCES)
+P = layout("P", DERIVED_SLOTS + tuple(PARAMETER_SOURCES))
 # global (non-local) quantities: inner volume and its rate, swimming speed V, mantle and reference areas
 G = layout("G", ("U", "UDOT", "V", "AM", "AREF"))
 # diagnostics: every scalar output (outputs.py) and the powers the integrator turns into work
@@ -49,3 +50,5 @@ ST = layout("ST", ("t", "h", "position", "since_jacobian", "need_jacobian", "acc
 # the integrator's tolerances and divergence bounds (from NumericsParams)
 TOL = layout("TOL", ("rtol", "atol_position", "atol_angle", "atol_velocity", "atol_rate", "max_step",
                      "min_step", "jacobian_every", "max_speed", "min_radius"))
+# the columns of the nodal state viewed as (n, 3): radius, altitude, director angle (and their rates)
+R, Z, TH = 0, 1, 2

@@ -1,10 +1,11 @@
 """The load terms of the discretised shell, one compiled kernel per term, each beside its equation.
 
 ``kernels.rhs`` composes them; each can also be called on its own (tests). Conventions: q, v
-are the interleaved (r, z, theta) nodal positions and rates, P the parameter vector (layout
-``kernels.P``), G the global quantities (``kernels.G``), D the diagnostics (``kernels.D``),
-``a`` the nodal generalised forces, accumulated in place (divided by the lumped masses last,
-in ``apply_masses``). Discretisation: kernels.py.
+are the nodal positions and rates viewed as (n, 3) arrays with the named columns R, Z, TH
+(r, z, theta; slots.py), ``mesh`` the grid's arrays (``kernels.Mesh``), P the parameter vector,
+G the global quantities, D the diagnostics (their layouts in slots.py), ``a`` the nodal
+generalised forces, (n, 3) as q, accumulated in place (divided by the lumped masses last, in
+``apply_masses``). Element e joins the nodes e and e + 1. Discretisation: kernels.py.
 """
 from __future__ import annotations
 
@@ -12,11 +13,11 @@ import math
 
 from numba import njit
 
-from .slots import D, G, P
+from .slots import TH, D, G, P, R, Z
 
 
 @njit(cache=True)
-def internal_resultants(q, v, Pv, r0e, lam0, bet0, mu0, sin0, dX, a, Dv, diagnostics):
+def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
     """Elastic and viscous resultants of eq. 11 from the strains of eq. 2 and their rates (eq. 5).
 
     Per element (midpoint strains, staggered grid): lambda = cos(theta) r' + sin(theta) z',
@@ -29,8 +30,9 @@ def internal_resultants(q, v, Pv, r0e, lam0, bet0, mu0, sin0, dX, a, Dv, diagnos
     N_phi/r0 = dpsi/dr, cos(theta) M_phi/r0 = dpsi/dtheta. With ``diagnostics`` it writes the
     elastic energy, the elastic power W_e and the viscous dissipation to Dv.
     """
-    n = q.shape[0] // 3
-    C, Cv, nu, J = Pv[P.C], Pv[P.CV], Pv[P.NU], Pv[P.J]
+    n = q.shape[0]
+    r0e, lam0, bet0, mu0, sin0, dX = mesh.r0e, mesh.lam0, mesh.bet0, mesh.mu0, mesh.sin0, mesh.dX
+    C, Cv, nu, J = Pv[P.C], Pv[P.CV], Pv[P.poisson_ratio], Pv[P.J]
     g2h, v2h = Pv[P.G2H], Pv[P.V2H]
     biot = Pv[P.HOOP] > 0.5
     energy = 0.0
@@ -38,21 +40,21 @@ def internal_resultants(q, v, Pv, r0e, lam0, bet0, mu0, sin0, dX, a, Dv, diagnos
     diss = 0.0
     idX = 1.0 / dX
     for e in range(n - 1):
-        ia, ib = 3 * e, 3 * e + 3
-        rp = (q[ib] - q[ia]) * idX
-        zp = (q[ib + 1] - q[ia + 1]) * idX
-        th = 0.5 * (q[ia + 2] + q[ib + 2])
+        b = e + 1
+        rp = (q[b, R] - q[e, R]) * idX
+        zp = (q[b, Z] - q[e, Z]) * idX
+        th = 0.5 * (q[e, TH] + q[b, TH])
         c = math.cos(th)
         s = math.sin(th)
         lam = c * rp + s * zp                     # eq. 2
         bet = c * zp - s * rp
-        mu = (q[ib + 2] - q[ia + 2]) * idX
-        re = 0.5 * (q[ia] + q[ib])
-        rpd = (v[ib] - v[ia]) * idX
-        zpd = (v[ib + 1] - v[ia + 1]) * idX
-        thd = 0.5 * (v[ia + 2] + v[ib + 2])
-        mud = (v[ib + 2] - v[ia + 2]) * idX
-        red = 0.5 * (v[ia] + v[ib])
+        mu = (q[b, TH] - q[e, TH]) * idX
+        re = 0.5 * (q[e, R] + q[b, R])
+        rpd = (v[b, R] - v[e, R]) * idX
+        zpd = (v[b, Z] - v[e, Z]) * idX
+        thd = 0.5 * (v[e, TH] + v[b, TH])
+        mud = (v[b, TH] - v[e, TH]) * idX
+        red = 0.5 * (v[e, R] + v[b, R])
         lamd = c * rpd + s * zpd + thd * bet      # eq. 5 (exact, from positions)
         betd = c * zpd - s * rpd - thd * lam
         R0 = r0e[e]
@@ -95,12 +97,12 @@ def internal_resultants(q, v, Pv, r0e, lam0, bet0, mu0, sin0, dX, a, Dv, diagnos
         w = 2.0 * math.pi * R0 * dX               # reference area of the element
         fr = w * (p_lam * c - p_bet * s) * idX    # d(energy)/d(r_b) from lambda, beta
         fz = w * (p_lam * s + p_bet * c) * idX
-        a[ia] += fr - 0.5 * w * p_re
-        a[ib] += -fr - 0.5 * w * p_re
-        a[ia + 1] += fz
-        a[ib + 1] -= fz
-        a[ia + 2] += w * p_mu * idX - 0.5 * w * p_th
-        a[ib + 2] += -w * p_mu * idX - 0.5 * w * p_th
+        a[e, R] += fr - 0.5 * w * p_re
+        a[b, R] += -fr - 0.5 * w * p_re
+        a[e, Z] += fz
+        a[b, Z] -= fz
+        a[e, TH] += w * p_mu * idX - 0.5 * w * p_th
+        a[b, TH] += -w * p_mu * idX - 0.5 * w * p_th
         if diagnostics:
             psi = C * (e11 * e11 + 2.0 * nu * e11 * e22 + e22 * e22
                        + J * (d11 * d11 + 2.0 * nu * d11 * d22 + d22 * d22)) + 0.5 * g2h * sh * sh
@@ -114,13 +116,14 @@ def internal_resultants(q, v, Pv, r0e, lam0, bet0, mu0, sin0, dX, a, Dv, diagnos
 
 
 @njit(cache=True)
-def cable_load(q, v, Pv, r0, band, a, Dv):
+def cable_load(q, v, Pv, mesh, a, Dv):
     """Cable actuation over the band (eq. 19): radial, inward, F_i = F band_i (weights summing to 1).
 
     In stroke mode the bundle is a unilateral spring, F_i = k band_i max(stroke - (r0_i - r_i), 0).
     Writes the tension acting, the band's mean displacement r0 - r and its rate, and the cable's power.
     """
-    n = q.shape[0] // 3
+    n = q.shape[0]
+    r0, band = mesh.r0, mesh.band
     tension = 0.0
     att = 0.0
     attv = 0.0
@@ -128,17 +131,17 @@ def cable_load(q, v, Pv, r0, band, a, Dv):
     stroke_mode = Pv[P.MODE] > 0.5
     for i in range(n):
         if band[i] > 0.0:
-            di = r0[i] - q[3 * i]
+            di = r0[i] - q[i, R]
             att += band[i] * di
-            attv -= band[i] * v[3 * i]
+            attv -= band[i] * v[i, R]
             if stroke_mode:
                 slack = Pv[P.STROKE] - di
-                fi = Pv[P.KCAB] * band[i] * slack if slack > 0.0 else 0.0
+                fi = Pv[P.cable_stiffness] * band[i] * slack if slack > 0.0 else 0.0
             else:
                 fi = Pv[P.TENSION] * band[i]
             tension += fi
-            pcable -= fi * v[3 * i]
-            a[3 * i] -= fi
+            pcable -= fi * v[i, R]
+            a[i, R] -= fi
     Dv[D.cable_tension] = tension
     Dv[D.attachment_displacement] = att
     Dv[D.attachment_velocity] = attv
@@ -149,13 +152,13 @@ def cable_load(q, v, Pv, r0, band, a, Dv):
 def jet_thrust(Gv, Pv):
     """Thrust and refill, eq. 18: -rho_w C_f U_dot |U_dot| / A_n (N, +z forward).
 
-    While U_dot > 0 (refill) only the share P.REFILL of it acts (docs/MODEL.md, D7: the refill enters
+    While U_dot > 0 (refill) only the share P.refill_thrust_share of it acts (docs/MODEL.md, D7: the refill enters
     through side valves; 1 is the paper's form).
     """
     Ud = Gv[G.UDOT]
-    thrust = -Pv[P.RHOW] * Pv[P.CF] * Ud * abs(Ud) / Pv[P.AN]
+    thrust = -Pv[P.water_density] * Pv[P.nozzle_loss_coefficient] * Ud * abs(Ud) / Pv[P.nozzle_area]
     if Ud > 0.0:
-        thrust *= Pv[P.REFILL]
+        thrust *= Pv[P.refill_thrust_share]
     return thrust
 
 
@@ -163,7 +166,7 @@ def jet_thrust(Gv, Pv):
 def drag_force(Gv, Pv):
     """Drag, eq. 16: -rho_w C_d A_ref V |V| / 2 with A_ref = pi max(r)^2 (N)."""
     V = Gv[G.V]
-    return -0.5 * Pv[P.RHOW] * Pv[P.CD] * Gv[G.AREF] * V * abs(V)
+    return -0.5 * Pv[P.water_density] * Pv[P.drag_coefficient] * Gv[G.AREF] * V * abs(V)
 
 
 @njit(cache=True)
@@ -174,54 +177,56 @@ def nozzle_laminar_force(Gv, Pv):
     acting on the nozzle area A_n. Not in the paper; R_lam = 0 (fluid.nozzle_laminar_resistance)
     switches it off.
     """
-    return -Pv[P.AN] * Pv[P.RLAM] * Gv[G.UDOT]
+    return -Pv[P.nozzle_area] * Pv[P.nozzle_laminar_resistance] * Gv[G.UDOT]
 
 
 @njit(cache=True)
 def spread_axial_load(q, v, F, Gv, a):
     """An axial force F (N) spread on the mantle by area, eq. 15 rubbed uniformly on A_m; its power (W)."""
-    n = q.shape[0] // 3
+    n = q.shape[0]
     scale = F / Gv[G.AM]
     power = 0.0
     for e in range(n - 1):
-        ae = math.pi * (q[3 * e] + q[3 * e + 3]) * (q[3 * e + 1] - q[3 * e + 4])
-        a[3 * e + 1] += 0.5 * ae * scale
-        a[3 * e + 4] += 0.5 * ae * scale
-        power += 0.5 * ae * scale * (v[3 * e + 1] + v[3 * e + 4])
+        ae = math.pi * (q[e, R] + q[e + 1, R]) * (q[e, Z] - q[e + 1, Z])
+        a[e, Z] += 0.5 * ae * scale
+        a[e + 1, Z] += 0.5 * ae * scale
+        power += 0.5 * ae * scale * (v[e, Z] + v[e + 1, Z])
     return power
 
 
 @njit(cache=True)
-def boundary_loads(q, Pv, r0, a):
+def boundary_loads(q, Pv, mesh, a):
     """Boundary resultants of eq. 21 (per unit rim length): the natural boundary conditions of the weak form.
 
     At X = 0 (sign -1) and X = L (sign +1): N_X = fa, H = fb along the director frame, -M_X = l.
     """
-    n = q.shape[0] // 3
+    n = q.shape[0]
     for end in range(2):
         i = 0 if end == 0 else n - 1
         sign = -1.0 if end == 0 else 1.0
-        fa = Pv[P.FAM] if end == 0 else Pv[P.FAP]
-        fb = Pv[P.FBM] if end == 0 else Pv[P.FBP]
-        tq = Pv[P.LM] if end == 0 else Pv[P.LP]
-        th = q[3 * i + 2]
-        ring = 2.0 * math.pi * r0[i]
-        a[3 * i] += sign * ring * (fa * math.cos(th) - fb * math.sin(th))
-        a[3 * i + 1] += sign * ring * (fa * math.sin(th) + fb * math.cos(th))
-        a[3 * i + 2] -= sign * ring * tq
+        fa = Pv[P.fa_minus] if end == 0 else Pv[P.fa_plus]
+        fb = Pv[P.fb_minus] if end == 0 else Pv[P.fb_plus]
+        tq = Pv[P.l_minus] if end == 0 else Pv[P.l_plus]
+        th = q[i, TH]
+        ring = 2.0 * math.pi * mesh.r0[i]
+        a[i, R] += sign * ring * (fa * math.cos(th) - fb * math.sin(th))
+        a[i, Z] += sign * ring * (fa * math.sin(th) + fb * math.cos(th))
+        a[i, TH] -= sign * ring * tq
 
 
 @njit(cache=True)
-def apply_masses(v, minv, a, Dv):
+def apply_masses(v, mesh, a, Dv):
     """Loads to accelerations by the lumped masses; writes the kinetic energy.
 
     The translational masses carry the added mass of eq. 17, (1 + B) m_i (model.py, _setup); the
     rotational ones 2 rho h J per area (docs/MODEL.md, D1).
     """
+    minv = mesh.minv
     kin = 0.0
-    for k in range(a.shape[0]):
-        kin += 0.5 * v[k] * v[k] / minv[k]
-        a[k] *= minv[k]
+    for i in range(a.shape[0]):
+        for c in range(3):
+            kin += 0.5 * v[i, c] * v[i, c] / minv[i, c]
+            a[i, c] *= minv[i, c]
     Dv[D.kinetic_energy] = kin
 
 
@@ -231,9 +236,9 @@ def added_mass_force(q, a, Gv, Pv):
 
     It acts through the (1 + B) translational masses (``apply_masses``); this is its reported value.
     """
-    n = q.shape[0] // 3
+    n = q.shape[0]
     vdot = 0.0
     for e in range(n - 1):
-        ae = math.pi * (q[3 * e] + q[3 * e + 3]) * (q[3 * e + 1] - q[3 * e + 4])
-        vdot += 0.5 * ae * (a[3 * e + 1] + a[3 * e + 4])
-    return -Pv[P.B] * Pv[P.MSHELL] * (vdot / Gv[G.AM])
+        ae = math.pi * (q[e, R] + q[e + 1, R]) * (q[e, Z] - q[e + 1, Z])
+        vdot += 0.5 * ae * (a[e, Z] + a[e + 1, Z])
+    return -Pv[P.added_mass_coefficient] * Pv[P.MSHELL] * (vdot / Gv[G.AM])
