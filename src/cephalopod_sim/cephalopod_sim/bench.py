@@ -146,7 +146,7 @@ def _rhs_loop(calls, q, v, P, mesh, G, a, D):
     acc = 0.0
     for _ in range(calls):
         k.rhs(q, v, P, mesh, G, False, a, D)
-        acc += a[0]
+        acc += a[0, 0]
     return acc
 
 
