@@ -117,8 +117,8 @@ class DCMotor:
         self.params, self.amplifier = params, amplifier
         self._cache_key = None
 
-    def _transition(self, dt: float, inertia: float) -> tuple[np.ndarray, np.ndarray]:
-        """Phi, Gamma of x+ = Phi x + Gamma u for x = (i, w, phi), u = (V, tau_ext)."""
+    def transition(self, dt: float, inertia: float) -> tuple[np.ndarray, np.ndarray]:
+        """Phi, Gamma of x+ = Phi x + Gamma u for x = (i, w, phi), u = (V, tau_ext) (kept for the last dt, inertia)."""
         key = (dt, inertia)
         if key != self._cache_key:
             p = self.params
@@ -153,10 +153,13 @@ class DCMotor:
         if direction == 0.0:  # stuck: armature only, w = 0
             current, speed, increment = stuck_current, 0.0, 0.0
         else:
-            phi, gamma = self._transition(dt, inertia)
+            phi, gamma = self.transition(dt, inertia)
             tau_ext = -(load_torque + direction * p.coulomb_friction)
-            x = phi @ np.array([self.current, self.speed, 0.0]) + gamma @ np.array([voltage, tau_ext])
-            current, speed, increment = float(x[0]), float(x[1]), float(x[2])
+            # x = Phi (i, w, 0) + Gamma (V, tau_ext), written out in the order of the compiled step (kernels.py)
+            i0, w0 = self.current, self.speed
+            current, speed, increment = (
+                float((phi[r, 0] * i0 + phi[r, 1] * w0) + (gamma[r, 0] * voltage + gamma[r, 1] * tau_ext))
+                for r in range(3))
         limited = abs(current) > amp.current_limit
         if limited:
             current = math.copysign(amp.current_limit, current)
