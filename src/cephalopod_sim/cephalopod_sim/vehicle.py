@@ -11,6 +11,13 @@ shell's attachment band at t and returns the bundle tension, the shell holds
 that tension while it advances [t, t + dt]. No ROS: over ROS the simulator and
 the motor driver run the same rule in lockstep through ``mantle/attachment``
 and ``cable/tension``.
+
+``step`` runs the rule in Python, through the objects the ROS nodes use
+(``DriveTrain``, ``ShellModel``); ``run`` runs it for the whole duration in one
+compiled loop (``coupled_steps``: the drive's compiled step of
+cephalopod_driver.kernels, the shell's integrator and outputs), the trace
+recorded there, with no Python crossing per step. The two give the same
+states (test_vehicle_kernel.py: 1e-12).
 """
 from __future__ import annotations
 
@@ -19,13 +26,18 @@ from dataclasses import dataclass, field, fields, make_dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit
 
 from cephalopod_common.parameters import ParameterError, Parameters, param
+from cephalopod_driver import kernels as drive_kernels
 from cephalopod_driver.coupling import advance_shell, band_state, drive_answer
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 
 from .shell import ShellModel, ShellOutputs, ShellParams
+from .shell.integrator import OK, integrate
+from .shell.kernels import fill_outputs
 from .shell.outputs import SCALAR_NAMES
+from .shell.slots import ST, D, P
 
 Voltage = float | Callable[[float], float]
 # Trace fields taken from the drive's output and from the shell's, by the same name.
@@ -129,18 +141,66 @@ class CoupledVehicle:
     def run(self, duration: float, voltage: Voltage) -> Trace:
         """Step for ``duration`` (s) from the present state under a constant or time-dependent voltage (V).
 
-        A ShellDivergenceError propagates; the vehicle keeps its last good state.
+        A callable voltage is a function of the model time alone, sampled at the coupling instants
+        t_k. A ShellDivergenceError propagates; the vehicle keeps its last good state.
         """
         n = int(round(duration / self.coupling_step))
         if n < 1:
             raise ValueError(f"duration: {duration!r} s must cover at least one coupling step "
                              f"({self.coupling_step} s)")
-        command = voltage if callable(voltage) else (lambda _t, v=float(voltage): v)
-        data = {f.name: np.empty(n) for f in fields(Trace)}
-        for k in range(n):
-            drive, out = self.step(command(self.t))
-            for name in DRIVE_FIELDS:
-                data[name][k] = getattr(drive, name)
-            for name in SHELL_TRACE_FIELDS:
-                data[name][k] = getattr(out, name)
+        dt = self.coupling_step
+        if callable(voltage):   # sampled at the coupling instants, t_k+1 = t_k + dt as the shell's clock runs
+            instants = np.empty(n)
+            t = self.shell.t
+            for k in range(n):
+                instants[k] = t
+                t += dt
+            voltages = np.array([float(voltage(t)) for t in instants.tolist()])
+        else:
+            voltages = np.full(n, float(voltage))
+        bad = np.flatnonzero(~np.isfinite(voltages))
+        if bad.size:
+            raise ValueError(f"voltage_command must be finite, got {voltages[bad[0]]!r} at step {bad[0]}")
+        drive_rows, shell_rows = np.empty((n, len(drive_kernels.OUT))), np.empty((n, len(SHELL_SLOTS)))
+        state = drive_kernels.state_of(self.drive)
+        phi, gamma = drive_kernels.transition(self.drive, dt)
+        _, status = coupled_steps(voltages, dt, drive_kernels.pack(self.drive.params), state, phi, gamma,
+                                  SHELL_SLOTS, drive_rows, shell_rows, *self.shell.kernel_arguments())
+        drive_kernels.restore(self.drive, state)
+        self._out = self.shell.outputs()
+        if status != OK:
+            raise self.shell.divergence(status)
+        data = {name: drive_rows[:, getattr(drive_kernels.OUT, name)].copy() for name in DRIVE_FIELDS}
+        data.update({name: shell_rows[:, j].copy() for j, name in enumerate(SHELL_TRACE_FIELDS)})
         return Trace(**data)
+
+
+# the D slots of the shell's trace fields, in the order of SHELL_TRACE_FIELDS
+SHELL_SLOTS = np.array([getattr(D, name) for name in SHELL_TRACE_FIELDS], dtype=np.int64)
+
+
+@njit(cache=True)
+def coupled_steps(voltages, dt, drive_constants, drive_state, phi, gamma, shell_slots, drive_rows, shell_rows,
+                  q, v, state, Pv, mesh, tol, ws, qn, vn, an, Gv, Dv):
+    """The coupling rule for len(voltages) steps, in place; (steps done, integrator status).
+
+    Step k: the drive (cephalopod_driver.kernels.drive_step) advances [t_k, t_k + dt] under
+    voltages[k] against the band's state at t_k (the shell's outputs) and answers the tension,
+    which the shell holds over its own [t_k, t_k + dt]. drive_rows[k] receives the drive's output
+    row, shell_rows[k] the shell's outputs at t_k + dt in the slots ``shell_slots``; the shell's
+    arrays are ``ShellModel.kernel_arguments()``. On a
+    divergence the shell keeps its last good state and the loop stops (the drive has taken that
+    step, as with ``CoupledVehicle.step``).
+    """
+    fill_outputs(qn, vn, Pv, mesh, Gv, an, Dv, state)        # the band's state at t_0
+    for k in range(voltages.shape[0]):
+        drive_kernels.drive_step(drive_constants, drive_state, phi, gamma, dt, voltages[k],
+                                 Dv[D.attachment_displacement], Dv[D.attachment_velocity], drive_rows[k])
+        Pv[P.TENSION] = drive_rows[k, drive_kernels.OUT.tension]
+        status = integrate(q, v, state, state[ST.t] + dt, Pv, mesh, tol, ws)
+        if status != OK:
+            return k, status
+        fill_outputs(qn, vn, Pv, mesh, Gv, an, Dv, state)
+        for j in range(shell_slots.shape[0]):
+            shell_rows[k, j] = Dv[shell_slots[j]]
+    return voltages.shape[0], OK

@@ -152,8 +152,19 @@ class ShellModel:
         status = self._integrate(self._q, self._v, self._state, self.t + dt, self._P, self._mesh_fields,
                                  self._tol, self._ws_fields)
         if status != integ.OK:   # (q, v, t) hold the last good state; the failed step is not taken
-            field, text = _STATUS_FIELD[status]
-            raise ShellDivergenceError(self.t, field, text + f" in the step from t = {self.t:.6f} s")
+            raise self.divergence(status)
+
+    def divergence(self, status: int) -> ShellDivergenceError:
+        """The error for a non-OK status of ``integrator.integrate`` (the model at its last good state)."""
+        field, text = _STATUS_FIELD[status]
+        return ShellDivergenceError(self.t, field, text + f" in the step from t = {self.t:.6f} s")
+
+    def kernel_arguments(self) -> tuple[Any, ...]:
+        """What a compiled loop that steps this model in place passes the kernels (vehicle.py):
+        (q, v, state, P, mesh, tol, workspace) as ``integrator.integrate`` takes them, then the nodal
+        views (q, v, a) and the G, D vectors as ``kernels.fill_outputs`` takes them."""
+        return (self._q, self._v, self._state, self._P, self._mesh_fields, self._tol, self._ws_fields,
+                self._qn, self._vn, self._an, self._G, self._D)
 
     # --- outputs ------------------------------------------------------------------------
     def evaluate(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
