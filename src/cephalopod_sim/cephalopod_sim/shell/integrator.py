@@ -47,7 +47,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .kernels import Mesh, global_quantities, rhs
+from .kernels import Mesh, fill_outputs, global_quantities, rhs
 from .slots import ST, TOL, D, G, R, Z
 
 # ROS34PW2 (Rang & Angermann 2005), Hairer's convention
@@ -391,6 +391,17 @@ def integrate(q, v, state, t_end, P, mesh, tol, ws):
                 return UNDERFLOW
         state[ST.h] = h
     return OK
+
+
+@njit(cache=True)
+def integrate_and_fill(q, v, state, t_end, P, mesh, tol, ws, qn, vn, an):
+    """``integrate``, then on OK ``kernels.fill_outputs`` at the new state (qn, vn, an: the nodal views of
+    q, v and the accelerations) into the workspace's Gv, Dv: one call per coupling step."""
+    status = integrate(q, v, state, t_end, P, mesh, tol, ws)
+    if status == OK:
+        w = Workspace(*ws)
+        fill_outputs(qn, vn, P, mesh, w.Gv, an, w.Dv, state)
+    return status
 
 
 @njit(cache=True)

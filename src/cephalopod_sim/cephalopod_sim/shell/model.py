@@ -43,8 +43,8 @@ class ShellModel:
         self.grid: Grid = build_grid(params.geometry, params.numerics.n_nodes)
         self._setup()
         self.reset()
-        self._integrate = _entry_point(integ.integrate, self._q, self._v, self._state, 0.0, self._P,
-                                       self._mesh_fields, self._tol, self._ws_fields)
+        self._advance = _entry_point(integ.integrate_and_fill, self._q, self._v, self._state, 0.0, self._P,
+                                     self._mesh_fields, self._tol, self._ws_fields, self._qn, self._vn, self._an)
         self._fill_outputs = _entry_point(k.fill_outputs, self._qn, self._vn, self._P, self._mesh_fields,
                                           self._G, self._an, self._D, self._state)
 
@@ -115,6 +115,7 @@ class ShellModel:
     def _nodal_views(self) -> None:
         """The (N, 3) views of q and v that the kernels take (columns R, Z, TH)."""
         self._qn, self._vn = self._q.reshape(-1, 3), self._v.reshape(-1, 3)
+        self._filled = False      # whether D holds the outputs at the present state and inputs
 
     # --- inputs -------------------------------------------------------------------------
     def set_cable_tension(self, F: float) -> None:
@@ -127,6 +128,7 @@ class ShellModel:
         if not math.isfinite(F) or F < 0.0:
             raise ParameterError("cable_tension", f"{F!r}; a finite tension >= 0 N")
         self._P[P.TENSION] = F
+        self._filled = False
 
     def set_cable_stroke(self, stroke: float) -> None:
         """Cable stroke (m, inward) in ``actuation.mode: stroke``: the cables go taut beyond it."""
@@ -134,6 +136,7 @@ class ShellModel:
         if not math.isfinite(s) or s < 0.0:
             raise ParameterError("cable_stroke", f"{s!r}; a finite stroke >= 0 m")
         self._P[P.STROKE] = s
+        self._filled = False
 
     def set_axial_force(self, F: float) -> None:
         """An extra axial force (N, +z forward) spread like the fluid loads (a tow line, a tether)."""
@@ -141,6 +144,7 @@ class ShellModel:
         if not math.isfinite(F):
             raise ParameterError("axial_force", f"{F!r}; a finite force in N")
         self._P[P.FAXIAL] = F
+        self._filled = False
 
     # --- stepping -----------------------------------------------------------------------
     def advance(self, dt: float) -> None:
@@ -149,10 +153,12 @@ class ShellModel:
             raise ParameterError("dt", f"{dt!r}; a finite step >= 0 s")
         if dt == 0.0:
             return
-        status = self._integrate(self._q, self._v, self._state, self.t + dt, self._P, self._mesh_fields,
-                                 self._tol, self._ws_fields)
+        self._filled = False
+        status = self._advance(self._q, self._v, self._state, self.t + dt, self._P, self._mesh_fields,
+                               self._tol, self._ws_fields, self._qn, self._vn, self._an)
         if status != integ.OK:   # (q, v, t) hold the last good state; the failed step is not taken
             raise self.divergence(status)
+        self._filled = True       # D holds the outputs at the new state (integrate_and_fill)
 
     def divergence(self, status: int) -> ShellDivergenceError:
         """The error for a non-OK status of ``integrator.integrate`` (the model at its last good state)."""
@@ -162,7 +168,9 @@ class ShellModel:
     def kernel_arguments(self) -> tuple[Any, ...]:
         """What a compiled loop that steps this model in place passes the kernels (vehicle.py):
         (q, v, state, P, mesh, tol, workspace) as ``integrator.integrate`` takes them, then the nodal
-        views (q, v, a) and the G, D vectors as ``kernels.fill_outputs`` takes them."""
+        views (q, v, a) and the G, D vectors as ``kernels.fill_outputs`` takes them. The next
+        ``outputs()`` computes them afresh."""
+        self._filled = False
         return (self._q, self._v, self._state, self._P, self._mesh_fields, self._tol, self._ws_fields,
                 self._qn, self._vn, self._an, self._G, self._D)
 
@@ -174,8 +182,10 @@ class ShellModel:
 
     def outputs(self) -> ShellOutputs:
         """ShellOutputs at model.t: every scalar of outputs.SCALAR_OUTPUTS, and the profile."""
-        self._fill_outputs(self._qn, self._vn, self._P, self._mesh_fields, self._G, self._an, self._D,
-                           self._state)
+        if not self._filled:
+            self._fill_outputs(self._qn, self._vn, self._P, self._mesh_fields, self._G, self._an, self._D,
+                               self._state)
+            self._filled = True
         return ShellOutputs(*self._scalars.tolist(), self._q[0::3].copy(), self._q[1::3].copy())
 
     # --- state access (tests, studies) ---------------------------------------------------
