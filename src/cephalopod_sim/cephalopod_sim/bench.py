@@ -5,6 +5,9 @@ under the nominal half-sine tension at 1.12 pps, stepped like the simulation
 node does (tension set and advance(1 ms) per coupling step):
 - real-time factor (simulated s per CPU s) of ShellModel (numba RHS, ROS34PW2
   Rosenbrock-W, banded Jacobian), advance only and advance + outputs();
+- the same for the coupled vehicle (drive train + shell, cephalopod_sim.vehicle)
+  at a constant 8.5 V: ``CoupledVehicle.run`` (the compiled coupling loop) and
+  a Python loop of ``CoupledVehicle.step`` (the rule as the ROS nodes run it);
 - the same for a straightforward reference, run for a short interval: the
   same equations in plain Python/numpy (the kernels' ``.py_func``: ``pure_python``)
   with the paper's explicit second-order scheme (Heun) at its
@@ -44,9 +47,11 @@ from .shell import (  # noqa: E402
 from .shell import integrator as integ  # noqa: E402
 from .shell import kernels as k  # noqa: E402
 from .shell.drive import half_sine_pulse  # noqa: E402
+from .vehicle import CoupledVehicle  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "prototype.yaml"
 COUPLING_STEP = 1e-3
+VEHICLE_VOLTAGE = 8.5   # V, about 1.1 pulses per second
 
 
 def implicit_rtf(params: ShellParams, n: int, duration: float, with_outputs: bool) -> tuple[float, float, int]:
@@ -62,6 +67,20 @@ def implicit_rtf(params: ShellParams, n: int, duration: float, with_outputs: boo
             model.outputs()
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     return model.t / wall, model.t / cpu, model.statistics["accepted"]
+
+
+def vehicle_rtf(params: ShellParams, n: int, duration: float, compiled: bool) -> float:
+    """Real-time factor (CPU time) of CoupledVehicle at 8.5 V from rest: run(), or a loop of step()."""
+    from cephalopod_driver.model import DriveParams
+
+    vehicle = CoupledVehicle(params, DriveParams(), n_nodes=n, coupling_step=COUPLING_STEP)
+    cpu = time.process_time()
+    if compiled:
+        vehicle.run(duration, VEHICLE_VOLTAGE)
+    else:
+        for _ in range(int(round(duration / COUPLING_STEP))):
+            vehicle.step(VEHICLE_VOLTAGE)
+    return vehicle.t / (time.process_time() - cpu)
 
 
 def pure_python(func):
@@ -208,13 +227,16 @@ def main(argv: list[str] | None = None) -> None:
     params = ShellParams.from_yaml(args.config)
     nodes = [int(x) for x in args.nodes.split(",")]
     implicit_rtf(params, 16, 0.01, True)          # compile (cached) before timing
+    vehicle_rtf(params, 16, 0.01, True)
     print(f"shell benchmark, single thread (numba/BLAS threads = 1), config {args.config}")
-    print(f"machine yardstick: a Python loop of 10^7 additions takes {python_yardstick():.2f} s CPU time")
+    print(f"machine yardstick: a Python loop of 10^7 additions takes {python_yardstick():.2f} s CPU time; "
+          f"load average {_load()}")
     print(f"nominal drive: F0 = {params.nominal_drive.tension_amplitude:g} N half-sine at "
           f"{params.nominal_drive.pulse_rate:g} pps, coupling step {COUPLING_STEP * 1e3:g} ms; "
           f"implicit runs {args.duration:g} s simulated (best of {args.repeat}), "
           f"reference {args.reference_steps} explicit steps")
     head = (f"{'nodes':>5} | {'RTF impl. CPU':>13} | {'impl.+out CPU':>13} | {'(wall)':>6} | "
+            f"{'vehicle run':>11} | {'vehicle step':>12} | "
             f"{'steps/s':>7} | {'explicit dt':>11} | {'RTF explicit':>12} | {'ratio':>8} | "
             f"{'RHS numba':>9} | {'RHS numpy':>9} | {'RTF expl.+numba':>15}")
     print(head)
@@ -226,12 +248,15 @@ def main(argv: list[str] | None = None) -> None:
         accepted = runs[0][2]
         out = [implicit_rtf(params, n, args.duration, True) for _ in range(args.repeat)]
         rtf_out_cpu, rtf_out_wall = max(r[1] for r in out), max(r[0] for r in out)
+        rtf_run = max(vehicle_rtf(params, n, args.duration, True) for _ in range(args.repeat))
+        rtf_step = max(vehicle_rtf(params, n, args.duration, False) for _ in range(args.repeat))
         cost.append(1.0 / rtf_out_cpu)
         rtf_ref, h_ref = reference_rtf(params, n, args.reference_steps)
         c_nb = rhs_cost(params, n, 20000, False)
         c_py = rhs_cost(params, n, 30, True)
         rtf_cx = compiled_explicit_rtf(params, n, h_ref, 20 * args.reference_steps)
         print(f"{n:>5} | {rtf_cpu:>13.1f} | {rtf_out_cpu:>13.1f} | {rtf_out_wall:>6.1f} | "
+              f"{rtf_run:>11.1f} | {rtf_step:>12.1f} | "
               f"{accepted / args.duration:>7.0f} | {h_ref:>9.2e} s | {rtf_ref:>12.2e} | "
               f"{rtf_cpu / rtf_ref:>8.0f} | {c_nb * 1e6:>6.1f} us | {c_py * 1e6:>6.0f} us | {rtf_cx:>15.2e}",
               flush=True)
@@ -240,9 +265,16 @@ def main(argv: list[str] | None = None) -> None:
         print(f"cost exponent: CPU time per simulated second ~ nodes^{slope:.2f} (with outputs, {nodes})")
     print("RTF: simulated seconds per CPU second (paper's MATLAB: 1/204 = 4.9e-3 at ~63 nodes); "
           "(wall): the same with outputs, per wall second.")
+    print("vehicle run / step: CoupledVehicle.run (compiled loop) / a loop of CoupledVehicle.step, 1 ms coupling "
+          f"step, {VEHICLE_VOLTAGE:g} V.")
     print("RTF impl.: ShellModel, advance(1 ms) per step; +out: also outputs() every step; "
           "ratio: RTF impl. / RTF explicit (plain Python/numpy reference); RHS: one call; "
           "all by CPU time but (wall).")
+    print(f"load average at the end {_load()}")
+
+
+def _load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 if __name__ == "__main__":
