@@ -1,0 +1,92 @@
+"""Convergence of every pulse metric in the coupling step (CoupledVehicle, in process).
+
+    python -m cephalopod_study.coupling_convergence [--steps 0.5,1,2,5] [--duration 60] [--settle 30]
+
+For each morphology the coupled vehicle runs under a constant voltage at each coupling step (ms;
+the shell's integrator keeps its error control and its largest step ``numerics.max_step``, and a
+coupling step cuts its steps), and the steady metrics (cephalopod_study.metrics) are compared with
+those of the finest step. It prints a Markdown table (docs/MODEL.md, "Coupling step") with each
+metric's relative deviation from the reference, the CPU time of each run, the machine's yardstick
+and load, and which steps keep the five figures the default is chosen on (pulse rate, mean speed,
+contraction volume, electrical power, eta_E) within ``--tolerance`` of the reference.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from dataclasses import fields
+from pathlib import Path
+
+from cephalopod_driver.model import DriveParams
+from cephalopod_sim.bench import python_yardstick
+from cephalopod_sim.shell import ShellParams
+from cephalopod_sim.vehicle import CoupledVehicle
+
+from .metrics import Metrics, steady_metrics
+
+SIM_CONFIG = Path(__file__).resolve().parents[2] / "cephalopod_sim" / "config"
+DRIVE_CONFIG = Path(__file__).resolve().parents[2] / "cephalopod_driver" / "config" / "driver.yaml"
+CRITERIA = ("pulse_rate", "mean_speed", "contraction_volume", "electrical_power", "eta_energy")
+VEHICLE_MASS = 0.3335   # kg (docs/MODEL.md, Default parameters): only the cost of transport reads it
+
+
+def run(shell: ShellParams, drive: DriveParams, step: float, duration: float, settle: float,
+        voltage: float) -> tuple[Metrics, float]:
+    """The steady metrics of one run and its CPU seconds."""
+    vehicle = CoupledVehicle(shell, drive, coupling_step=step)
+    start = time.process_time()
+    trace = vehicle.run(duration, voltage)
+    cpu = time.process_time() - start
+    return steady_metrics(trace, settle, VEHICLE_MASS), cpu
+
+
+def deviation(value: float, reference: float) -> float:
+    """(value - reference) / |reference|; NaN where the reference is 0 or either is NaN."""
+    return (value - reference) / abs(reference) if reference and math.isfinite(value) else math.nan
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--steps", default="0.5,1,2,5", help="coupling steps (ms), the first the reference")
+    ap.add_argument("--morphologies", default="prototype,modified", help="configs in cephalopod_sim/config")
+    ap.add_argument("--voltage", type=float, default=8.5, help="V, constant (about 1.1 pulses per second)")
+    ap.add_argument("--duration", type=float, default=60.0, help="s simulated per run")
+    ap.add_argument("--settle", type=float, default=30.0, help="s; the steady window is every pulse after it")
+    ap.add_argument("--tolerance", type=float, default=1e-3, help="relative, on the five criteria")
+    args = ap.parse_args(argv)
+    steps = [float(x) * 1e-3 for x in args.steps.split(",")]
+    drive = DriveParams.from_yaml(DRIVE_CONFIG)
+    print(f"machine yardstick: a Python loop of 10^7 additions takes {python_yardstick():.2f} s CPU time; "
+          f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"coupled vehicle at {args.voltage:g} V, {args.duration:g} s per run, steady window after "
+          f"{args.settle:g} s; deviations from the {steps[0] * 1e3:g} ms run\n")
+    names = [f.name for f in fields(Metrics)]
+    passing = {step: True for step in steps[1:]}
+    for morphology in args.morphologies.split(","):
+        shell = ShellParams.from_yaml(SIM_CONFIG / f"{morphology}.yaml")
+        results = [run(shell, drive, step, args.duration, args.settle, args.voltage) for step in steps]
+        reference = results[0][0]
+        print(f"{morphology} ({shell.numerics.n_nodes} nodes, numerics.max_step "
+              f"{shell.numerics.max_step * 1e3:g} ms)\n")
+        print("| metric | " + f"{steps[0] * 1e3:g} ms | " + " | ".join(f"{s * 1e3:g} ms" for s in steps[1:]) + " |")
+        print("|---|" + "---|" * len(steps))
+        for name in names:
+            ref = float(getattr(reference, name))
+            cells = [f"{deviation(float(getattr(m, name)), ref):+.3%}" for m, _ in results[1:]]
+            mark = " **" if name in CRITERIA else ""
+            print(f"| {name}{mark} | {ref:.6g} | " + " | ".join(cells) + " |")
+        print("| CPU time of the run | " + " | ".join(f"{cpu:.1f} s" for _, cpu in results) + " |\n")
+        for step, (m, _) in zip(steps[1:], results[1:], strict=True):
+            worst = max(abs(deviation(float(getattr(m, c)), float(getattr(reference, c)))) for c in CRITERIA)
+            passing[step] &= worst <= args.tolerance
+    ok = [f"{s * 1e3:g} ms" for s, good in passing.items() if good]
+    print(f"(**: the criteria) within {args.tolerance:.1%} of the reference on all five: {', '.join(ok) or 'none'}; "
+          f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
