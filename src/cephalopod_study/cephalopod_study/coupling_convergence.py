@@ -1,14 +1,15 @@
 """Convergence of every pulse metric in the coupling step (CoupledVehicle, in process).
 
-    python -m cephalopod_study.coupling_convergence [--steps 0.5,1,2,5] [--duration 60] [--settle 30]
+    python -m cephalopod_study.coupling_convergence [--steps 0.5,1,2,5] [--max-step config|coupling]
 
-For each morphology the coupled vehicle runs under a constant voltage at each coupling step (ms;
-the shell's integrator keeps its error control and its largest step ``numerics.max_step``, and a
-coupling step cuts its steps), and the steady metrics (cephalopod_study.metrics) are compared with
-those of the finest step. It prints a Markdown table (docs/MODEL.md, "Coupling step") with each
-metric's relative deviation from the reference, the CPU time of each run, the machine's yardstick
-and load, and which steps keep the five figures the default is chosen on (pulse rate, mean speed,
-contraction volume, electrical power, eta_E) within ``--tolerance`` of the reference.
+For each morphology the coupled vehicle runs under a constant voltage at each coupling step (ms).
+The shell's integrator keeps its error control and its largest step, ``numerics.max_step`` (or,
+with ``--max-step coupling``, the coupling step); a coupling step cuts its steps. The steady
+metrics (cephalopod_study.metrics) are compared with those of the finest step. It prints a
+Markdown table (docs/MODEL.md, "Coupling step") with each metric's relative deviation from the
+reference, the CPU time of each run, the machine's yardstick and load, and which steps keep the
+five figures the default is chosen on (pulse rate, mean speed, contraction volume, electrical
+power, eta_E) within ``--tolerance`` of the reference.
 """
 from __future__ import annotations
 
@@ -56,6 +57,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--duration", type=float, default=60.0, help="s simulated per run")
     ap.add_argument("--settle", type=float, default=30.0, help="s; the steady window is every pulse after it")
     ap.add_argument("--tolerance", type=float, default=1e-3, help="relative, on the five criteria")
+    ap.add_argument("--max-step", choices=("config", "coupling"), default="config",
+                    help="the integrator's largest step: the config's numerics.max_step, or the coupling step")
     args = ap.parse_args(argv)
     steps = [float(x) * 1e-3 for x in args.steps.split(",")]
     drive = DriveParams.from_yaml(DRIVE_CONFIG)
@@ -67,10 +70,11 @@ def main(argv: list[str] | None = None) -> int:
     passing = {step: True for step in steps[1:]}
     for morphology in args.morphologies.split(","):
         shell = ShellParams.from_yaml(SIM_CONFIG / f"{morphology}.yaml")
-        results = [run(shell, drive, step, args.duration, args.settle, args.voltage) for step in steps]
+        results = [run(shell if args.max_step == "config" else shell.replace(numerics={"max_step": step}),
+                       drive, step, args.duration, args.settle, args.voltage) for step in steps]
         reference = results[0][0]
-        print(f"{morphology} ({shell.numerics.n_nodes} nodes, numerics.max_step "
-              f"{shell.numerics.max_step * 1e3:g} ms)\n")
+        largest = f"{shell.numerics.max_step * 1e3:g} ms" if args.max_step == "config" else "the coupling step"
+        print(f"{morphology} ({shell.numerics.n_nodes} nodes, numerics.max_step {largest})\n")
         print("| metric | " + f"{steps[0] * 1e3:g} ms | " + " | ".join(f"{s * 1e3:g} ms" for s in steps[1:]) + " |")
         print("|---|" + "---|" * len(steps))
         for name in names:
