@@ -55,18 +55,19 @@ else
   ) || fail "step colcon build: see the package named above and ros2_ws/log/latest_build"
   mark_done colcon "$build_hash"
 fi
-# 5. The shell's numba kernels, compiled into numba's on-disk cache, so that no
-#    node compiles them at its first start.
-kernel_hash=$( (inputs_hash "$ROOT"/src/cephalopod_sim/cephalopod_sim/shell/*.py && printf '%s' "$req_hash") | sha256sum | cut -d' ' -f1)
+# 5. The shell's and the coupled vehicle's numba kernels, compiled into numba's on-disk cache, so that
+#    no node (nor the first in-process run) compiles them at its first start.
+kernel_hash=$( (inputs_hash "$ROOT"/src/cephalopod_sim/cephalopod_sim/shell/*.py "$ROOT"/src/cephalopod_sim/cephalopod_sim/vehicle.py \
+  "$ROOT"/src/cephalopod_driver/cephalopod_driver/kernels.py && printf '%s' "$req_hash") | sha256sum | cut -d' ' -f1)
 if up_to_date kernels "$kernel_hash"; then
   step "numba kernels: up to date"
 else
-  step "compiling the shell's numba kernels into their cache"
+  step "compiling the shell's and the coupled vehicle's numba kernels into their cache"
   (
     set +u
     # shellcheck disable=SC1091
     source "$WS/env.sh"
-    python -c "from cephalopod_sim.shell.model import compile_kernels; print(f'[bootstrap] kernels compiled in {compile_kernels():.1f} s')"
+    python -c "from cephalopod_sim.vehicle import compile_kernels; print(f'[bootstrap] kernels compiled in {compile_kernels():.1f} s')"
   ) || fail "step kernels: compiling the numba kernels failed (see the traceback above)"
   mark_done kernels "$kernel_hash"
 fi

@@ -21,6 +21,7 @@ states (test_vehicle_kernel.py: 1e-12).
 """
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields, make_dataclass
 from typing import TYPE_CHECKING
@@ -173,6 +174,13 @@ class CoupledVehicle:
         data = {name: drive_rows[:, getattr(drive_kernels.OUT, name)].copy() for name in DRIVE_FIELDS}
         data.update({name: shell_rows[:, j].copy() for j, name in enumerate(SHELL_TRACE_FIELDS)})
         return Trace(**data)
+
+
+def compile_kernels() -> float:
+    """Compile the shell's and the coupled loop's kernels (or load them from numba's cache); the wall seconds."""
+    start = time.monotonic()
+    CoupledVehicle(ShellParams(), DriveParams(), n_nodes=16).run(2e-3, 1.0)
+    return time.monotonic() - start
 
 
 # the D slots of the shell's trace fields, in the order of SHELL_TRACE_FIELDS
