@@ -10,9 +10,9 @@ relative difference of each, the CPU of each process (share of one core,
 over the run), the achieved real-time factor, and the lag of the
 ``mantle/state`` stamps behind the wall clock as a probe here receives them.
 
-``--soak`` runs the whole system for an hour (``--soak-duration``) with the
-recording split by size, and reports each process's memory at the start and
-at the end, the lockstep losses, and whether the bag holds every
+``--soak`` runs the whole system for an hour of wall time (``--soak-duration``)
+with the recording split by size, and reports each process's memory at the
+start and at the end and its growth per hour (a fit over the run), the lockstep losses, and whether the bag holds every
 ``mantle/state`` of the run (its stamps lie on a fixed grid of simulated time).
 
     python -m cephalopod_bringup.bench_system [--duration 25] [--cases quiet,hog1,hog2,flood]
@@ -59,6 +59,8 @@ FIGURES = (  # Metrics field, label, scale, unit
 )
 PROCESS_NAMES = ("bringup", "logger", "simulator", "motor_driver")
 HOG = [sys.executable, "-c", "while True: pass"]
+SERIES_PERIOD_S = 10.0   # s of wall time between two memory samples of the soak's series
+WARM_UP = 0.1            # share of the run left out of the memory growth fit
 
 
 def in_process_reference(config: RunConfig) -> dict:
@@ -86,6 +88,8 @@ class ProcessWatch:
     rss_at_start: dict[str, int] = field(default_factory=dict)
     rss_last: dict[str, int] = field(default_factory=dict)
     wall: list[float] = field(default_factory=lambda: [math.nan, math.nan])
+    rss_series: dict[str, list[tuple[float, int]]] = field(default_factory=dict)   # (wall s, bytes)
+    _next_series: float = 0.0
 
     def _tree(self) -> dict[str, psutil.Process]:
         tree = {"bringup": self.root}
@@ -100,6 +104,8 @@ class ProcessWatch:
         return tree
 
     def sample(self, start: bool = False) -> None:
+        now = time.monotonic()
+        in_series = start or now >= self._next_series
         for name, process in self._tree().items():
             try:
                 cpu = sum(process.cpu_times()[:2])
@@ -109,7 +115,24 @@ class ProcessWatch:
             if start:
                 self.cpu_at_start[name], self.rss_at_start[name] = cpu, rss
             self.cpu_last[name], self.rss_last[name] = cpu, rss
-        self.wall[0 if start else 1] = time.monotonic()
+            if in_series:
+                self.rss_series.setdefault(name, []).append((now, rss))
+        if in_series:
+            self._next_series = now + SERIES_PERIOD_S
+        self.wall[0 if start else 1] = now
+
+    def growth(self, name: str) -> float:
+        """Memory growth of one process (MiB/h): the least-squares slope of its RSS after the first
+        WARM_UP share of the run (allocation at start is not growth); nan with too few samples."""
+        series = np.array(self.rss_series.get(name, []), dtype=float)
+        if len(series) < 4:
+            return math.nan
+        t, rss = series.T
+        keep = t >= t[0] + WARM_UP * (t[-1] - t[0])
+        if keep.sum() < 3:
+            return math.nan
+        slope = np.polyfit(t[keep], rss[keep], 1)[0]   # bytes per s
+        return float(slope * 3600.0 / 2**20)
 
     def cpu_shares(self) -> dict[str, float]:
         """CPU of each process over the run, in shares of one core."""
@@ -165,6 +188,7 @@ class CaseResult:
     lag_ms: np.ndarray
     wall_s: float
     bag_dir: Path
+    growth: dict[str, float] = field(default_factory=dict)   # MiB/h, fitted
 
 
 def run_case(name: str, config_file: Path, config: RunConfig, out_dir: Path, busy: int, flood: bool) -> CaseResult:
@@ -209,7 +233,8 @@ def run_case(name: str, config_file: Path, config: RunConfig, out_dir: Path, bus
     if not summary_file.exists():
         raise RuntimeError(f"case {name}: the bring-up failed:\n{text[-3000:]}")
     return CaseResult(name, json.loads(summary_file.read_text()), watch.cpu_shares(), watch.rss_at_start,
-                      watch.rss_last, probe.lag_ms(), time.monotonic() - started, run_dir / "bag")
+                      watch.rss_last, probe.lag_ms(), time.monotonic() - started, run_dir / "bag",
+                      {n: watch.growth(n) for n in watch.rss_series})
 
 
 def print_case(result: CaseResult, reference: dict) -> None:
@@ -268,18 +293,22 @@ def bag_completeness(bag_dir: Path, period: float) -> str:
 
 
 def soak(base: Path, out_dir: Path, duration: float, max_bag_size: int) -> None:
-    config_file = write_config(base, out_dir, {"duration": duration, "settle_time": 10.0,
+    config_file = write_config(base, out_dir, {"duration": duration, "duration_clock": "wall", "settle_time": 10.0,
                                                "logger": {"max_bag_size": max_bag_size}})
     config = load_run_config(config_file)
-    print(f"soak: {duration:g} s of simulated time at real time, recording split every {max_bag_size} bytes")
+    print(f"soak: {duration:g} s of wall time, simulated at real time (as far as the machine keeps up), "
+          f"recording split every {max_bag_size} bytes; load average {os.getloadavg()[0]:.2f}")
     result = run_case("soak", config_file, config, out_dir, 0, False)
     print(f"achieved real-time factor {result.summary['real_time_factor']:.3f}; "
-          f"lockstep losses {result.summary['lockstep_losses']}; wall time {result.wall_s:.0f} s")
+          f"lockstep losses {result.summary['lockstep_losses']}; wall time {result.wall_s:.0f} s; "
+          f"load average {os.getloadavg()[0]:.2f}")
+    print(f"  memory (RSS) of each process; growth: least-squares slope after the first {WARM_UP:.0%} of the run, "
+          f"samples every {SERIES_PERIOD_S:g} s")
     for name in PROCESS_NAMES:
         if name in result.rss_start and name in result.rss_end:
             start, end = result.rss_start[name] / 2**20, result.rss_end[name] / 2**20
             print(f"  memory {name:<13} {start:7.1f} MiB at the start, {end:7.1f} MiB at the end "
-                  f"({end - start:+.1f} MiB, {(end - start) / (result.wall_s / 3600):+.1f} MiB/h)")
+                  f"({end - start:+.1f} MiB); growth {result.growth.get(name, math.nan):+.1f} MiB/h")
     print("  CPU: " + ", ".join(f"{n} {s * 100:.1f} %" for n, s in result.cpu.items()))
     print(f"  bag: {bag_completeness(result.bag_dir, 1.0 / 200.0)}")
 
@@ -290,7 +319,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--duration", type=float, default=None, help="simulated seconds per case")
     parser.add_argument("--cases", default=",".join(CASES), help=f"comma-separated, of {', '.join(CASES)}")
     parser.add_argument("--soak", action="store_true", help="the one-hour soak instead of the cases")
-    parser.add_argument("--soak-duration", type=float, default=3600.0, help="simulated seconds of the soak")
+    parser.add_argument("--soak-duration", type=float, default=3600.0, help="wall seconds of the soak")
     parser.add_argument("--max-bag-size", type=int, default=100_000_000, help="soak: bytes per bag file")
     parser.add_argument("--output-dir", type=Path, default=None, help="where the runs go (default: a temp dir)")
     args = parser.parse_args(argv)

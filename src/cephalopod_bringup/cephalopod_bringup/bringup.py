@@ -26,14 +26,17 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 
 from cephalopod_bringup.config import RunConfig, load_run_config
-from cephalopod_bringup.report import write_bag_report
-from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record
+from cephalopod_bringup.report import write_report
+from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record, read_run
 from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize, summary_record
 from cephalopod_common.lockstep import DirectSubscription
-from cephalopod_common.nodes import ros_context
+from cephalopod_common.matching import unmatched
+from cephalopod_common.nodes import ros_context, stamp_s
 from cephalopod_common.parameters import ParameterError
 from cephalopod_common.processes import ProcessGroup
+from cephalopod_logger.bag_reader import BagError
 from cephalopod_msgs.msg import MantleState, MotorState
+from cephalopod_study.metrics import Metrics
 
 START_TIMEOUT_S = 60.0
 
@@ -55,57 +58,70 @@ def node_commands(config: RunConfig, bag_dir: Path | None) -> dict[str, list[str
         logger = config.logger
         topics = ["--topics", *logger.topics] if logger.topics else []
         split = ["--max-bag-size", str(logger.max_bag_size)] if logger.max_bag_size else []
-        commands["logger"] = ["logger", "-o", str(bag_dir), "--namespace", config.namespace, *topics, *split,
-                              *ros_args(config.namespace, {})]
+        sim_time = "--use-sim-time" if logger.use_sim_time else "--no-use-sim-time"
+        commands["logger"] = ["logger", "-o", str(bag_dir), "--namespace", config.namespace, sim_time, *topics,
+                              *split, *ros_args(config.namespace, {})]
     for name, node in config.nodes.items():
         commands[name] = [node.command or name, *ros_args(config.namespace, node.parameters)]
     return commands
 
 
 class RunMonitor:
-    """The bring-up's own node: publishes the voltage, takes what the summary needs.
+    """The bring-up's own node: publishes the voltage, takes what the run's control and summary need.
 
     No executor: the states are taken in batches between two voltage
-    commands, which costs a few microseconds per message.
+    commands, which costs a few microseconds per message. With a recording
+    (``keep_trace`` False) nothing accumulates: the monitor keeps the latest
+    state, the run's origin and the loop report, and the summary is read from
+    the bag at the end; without one it keeps the states (``trace``) for the summary.
     """
 
-    def __init__(self, config: RunConfig) -> None:
+    def __init__(self, config: RunConfig, keep_trace: bool) -> None:
         self.config = config
         self.schedule = config.schedule()
         self.node = rclpy.create_node("bringup", namespace=config.namespace)
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.voltage_pub = self.node.create_publisher(Float64, "motor/voltage_cmd", qos)
-        self.trace = RunTrace()
+        self.trace = RunTrace() if keep_trace else None
         self.loop = LoopReport()
         self._mantle = DirectSubscription(self.node, MantleState, "mantle/state", qos)
         self._motor = DirectSubscription(self.node, MotorState, "motor/state", qos)
         self._diagnostics = DirectSubscription(self.node, DiagnosticArray, "/diagnostics", qos)
         self.started_at: float | None = None   # run time origin, simulated time (s)
+        self.latest_t = 0.0                    # the stamp of the latest mantle state (s)
+        self.last_velocity = 0.0               # m/s, of the latest mantle state
+        self.mantle_states = self.motor_states = 0
         self._first_command: float | None = None
+        self._commanded_at = math.inf
         self._step = config.simulator.step   # s, coupling step
 
     def take(self) -> None:
-        """Move every message waiting into the trace and the loop report."""
+        """Take every message waiting: the latest state, the origin, the loop report (and the trace)."""
         for msg in self._mantle.take_all():
-            self.trace.add_mantle(msg)
+            self.mantle_states += 1
+            self.latest_t, self.last_velocity = stamp_s(msg.header.stamp), msg.velocity
+            if self.trace is not None:
+                self.trace.add_mantle(msg)
         for msg in self._motor.take_all():
-            self.trace.add_motor(msg)
+            self.motor_states += 1
+            self._find_origin(msg)
+            if self.trace is not None:
+                self.trace.add_motor(msg)
         for msg in self._diagnostics.take_all():
             self.loop.add_diagnostics(msg)
 
     def sim_time(self) -> float:
         """The simulator's time: the stamp of the latest mantle state (s)."""
-        return self.trace.mantle["t"][-1] if self.trace.mantle_count else 0.0
+        return self.latest_t
 
-    def _find_origin(self, commanded_at: float) -> None:
-        """The run's origin, once it is known: the start of the first coupling step under the first command.
+    def _find_origin(self, msg: MotorState) -> None:
+        """The run's origin: the start of the first coupling step under the first command.
 
         The drive's first state under it is stamped at the end of that step.
         """
-        if self.started_at is None:
-            took_effect = self.trace.command_took_effect(self._first_command, commanded_at)
-            if took_effect is not None:
-                self.started_at = took_effect - self._step
+        t = stamp_s(msg.header.stamp)
+        if self.started_at is None and t >= self._commanded_at and msg.voltage_command == self._first_command:
+            self.started_at = t - self._step
 
     def wait_until_up(self, group: ProcessGroup) -> None:
         """Wait for the first mantle and motor states (the loop runs) and the logger's subscriptions.
@@ -121,8 +137,9 @@ class RunMonitor:
             self._check_alive(group)
             time.sleep(0.1)
             self.take()
-            if (self.trace.mantle_count and self.trace.motor_count
-                    and all(self.node.count_subscribers(t) >= n for t, n in want_subscribers.items())):
+            if (self.mantle_states and self.motor_states
+                    and all(self.node.count_subscribers(t) >= n for t, n in want_subscribers.items())
+                    and not unmatched(self.node, self.voltage_pub, [])):   # no command lost to discovery
                 return
         raise RuntimeError(f"the nodes did not come up within {START_TIMEOUT_S:.0f} s")
 
@@ -136,8 +153,9 @@ class RunMonitor:
     def run(self, group: ProcessGroup) -> None:
         """Publish the voltage until the configured duration has passed."""
         self.take()
-        commanded_at = self.sim_time()
-        self.trace.clear()
+        commanded_at = self._commanded_at = self.sim_time()
+        if self.trace is not None:
+            self.trace.clear()
         self.loop.clear()
         period = 1.0 / self.config.voltage.publish_rate
         self._first_command = self.schedule.at(0.0)
@@ -150,13 +168,12 @@ class RunMonitor:
             self.voltage_pub.publish(Float64(data=self.schedule.at(elapsed)))
             time.sleep(period)
             self.take()
-            self._find_origin(commanded_at)
             origin = commanded_at if self.started_at is None else self.started_at
             elapsed = self.sim_time() - origin if self.config.duration_clock == "sim" \
                 else time.monotonic() - wall_start
             if time.monotonic() >= next_report:
                 print(f"[bringup] t = {elapsed:6.1f} s of {self.config.duration:g} s, "
-                      f"V = {self.trace.last_velocity * 100:+.2f} cm/s", flush=True)
+                      f"V = {self.last_velocity * 100:+.2f} cm/s", flush=True)
                 next_report += 5.0
         self.loop.stop(time.monotonic(), self.sim_time())
         self.voltage_pub.publish(Float64(data=0.0))
@@ -188,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     group = ProcessGroup(log_dir=run_dir / "logs")
     code = 0
     with ros_context():
-        monitor = RunMonitor(config)
+        monitor = RunMonitor(config, keep_trace=bag_dir is None)
         try:
             for name, argv in node_commands(config, bag_dir).items():
                 group.start(name, argv)
@@ -207,17 +224,31 @@ def main(argv: list[str] | None = None) -> int:
             monitor.close()
     print("[bringup] stopped: " + ", ".join(f"{n} ({c})" for n, c in exit_codes.items()), flush=True)
     if code == 0:
-        summary = summarize(monitor.trace, config.settle_time, monitor.started_at, config.vehicle_mass,
-                            config.duration if config.duration_clock == "sim" else math.inf)
+        summary, report = _summary(monitor, config, bag_dir, run_dir)
         text = format_summary(summary, monitor.loop, config, bag_dir)
         print(text, flush=True)
         (run_dir / "summary.txt").write_text(text + "\n")
         (run_dir / "summary.json").write_text(json.dumps(summary_record(summary, monitor.loop), indent=1) + "\n")
-        if bag_dir is not None:
-            print(write_bag_report(bag_dir, run_dir), flush=True)
+        if report:
+            print(report, flush=True)
         if isinstance(summary, str):
             code = 1
     return code
+
+
+def _summary(monitor: RunMonitor, config: RunConfig, bag_dir: Path | None, run_dir: Path) -> tuple[Metrics | str, str]:
+    """The run's summary and the lines of its report: from the bag (read once for both), else from the
+    states the monitor kept."""
+    if bag_dir is None:
+        assert monitor.trace is not None
+        return summarize(monitor.trace, config.settle_time, monitor.started_at, config.vehicle_mass,
+                         config.duration if config.duration_clock == "sim" else math.inf), ""
+    try:
+        data = read_run(bag_dir, start_time=monitor.started_at)
+    except BagError as error:
+        return f"no data: the bag cannot be read: {error}", f"report: none: {error}"
+    html_path, png_path = write_report(data, run_dir)
+    return data.summary, f"report: {html_path}\nreport: {png_path}"
 
 
 if __name__ == "__main__":

@@ -92,6 +92,8 @@ class LoggerSection(Parameters):
     output_dir: str = param("runs", None, "", "where run directories are written")
     topics: list = param([], None, "", "topics to record; empty: the logger's default (all of the project's)")
     max_bag_size: int = param(0, (0, 10**12), "bytes", "bag file size before the logger splits; 0: no split")
+    use_sim_time: bool = param(True, None, "", "log times in simulated time (the logger's use_sim_time): the "
+                               "bag's timeline is the run's")
 
 
 @dataclass(frozen=True)

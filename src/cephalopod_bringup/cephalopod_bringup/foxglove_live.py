@@ -74,8 +74,9 @@ class Watchers:
 class LiveParams(Parameters):
     """The live view's parameters (read at start)."""
 
-    host: str = param("127.0.0.1", None, "", "address the WebSocket server binds (0.0.0.0: every interface)")
-    port: int = param(8765, (0, 65535), "", "WebSocket port (0: any free port, logged)")
+    host: str = param("127.0.0.1", None, "", "address the WebSocket server binds (0.0.0.0: every interface)",
+                      read_only=True)
+    port: int = param(8765, (0, 65535), "", "WebSocket port (0: any free port, logged)", read_only=True)
 
 
 class FoxgloveLive(Node):
@@ -84,7 +85,7 @@ class FoxgloveLive(Node):
     def __init__(self) -> None:
         super().__init__("foxglove_live")
         os.nice(NICENESS)
-        live = ParameterBridge(self, LiveParams(), read_only=("host", "port")).params
+        live = ParameterBridge(self, LiveParams()).params
         self.wanted = {self.resolve_topic_name(t) for t in DEFAULT_TOPICS}
         self.types: dict[str, type] = {}                      # advertised topic -> message class
         self.channels: dict[str, foxglove.Channel] = {}

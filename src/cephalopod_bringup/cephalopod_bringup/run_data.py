@@ -22,12 +22,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from rclpy.serialization import deserialize_message
 
 from cephalopod_bringup.config import RunConfig
 from cephalopod_bringup.summary import RunTrace, summarize
 from cephalopod_common.nodes import stamp_s
 from cephalopod_common.topics import DEFAULT_NAMESPACE, resolve
-from cephalopod_logger.bag_reader import Bag
+from cephalopod_logger.bag_reader import Bag, BagMessage
+from cephalopod_logger.msg_definitions import message_class
 from cephalopod_sim.simulator_params import SimulatorParams
 from cephalopod_study.cycles import NoSteadyPulses, pulse_boundaries
 from cephalopod_study.metrics import Metrics
@@ -140,21 +142,47 @@ def marker_arrays(marker) -> tuple[np.ndarray, np.ndarray] | None:
     return points, colours
 
 
-def _snapshots(bag: Bag, stamps: dict[str, float], start: float,
-               settings: ReportSettings) -> dict[str, Snapshot]:
-    """One more pass over the bag: the profile (and the nearest marker) at each stamp."""
+def _decode(message: BagMessage) -> Any:
+    """The message through its generated class (rclpy's C deserialiser: a MantleState in microseconds,
+    where the pure-Python decoder takes a millisecond)."""
+    return deserialize_message(message.data, message_class(message.type))
+
+
+@dataclass
+class _LogTimes:
+    """Log times of the first pass, so that the second decodes only the messages it shows."""
+
+    states: list[int] = field(default_factory=list)    # ns, of each mantle state of the trace, in its order
+    markers: list[int] = field(default_factory=list)   # ns, of every marker (not decoded)
+
+
+def _snapshots(bag: Bag, stamps: dict[str, float], start: float, settings: ReportSettings,
+               trace: RunTrace, logs: _LogTimes) -> dict[str, Snapshot]:
+    """One more pass over the bag, decoding only the states shown and the markers nearest them: the
+    profile (and the nearest marker) at each stamp. A state's log time (from the first pass) finds it and
+    its markers, whether the log times are simulated (``use_sim_time``) or wall-clock (older bags)."""
     state_topic = resolve("mantle/state", settings.namespace)
     marker_topic = resolve("mantle/marker", settings.namespace)
     topics = [state_topic] + ([marker_topic] if marker_topic in bag.topics() else [])
+    index = {t: k for k, t in enumerate(trace.mantle["t"])}
+    state_logs = {logs.states[index[t]] for t in stamps.values()}
+    marker_logs = np.array(logs.markers, dtype=np.int64)
+    candidates: set[int] = set()
+    for t in stamps.values():   # the markers logged nearest the state on each side
+        k = int(np.searchsorted(marker_logs, logs.states[index[t]]))
+        candidates.update(int(v) for v in marker_logs[max(0, k - 2):k + 2])
     wanted = {t: name for name, t in stamps.items()}
     found: dict[str, Snapshot] = {}
     nearest: dict[str, tuple[float, Any]] = {}
     for message in bag.messages(topics):
-        msg = message.decode()
-        t = stamp_s(msg.header.stamp)
-        if message.topic == state_topic and t in wanted:
-            found[wanted[t]] = Snapshot(t - start, msg.volume, np.asarray(msg.r), np.asarray(msg.z))
-        elif message.topic == marker_topic:
+        if message.topic == state_topic and message.log_time_ns in state_logs:
+            msg = _decode(message)
+            t = stamp_s(msg.header.stamp)
+            if t in wanted:
+                found[wanted[t]] = Snapshot(t - start, msg.volume, np.asarray(msg.r), np.asarray(msg.z))
+        elif message.topic == marker_topic and message.log_time_ns in candidates:
+            msg = _decode(message)
+            t = stamp_s(msg.header.stamp)
             for name, at in stamps.items():
                 if name not in nearest or abs(t - at) < abs(nearest[name][0] - at):
                     nearest[name] = (t, msg)
@@ -165,9 +193,9 @@ def _snapshots(bag: Bag, stamps: dict[str, float], start: float,
     return {name: found[name] for name in stamps if name in found}
 
 
-def read_run(bag_path: Path, settings: ReportSettings | None = None) -> RunData:
+def read_run(bag_path: Path, settings: ReportSettings | None = None, start_time: float | None = None) -> RunData:
     """The run recorded in ``bag_path``; ``settings`` None: the bring-up's config.json beside it, else
-    the defaults."""
+    the defaults; ``start_time`` None: the origin found in the bag (``run_origin``), else the bring-up's."""
     bag_path = Path(bag_path)
     config = read_run_config(bag_path)
     if settings is None:
@@ -175,15 +203,23 @@ def read_run(bag_path: Path, settings: ReportSettings | None = None) -> RunData:
     bag = Bag(bag_path)
     state_topic = resolve("mantle/state", settings.namespace)
     motor_topic = resolve("motor/state", settings.namespace)
+    marker_topic = resolve("mantle/marker", settings.namespace)
+    topics = bag.check_topics([state_topic, motor_topic]) + ([marker_topic] if marker_topic in bag.topics() else [])
     trace = RunTrace()
-    for message in bag.messages(bag.check_topics([state_topic, motor_topic])):
+    logs = _LogTimes()
+    for message in bag.messages(topics):
         if message.topic == state_topic:
-            trace.add_mantle(message.decode())
+            trace.add_mantle(_decode(message))
+            logs.states.append(message.log_time_ns)
+        elif message.topic == motor_topic:
+            trace.add_motor(_decode(message))
         else:
-            trace.add_motor(message.decode())
-    start = run_origin(trace, settings.step) if trace.motor_count else None
+            logs.markers.append(message.log_time_ns)
+    if start_time is None and trace.motor_count:
+        start_time = run_origin(trace, settings.step)
+    start = start_time
     summary = summarize(trace, settings.settle_time, start, settings.vehicle_mass, settings.duration)
     data = RunData(bag_path, settings, trace, start, summary, config=config, bag_warnings=list(bag.warnings))
     if start is not None and trace.mantle_count:
-        data.snapshots = _snapshots(bag, _profile_stamps(trace, start, settings), start, settings)
+        data.snapshots = _snapshots(bag, _profile_stamps(trace, start, settings), start, settings, trace, logs)
     return data

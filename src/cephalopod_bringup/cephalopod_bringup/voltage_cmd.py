@@ -3,67 +3,129 @@
 Publishes std_msgs/Float64 on ``<namespace>/motor/voltage_cmd`` at a fixed
 rate (the driver's watchdog sets 0 V when commands stop), either a constant
 voltage or a ``time_s,voltage_V`` schedule, for a duration or until Ctrl-C;
-it sends 0 V before it exits.
+it sends 0 V before it exits. Before the first command it waits until the
+nodes of ``wait_for`` (the driver; add ``logger`` for a recording) have
+matched its publisher, for at most ``wait_timeout``: a command published
+before a subscription is matched never reaches it (docs/CONTRACTS.md,
+"Commands"). It ends with exit code 1 and says what is missing when they
+do not come.
+
+Its settings are ROS parameters (``VoltageCmdParams``); the command line is
+generated from the same declaration::
+
+    voltage_cmd 8.67 [--rate 20] [--duration 10] [--wait-for motor_driver logger] [--namespace /cephalopod]
+    voltage_cmd --schedule steps.csv
+    ros2 run cephalopod_bringup voltage_cmd 8.67 --ros-args -p wait_timeout:=60.0
 """
 from __future__ import annotations
 
 import argparse
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64
 
 from cephalopod_bringup.config import VoltageSchedule
+from cephalopod_common.cli import add_options, given, node_arguments
+from cephalopod_common.matching import wait_for_subscribers
 from cephalopod_common.nodes import run_node
-from cephalopod_common.parameters import ParameterError
+from cephalopod_common.parameters import Parameters, param
+from cephalopod_common.ros_parameters import ParameterBridge
+from cephalopod_common.topics import DEFAULT_NAMESPACE
+
+NOT_MATCHED = 1   # exit code when the subscribers did not match within wait_timeout
+COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)   # the contract's: reliable, volatile
+
+
+@dataclass(frozen=True)
+class VoltageCmdParams(Parameters):
+    """The settings of ``voltage_cmd`` (read at start)."""
+
+    volts: float = param(0.0, (-1000.0, 1000.0), "V", "constant voltage, when no schedule is given", read_only=True)
+    schedule: str = param("", None, "", "CSV with a header 'time_s,voltage_V' (time from the first command)",
+                          read_only=True)
+    rate: float = param(20.0, (0.1, 10000.0), "Hz", "publication rate, wall time", read_only=True)
+    duration: float = param(0.0, (0.0, 1e9), "s", "stop after this long, wall time (0: until Ctrl-C)",
+                            read_only=True)
+    wait_for: list = param(["motor_driver"], None, "", "nodes whose subscriptions must match before the first "
+                           "command", read_only=True)
+    wait_timeout: float = param(30.0, (0.0, 3600.0), "s", "wall time to wait for them (0: do not wait)",
+                                read_only=True)
 
 
 class VoltageCommander(Node):
-    """Publishes the schedule's voltage at a fixed wall-clock rate, then 0 V."""
+    """Waits for its subscribers, publishes the schedule's voltage at a fixed wall-clock rate, then 0 V."""
 
-    def __init__(self, schedule: VoltageSchedule, rate: float, duration: float, namespace: str) -> None:
-        super().__init__("voltage_cmd", namespace=namespace)
-        self.schedule, self.rate, self.duration = schedule, rate, duration
-        self.publisher = self.create_publisher(Float64, "motor/voltage_cmd",
-                                               QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    def __init__(self) -> None:
+        super().__init__("voltage_cmd", namespace=DEFAULT_NAMESPACE)
+        self.params = ParameterBridge(self, VoltageCmdParams()).params
+        self.schedule = (VoltageSchedule.from_csv(Path(self.params.schedule)) if self.params.schedule
+                         else VoltageSchedule.constant(self.params.volts))
+        self.publisher = self.create_publisher(Float64, "motor/voltage_cmd", COMMAND_QOS)
+        self.exit_code = 0
 
     def run(self, executor: Executor) -> None:
-        """Publish until the duration (0: until a signal); no subscriptions, so nothing to spin."""
+        """Wait for the subscribers, then publish until the duration (0: until a signal)."""
+        p = self.params
+        if p.wait_timeout > 0.0:
+            missing = wait_for_subscribers(self, self.publisher, p.wait_for, p.wait_timeout)
+            if missing:
+                self.get_logger().error(
+                    f"no command sent: after wait_timeout = {p.wait_timeout:g} s {self.publisher.topic_name} "
+                    f"still waits for {', '.join(missing)} (is the node running, in this namespace and "
+                    "ROS_DOMAIN_ID?)")
+                self.exit_code = NOT_MATCHED
+                return
+            self.get_logger().info(f"{', '.join(p.wait_for)} matched on {self.publisher.topic_name}: commanding")
         start = time.monotonic()
         sent = 0
         try:
             while self.context.ok():
                 elapsed = time.monotonic() - start
-                if self.duration and elapsed >= self.duration:
+                if p.duration and elapsed >= p.duration:
                     break
                 self.publisher.publish(Float64(data=self.schedule.at(elapsed)))
                 sent += 1
-                time.sleep(max(0.0, start + sent / self.rate - time.monotonic()))
+                time.sleep(max(0.0, start + sent / p.rate - time.monotonic()))
         finally:
             if self.context.ok():
                 self.publisher.publish(Float64(data=0.0))
 
 
-def main(argv: list[str] | None = None) -> int:
+def parse_args(argv: list[str]) -> tuple[argparse.Namespace, dict]:
+    """The command line (generated from VoltageCmdParams): the parameters given, and the namespace."""
     parser = argparse.ArgumentParser(prog="voltage_cmd", description=__doc__.splitlines()[0])
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("volts", nargs="?", type=float, help="constant voltage (V)")
-    source.add_argument("--schedule", type=Path, help="CSV with a header 'time_s,voltage_V'")
-    parser.add_argument("--namespace", default="/cephalopod")
-    parser.add_argument("--rate", type=float, default=20.0, help="publication rate (Hz), default 20")
-    parser.add_argument("--duration", type=float, default=0.0, help="stop after this long (s); 0: until Ctrl-C")
+    source.add_argument("--schedule", help="CSV with a header 'time_s,voltage_V'")
+    parser.add_argument("--namespace", default=None, help=f"namespace of the topic (default {DEFAULT_NAMESPACE})")
+    dests = add_options(parser, VoltageCmdParams, skip=("volts", "schedule"))
     args = parser.parse_args(argv)
-    if not 0.1 <= args.rate <= 10000.0:
-        parser.error(f"--rate {args.rate}: must be in [0.1, 10000] Hz")
-    try:
-        schedule = VoltageSchedule.from_csv(args.schedule) if args.schedule else VoltageSchedule.constant(args.volts)
-    except ParameterError as error:
-        parser.error(str(error))
-    return run_node("voltage_cmd", lambda: VoltageCommander(schedule, args.rate, args.duration, args.namespace))
+    values = given(args, dests)
+    values.update({k: v for k, v in (("volts", args.volts), ("schedule", args.schedule)) if v is not None})
+    return args, values
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv if argv is None else ["voltage_cmd", *argv])
+    args, values = parse_args(remove_ros_args(argv)[1:])
+    ros = node_arguments(argv, values)
+    if args.namespace:
+        ros = [*ros, "--ros-args", "-r", f"__ns:={args.namespace}"]
+    started: list[VoltageCommander] = []
+
+    def make() -> VoltageCommander:
+        started.append(VoltageCommander())
+        return started[-1]
+
+    code = run_node("voltage_cmd", make, args=ros)
+    return code or (started[0].exit_code if started else 0)
 
 
 if __name__ == "__main__":

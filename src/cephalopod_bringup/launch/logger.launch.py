@@ -1,6 +1,7 @@
-"""The logger: every contract topic under the namespace to a bag directory.
+"""The logger: every contract topic under the namespace to a bag directory, log times in simulated time.
 
     ros2 launch cephalopod_bringup logger.launch.py bag:=runs/my_bag [namespace:=/cephalopod]
+        [use_sim_time:=true]
 """
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
@@ -17,6 +18,9 @@ def generate_launch_description() -> LaunchDescription:
     return LaunchDescription([
         DeclareLaunchArgument("namespace", default_value=demo.namespace),
         DeclareLaunchArgument("bag", description="the new bag directory"),
-        Node(package="cephalopod_logger", executable="logger", namespace=arg("namespace"),
-             output="screen", arguments=["-o", arg("bag"), "--namespace", arg("namespace")]),
+        DeclareLaunchArgument("use_sim_time", default_value=str(demo.logger.use_sim_time).lower(),
+                              description="log times in simulated time (/clock); false: wall-clock receive times"),
+        Node(package="cephalopod_logger", executable="logger", namespace=arg("namespace"), output="screen",
+             parameters=[{"output": arg("bag"), "namespace": arg("namespace"),
+                          "use_sim_time": arg("use_sim_time")}]),
     ])

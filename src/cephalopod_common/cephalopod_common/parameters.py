@@ -56,6 +56,7 @@ class Spec:
     valid: tuple | None                    # (low, high), choices, or None
     unit: str
     description: str
+    read_only: bool = False                # a ROS parameter set at start only
 
     @property
     def bounds(self) -> tuple[float, float] | None:
@@ -98,10 +99,11 @@ class Spec:
         return value
 
 
-def param(default: Any, valid: tuple | None, unit: str, description: str) -> Any:
-    """A dataclass field declared with its default, valid set, unit and description."""
+def param(default: Any, valid: tuple | None, unit: str, description: str, read_only: bool = False) -> Any:
+    """A dataclass field declared with its default, valid set, unit and description (``read_only``: a
+    ROS parameter read at start only)."""
     kind = type(default) if isinstance(default, (bool, int, float, str)) else None
-    spec = Spec(kind, valid, unit, description)
+    spec = Spec(kind, valid, unit, description, read_only)
     if kind is not None:
         spec.check("<default>", default)
     if isinstance(default, (list, dict)):   # a mutable default: each instance gets its own copy
@@ -219,7 +221,8 @@ Leaf = bool | int | float | str | list
 def flatten(obj: Any, prefix: str = "") -> dict[str, Leaf]:
     """Leaf values that a ROS parameter can hold, as ``{prefix.section.name: value}``.
 
-    Lists of numbers become lists of floats; None (an unset optional field) is left out.
+    Lists of numbers become lists of floats, non-empty lists of strings lists of strings; None (an
+    unset optional field) is left out.
     """
     flat: dict[str, Leaf] = {}
     for name, _, value in leaves(obj, prefix):
@@ -227,6 +230,8 @@ def flatten(obj: Any, prefix: str = "") -> dict[str, Leaf]:
             flat[name] = value
         elif isinstance(value, (list, tuple)) and all(isinstance(v, (int, float)) for v in value):
             flat[name] = [float(v) for v in value]
+        elif isinstance(value, (list, tuple)) and value and all(isinstance(v, str) for v in value):
+            flat[name] = list(value)
     return flat
 
 

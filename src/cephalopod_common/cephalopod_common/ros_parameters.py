@@ -12,10 +12,11 @@ full parameter and its valid set.
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Collection
+from collections.abc import Callable
 from typing import Generic, TypeVar
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -24,9 +25,9 @@ from .parameters import ParameterError, Parameters, Spec, field_spec, flatten, l
 P = TypeVar("P", bound=Parameters)
 
 
-def descriptor(name: str, spec: Spec | None, read_only: bool = False) -> ParameterDescriptor:
+def descriptor(name: str, spec: Spec | None) -> ParameterDescriptor:
     """The descriptor of one parameter from its field's declaration."""
-    result = ParameterDescriptor(name=name, read_only=read_only)
+    result = ParameterDescriptor(name=name, read_only=spec is not None and spec.read_only)
     if spec is None:
         return result
     unit = f" ({spec.unit})" if spec.unit and spec.bounds is None else ""   # a range states its unit
@@ -43,6 +44,18 @@ def descriptor(name: str, spec: Spec | None, read_only: bool = False) -> Paramet
     return result
 
 
+def _declare(node: Node, name: str, value: object, spec: Spec | None) -> object:
+    """Declare one parameter; a start value outside the descriptor's range is the declaration's error
+    (its name once, its valid range with the unit), not rclpy's."""
+    try:
+        return node.declare_parameter(name, value, descriptor(name, spec)).value
+    except InvalidParameterValueException:
+        override = node._parameter_overrides.get(name)   # what -p gave: rclpy keeps it only here
+        if spec is not None and override is not None:
+            spec.check(name, override.value)
+        raise
+
+
 class ParameterBridge(Generic[P]):
     """Declares ``params`` on ``node`` under ``prefix`` and keeps ``self.params`` in step with updates.
 
@@ -51,10 +64,12 @@ class ParameterBridge(Generic[P]):
     reports as a bad start parameter. ``check(params)``, where given, is the
     node's own rule on top of the declarations (raises ParameterError); it
     runs at start and on every update. ``on_change(params, names)`` runs after
-    each accepted update. Parameters in ``read_only`` are set at start only.
+    each accepted update. Fields declared ``read_only`` are set at start only.
+    A field that the node declares itself (rclpy's ``use_sim_time``) is read,
+    not declared again.
     """
 
-    def __init__(self, node: Node, params: P, prefix: str = "", *, read_only: Collection[str] = (),
+    def __init__(self, node: Node, params: P, prefix: str = "", *,
                  check: Callable[[P], None] | None = None,
                  on_change: Callable[[P, list[str]], None] | None = None) -> None:
         self.prefix = prefix
@@ -63,7 +78,8 @@ class ParameterBridge(Generic[P]):
         specs = {name: field_spec(f) for name, f, _ in leaves(params, prefix)}
         overrides = {}
         for name, value in flatten(params, prefix).items():
-            declared = node.declare_parameter(name, value, descriptor(name, specs[name], name in read_only)).value
+            declared = node.get_parameter(name).value if node.has_parameter(name) \
+                else _declare(node, name, value, specs[name])
             if declared != value:
                 overrides[name] = declared
         self.names = frozenset(flatten(params, prefix))

@@ -28,7 +28,6 @@ import math
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor
@@ -44,7 +43,7 @@ from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
 from .coupling import BandState, drive_answer
 from .model import DriveOutput, DriveParams, DriveTrain
-from .params import NODE_SECTION, NodeParams
+from .params import NODE_SECTION, ConfigFileParams, NodeParams
 
 DIAGNOSTIC_PERIOD = 0.5  # s of wall time
 MAX_STEP = 0.1           # s: a longer coupling step in an AttachmentState is refused
@@ -57,9 +56,8 @@ class MotorDriver(Node):
 
     def __init__(self) -> None:
         super().__init__("motor_driver")
-        config = self.declare_parameter(
-            "config_file", str(shipped_file("cephalopod_driver", "config/driver.yaml")),
-            ParameterDescriptor(description="YAML file with the parameter defaults", read_only=True)).value
+        config = (ParameterBridge(self, ConfigFileParams()).params.config_file
+                  or str(shipped_file("cephalopod_driver", "config/driver.yaml")))
         self._drive_parameters = ParameterBridge(self, DriveParams.from_yaml(config),
                                                  on_change=self._on_drive_change)
         self._node_parameters = ParameterBridge(self, NodeParams.from_yaml(config), NODE_SECTION,
@@ -254,7 +252,7 @@ class MotorDriver(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node("motor_driver: invalid parameter", MotorDriver, (ParameterError, ParameterException), args)
+    return run_node("motor_driver", MotorDriver, (ParameterError, ParameterException), args)
 
 
 if __name__ == "__main__":

@@ -38,6 +38,14 @@ class DriveParams(Parameters):
 
 
 @dataclass(frozen=True)
+class ConfigFileParams(Parameters):
+    """The driver node's file of parameter defaults (read at start, before the rest)."""
+
+    config_file: str = param("", None, "", "YAML file with the drive's and the node's parameter defaults "
+                             "('': the shipped config/driver.yaml)", read_only=True)
+
+
+@dataclass(frozen=True)
 class NodeParams(Parameters):
     """Parameters of the ROS driver node (section ``node``); times are simulated time."""
 

@@ -21,6 +21,7 @@ bytes of them.
 from __future__ import annotations
 
 import argparse
+import errno
 import logging
 import os
 import shutil
@@ -104,6 +105,17 @@ def _rewrite(bag: Bag, path: Path, target: Path, tally: _Tally, options: WriterO
     """Copy every readable message of an unfinished file into a complete file at ``target``."""
     file = tally.file(target.name)
     tmp = target.with_name(target.name + ".recovering")
+    try:
+        last = _copy_messages(bag, path, tmp, file, tally, options)
+    except OSError:
+        tmp.unlink(missing_ok=True)   # the unfinished file stays as it was
+        raise
+    os.replace(tmp, target)
+    return FileReport(target.name, False, file.message_count, last)
+
+
+def _copy_messages(bag: Bag, path: Path, tmp: Path, file: FileInfo, tally: _Tally, options: WriterOptions) -> int:
+    """Write the readable messages of ``path`` into the complete file ``tmp``; the last log time."""
     schemas: dict[int, Schema] = {}
     schema_ids: dict[int, int] = {}
     channel_ids: dict[int, tuple[int, str]] = {}
@@ -132,8 +144,7 @@ def _rewrite(bag: Bag, path: Path, target: Path, tally: _Tally, options: WriterO
         finish_mcap(writer, tally.info({STATUS_KEY: "closed"}))
         out.flush()
         os.fsync(out.fileno())
-    os.replace(tmp, target)
-    return FileReport(target.name, False, file.message_count, last)
+    return last
 
 
 def recover(bag_dir: Path, output: Path | None = None,
@@ -170,6 +181,16 @@ def recover(bag_dir: Path, output: Path | None = None,
     return info, reports
 
 
+def _full_disk_hint(exc: OSError, args: argparse.Namespace) -> str:
+    """What to do when the disk is full: the unfinished files are unchanged; write elsewhere."""
+    if exc.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+        return ""
+    where = f"{args.output} is on a full disk: choose a directory on a disk with space" if args.output else (
+        "recovery in place needs room for a copy of the largest unfinished file")
+    return (f"\n{where}; the unfinished bag {args.bag} is unchanged. Recover it into a new directory on "
+            f"another disk: bag_recover {args.bag} -o /path/on/another/disk/{Path(args.bag).name}_recovered")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="bag_recover", description="Make an unfinished bag (logger killed, disk full) "
@@ -181,7 +202,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     logging.basicConfig(format="bag_recover: %(levelname)s: %(message)s")
     try:
         info, reports = recover(args.bag, args.output)
-    except (BagError, OSError, ValueError) as exc:
+    except OSError as exc:
+        print(f"bag_recover: error: {exc}{_full_disk_hint(exc, args)}", file=sys.stderr)
+        return 2
+    except (BagError, ValueError) as exc:
         print(f"bag_recover: error: {exc}", file=sys.stderr)
         return 2
     for report in reports:

@@ -6,10 +6,16 @@ source timestamps to a queue; one writer thread drains it into the
 BagWriter, so chunk compression never delays taking messages. The
 contract's topics are subscribed at start; any other topic as soon as a
 publisher appears (the graph is polled). SIGINT and SIGTERM close the bag
-properly.
+properly. With ``use_sim_time`` the log times are simulated time (the
+latest ``/clock``, :mod:`cephalopod_logger.sim_clock`); without, the
+middleware's wall-clock receive times.
 
-    logger -o run1 [--topics mantle/state motor/state ...] [--duration 60]
+Its settings are ROS parameters (``LoggerParams``, the bag writer's under
+``writer.``); the command line is generated from the same declaration:
+
+    logger -o run1 [--topics mantle/state motor/state ...] [--duration 60] [--use-sim-time]
            [--max-bag-size 100000000] [--max-bag-duration 600]
+    ros2 run cephalopod_logger logger --ros-args -p output:=run1 -p use_sim_time:=true
 """
 from __future__ import annotations
 
@@ -19,6 +25,7 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -28,15 +35,19 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.utilities import remove_ros_args
 
-from cephalopod_common.nodes import BAD_START, run_node
-from cephalopod_common.parameters import ParameterError
+from cephalopod_common.cli import add_options, given, node_arguments
+from cephalopod_common.nodes import run_node
+from cephalopod_common.parameters import ParameterError, Parameters, param
+from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_common.topics import DEFAULT_NAMESPACE, DEFAULT_TOPICS, contract_types, resolve
 
-from .bag_writer import COMPRESSIONS, BagWriteError, BagWriter, WriterOptions
+from .bag_writer import BagWriteError, BagWriter, WriterOptions
 from .msg_definitions import UnknownTypeError, message_class, schema_text
 from .qos_profiles import contract_qos, qos_to_dict, recording_qos, unmatched_by
+from .sim_clock import CLOCK_TOPIC, SimClock
 
 _STOP = object()
+CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
 
 
 class WriterThread(threading.Thread):
@@ -102,8 +113,9 @@ class Recorder:
     """
 
     def __init__(self, node: Node, topics: Sequence[str], writer: WriterThread, depth: int,
-                 known_types: dict[str, str]):
+                 known_types: dict[str, str], clock: SimClock | None = None):
         self.node = node
+        self.clock = clock
         self.wanted = list(dict.fromkeys(topics))
         self.writer = writer
         self.depth = depth
@@ -115,6 +127,9 @@ class Recorder:
         for topic in self.wanted:
             if topic in known_types:
                 self._subscribe(topic, known_types[topic], contract_qos(depth))
+        # simulated log times need /clock even where it is not recorded
+        self._clock_sub = None if clock is None or CLOCK_TOPIC in self._subs else node.create_subscription(
+            message_class(CLOCK_TYPE), CLOCK_TOPIC, _unused_callback, contract_qos(depth), raw=True)
 
     def _subscribe(self, topic: str, type_name: str, qos: QoSProfile) -> None:
         try:
@@ -158,21 +173,43 @@ class Recorder:
                             recording_qos([p.qos_profile for p in publishers], self.depth))
 
     def take_all(self) -> None:
-        """Move every message waiting in the subscriptions to the writer queue."""
-        put = self.writer.queue.put
+        """Move every message waiting in the subscriptions to the writer queue (log times: receive times,
+        or simulated ones through the SimClock)."""
+        taken: list[tuple[int, str, bytes, int]] = []
         for topic, sub in self._subs.items():
-            if sub is None:
-                continue
-            count = 0
-            with sub.handle:
-                while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
-                    if topic not in self._declared:
-                        self._declare(topic)
-                    data, info = taken
-                    log_ns = info.get("received_timestamp") or time.time_ns()
-                    put((topic, data, log_ns, info.get("source_timestamp") or log_ns))
-                    count += 1
-            self.received[topic] += count
+            if sub is not None:
+                self.received[topic] += self._take(topic, sub, taken)
+        if self._clock_sub is not None:
+            self._take(CLOCK_TOPIC, self._clock_sub, taken)
+        if self.clock is None:
+            self._put([(topic, data, received, published) for received, topic, data, published in taken])
+        else:
+            self._put(self.clock.entries(taken))
+
+    def finish(self) -> None:
+        """Write what the SimClock still holds (the recording ends)."""
+        if self.clock is not None:
+            self._put(self.clock.finish())
+
+    def _take(self, topic: str, sub: Any, taken: list[tuple[int, str, bytes, int]]) -> int:
+        count = 0
+        with sub.handle:
+            while (message := sub.handle.take_message(sub.msg_type, True)) is not None:
+                data, info = message
+                received = info.get("received_timestamp") or time.time_ns()
+                taken.append((received, topic, data, info.get("source_timestamp") or received))
+                count += 1
+        return count
+
+    def _put(self, entries: list) -> None:
+        put = self.writer.queue.put
+        for entry in entries:
+            topic = entry[0]
+            if topic not in self._subs:
+                continue   # /clock taken only for the log times
+            if topic not in self._declared:
+                self._declare(topic)
+            put(entry)
 
     def _declare(self, topic: str) -> None:
         """Put the topic, its type and its publishers' offered QoS into the bag."""
@@ -185,104 +222,102 @@ def _unused_callback(_msg: bytes) -> None:
     """Subscriptions need a callback; no executor calls it (Recorder.take_all takes)."""
 
 
-def parse_args(argv: Sequence[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog="logger", description="Record the cephalopod topics to a rosbag2 MCAP bag.")
-    parser.add_argument("-o", "--output", type=Path, default=None,
-                        help="bag directory to create (default: rosbag2_YYYY_MM_DD-HH_MM_SS)")
-    parser.add_argument("--topics", nargs="+", default=list(DEFAULT_TOPICS),
-                        help="topics to record; relative names are under --namespace "
-                             "(default: all of the project's topics)")
-    parser.add_argument("--namespace", default=DEFAULT_NAMESPACE,
-                        help=f"namespace of relative topic names (default {DEFAULT_NAMESPACE})")
-    parser.add_argument("--duration", type=float, default=0.0,
-                        help="stop after this many seconds (default 0: until SIGINT/SIGTERM)")
-    parser.add_argument("--max-bag-size", type=int, default=0,
-                        help="split into a new .mcap file at this size in bytes (0: never)")
-    parser.add_argument("--max-bag-duration", type=float, default=0.0,
-                        help="split into a new .mcap file after this many seconds (0: never)")
-    parser.add_argument("--chunk-size", type=int, default=WriterOptions.chunk_size,
-                        help=f"MCAP chunk size in bytes (default {WriterOptions.chunk_size})")
-    parser.add_argument("--max-chunk-interval", type=float,
-                        default=WriterOptions.max_chunk_interval_s,
-                        help="end a chunk this many seconds after its first message: what a "
-                             f"kill -9 can lose at most (default {WriterOptions.max_chunk_interval_s}"
-                             "; 0: by size only)")
-    parser.add_argument("--compression", choices=sorted(COMPRESSIONS), default="zstd",
-                        help="MCAP chunk compression (default zstd)")
-    parser.add_argument("--qos-depth", type=int, default=1000,
-                        help="subscription history depth (default 1000, >= 1)")
-    parser.add_argument("--poll-period", type=float, default=0.5,
-                        help="period of the graph poll (topics outside the contract, publishers "
-                             "that cannot match), s (default 0.5)")
-    parser.add_argument("--take-period", type=float, default=0.005,
-                        help="period at which waiting messages are taken, s (default 0.005; "
-                             "the subscription depth must hold what arrives meanwhile)")
-    args = parser.parse_args(argv)
-    if args.duration < 0:
-        parser.error(f"--duration must be >= 0 s, got {args.duration}")
-    if args.qos_depth < 1:
-        parser.error(f"--qos-depth must be >= 1, got {args.qos_depth}")
-    if args.poll_period <= 0:
-        parser.error(f"--poll-period must be > 0 s, got {args.poll_period}")
-    if not 0 < args.take_period <= 1:
-        parser.error(f"--take-period must be in (0, 1] s, got {args.take_period}")
-    try:
-        args.topics = [resolve(t, args.namespace) for t in args.topics]
-    except ValueError as exc:
-        parser.error(f"--topics: {exc}")
-    if args.output is None:
-        args.output = Path(datetime.now().strftime("rosbag2_%Y_%m_%d-%H_%M_%S"))
-    return args
+@dataclass(frozen=True)
+class LoggerParams(Parameters):
+    """The logger's settings (read at start): what to record, how to take it, how the bag is written."""
+
+    output: str = param("", None, "", "bag directory to create ('': rosbag2_YYYY_MM_DD-HH_MM_SS)", read_only=True)
+    topics: list = param(list(DEFAULT_TOPICS), None, "", "topics to record; relative names are under namespace",
+                         read_only=True)
+    namespace: str = param(DEFAULT_NAMESPACE, None, "", "namespace of relative topic names", read_only=True)
+    duration: float = param(0.0, (0.0, 1e9), "s", "stop after this long, wall time (0: until SIGINT/SIGTERM)",
+                            read_only=True)
+    use_sim_time: bool = param(False, None, "", "log times in simulated time: each message at the /clock last "
+                               "received before it (the bag's timeline is the run's); false: wall-clock receive "
+                               "times", read_only=True)
+    qos_depth: int = param(1000, (1, 10**6), "", "subscription history depth", read_only=True)
+    poll_period: float = param(0.5, (1e-3, 60.0), "s", "period of the graph poll (topics outside the contract, "
+                               "publishers that cannot match)", read_only=True)
+    take_period: float = param(0.005, (1e-4, 1.0), "s", "period at which waiting messages are taken (the "
+                               "subscription depth must hold what arrives meanwhile)", read_only=True)
+    writer: WriterOptions = field(default_factory=WriterOptions)
+
+
+WRITER = "writer"
+ALIASES = {"output": ["-o"], f"{WRITER}.max_file_size": ["--max-bag-size"],   # as ros2 bag record names them
+           f"{WRITER}.max_file_duration_s": ["--max-bag-duration"],
+           f"{WRITER}.max_chunk_interval_s": ["--max-chunk-interval"]}
+
+
+def parse_args(argv: Sequence[str]) -> dict:
+    """The command line, generated from LoggerParams: the parameters given."""
+    parser = argparse.ArgumentParser(prog="logger", description="Record the cephalopod topics to a rosbag2 MCAP bag.")
+    dests = add_options(parser, LoggerParams, aliases=ALIASES)
+    return given(parser.parse_args(argv), dests)
 
 
 class Logger(Node):
-    """The logger node: records through ``writer`` until a signal, ``--duration`` or a write error."""
+    """The logger node: opens the bag and records until a signal, ``duration`` or a write error.
 
-    def __init__(self, args: argparse.Namespace, writer: WriterThread) -> None:
+    No executor turns (no parameter services): its parameters are read at start.
+    """
+
+    def __init__(self) -> None:
         super().__init__("logger", start_parameter_services=False)
-        self.args, self.writer = args, writer
-        self.recorder = Recorder(self, args.topics, writer, args.qos_depth, contract_types(args.namespace))
+        p = self.params = ParameterBridge(self, LoggerParams()).params
+        try:
+            topics = [resolve(t, p.namespace) for t in p.topics]
+        except ValueError as exc:
+            raise ParameterError("topics", str(exc)) from None
+        self.output = Path(p.output or datetime.now().strftime("rosbag2_%Y_%m_%d-%H_%M_%S"))
+        try:
+            self.bag = BagWriter(self.output, p.writer)
+        except BagWriteError as exc:
+            raise ParameterError("output", str(exc)) from None
+        self.writer = WriterThread(self.bag)
+        self.writer.start()
+        clock = SimClock(self.get_logger()) if p.use_sim_time else None
+        self.recorder = Recorder(self, topics, self.writer, p.qos_depth, contract_types(p.namespace), clock)
+        self.topics = topics
         self.started = time.monotonic()
-        self.get_logger().info(f"recording to {args.output}")
+        self.get_logger().info(f"recording to {self.output}; log times "
+                               f"{'simulated (/clock)' if clock else 'wall-clock receive times'}")
 
     def run(self, executor: Executor) -> None:
         """Take what waits every take period, poll the graph every poll period (no executor: no services)."""
         next_poll = self.started
         while self.context.ok() and self.writer.error is None:
             now = time.monotonic()
-            if self.args.duration and now - self.started >= self.args.duration:
+            if self.params.duration and now - self.started >= self.params.duration:
                 break
             if now >= next_poll:
                 self.recorder.poll_graph()
-                next_poll = now + self.args.poll_period
+                next_poll = now + self.params.poll_period
             self.recorder.take_all()
-            time.sleep(self.args.take_period)
+            time.sleep(self.params.take_period)
         self.recorder.take_all()
+        self.recorder.finish()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv if argv is None else argv)
-    args = parse_args(remove_ros_args(argv)[1:])
-    try:
-        bag = BagWriter(args.output, WriterOptions(chunk_size=args.chunk_size,
-                                                   max_chunk_interval_s=args.max_chunk_interval,
-                                                   compression=args.compression,
-                                                   max_file_size=args.max_bag_size,
-                                                   max_file_duration_s=args.max_bag_duration))
-    except (ParameterError, BagWriteError) as exc:
-        print(f"logger: error: {exc}", file=sys.stderr)
-        return BAD_START
-    writer = WriterThread(bag)
-    writer.start()
+    values = parse_args(remove_ros_args(argv)[1:])
     started: list[Logger] = []
 
     def make_logger() -> Logger:
-        started.append(Logger(args, writer))
+        started.append(Logger())
         return started[-1]
 
-    run_node("logger", make_logger, (), argv)
-    received = dict(started[0].recorder.received) if started else {}
+    code = run_node("logger", make_logger, (ParameterError,), node_arguments(argv, values))
+    if not started:
+        return code
+    return _close(started[0])
+
+
+def _close(logger: Logger) -> int:
+    """Close the bag; print what was received and recorded; 1 after a write error."""
+    writer, bag = logger.writer, logger.bag
+    received = dict(logger.recorder.received)
     writer.stop()
     try:
         info = bag.close()
@@ -290,12 +325,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         writer.error = writer.error or exc
         info = bag.close()
     recorded = {t.name: t.message_count for t in info.topics}
-    wall = time.monotonic() - (started[0].started if started else time.monotonic())
-    print(f"logger: bag {args.output} {bag.status}: {info.message_count} messages in "
+    wall = time.monotonic() - logger.started
+    print(f"logger: bag {logger.output} {bag.status}: {info.message_count} messages in "
           f"{len(info.files)} file(s); received {received}; recorded {recorded}; "
           f"largest writer backlog {writer.max_backlog}; CPU {time.process_time():.2f} s "
           f"in {wall:.1f} s ({100 * time.process_time() / max(wall, 1e-9):.1f} % of one core)", flush=True)
-    missing = [t for t in args.topics if not received.get(t)]
+    missing = [t for t in logger.topics if not received.get(t)]
     if missing:
         print(f"logger: warning: no message on {missing}: not in the bag", flush=True)
     if writer.error is not None:

@@ -1,10 +1,14 @@
 """The ``replay`` node: publish a bag's messages on their topics with their recorded timing.
 
 Messages go out as their recorded CDR bytes, in log-time (receive-time)
-order, spaced by their recorded log-time differences divided by ``--rate``.
-``--clock HZ`` also publishes /clock carrying the bag's log time at HZ (the
-recorded /clock topic is then not replayed); without it a recorded /clock
-topic is replayed like any other, which gives the nodes the run's sim time.
+order, spaced by their recorded log-time differences divided by ``rate``. ``clock`` (Hz) also
+publishes /clock carrying the bag's log time (the recorded /clock topic is
+then not replayed); without it a recorded /clock topic is replayed like any
+other, which gives the nodes the run's sim time. A bag recorded with
+``use_sim_time`` has simulated log times: it replays on the run's timeline.
+
+Its settings are ROS parameters (``ReplayParams``); the command line is
+generated from the same declaration::
 
     replay BAG [--rate 2.0] [--topics mantle/state pose] [--loop] [--clock 100]
 """
@@ -15,7 +19,7 @@ import logging
 import sys
 import time
 from collections.abc import Sequence
-from pathlib import Path
+from dataclasses import dataclass
 
 from builtin_interfaces.msg import Time
 from rclpy.duration import Duration
@@ -25,7 +29,10 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
 
-from cephalopod_common.nodes import BAD_START, run_node
+from cephalopod_common.cli import add_options, given, node_arguments
+from cephalopod_common.nodes import run_node
+from cephalopod_common.parameters import ParameterError, Parameters, param
+from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_common.topics import DEFAULT_NAMESPACE, resolve
 
 from .bag_reader import Bag, BagError
@@ -36,37 +43,33 @@ MIN_DEPTH = 1000  # the publishers' history, so that a burst at a high rate fact
 SLEEP_SLICE_S = 0.1
 
 
-def parse_args(argv: Sequence[str]) -> argparse.Namespace:
+ALL_TOPICS = "*"   # in ``topics``: every recorded topic
+
+
+@dataclass(frozen=True)
+class ReplayParams(Parameters):
+    """The replay's settings (read at start)."""
+
+    bag: str = param("", None, "", "bag directory (or one .mcap file)", read_only=True)
+    rate: float = param(1.0, (1e-3, 1e3), "", "rate factor: 2 plays twice as fast", read_only=True)
+    topics: list = param([ALL_TOPICS], None, "", f"replay only these topics (relative names under namespace; "
+                         f"'{ALL_TOPICS}': every recorded topic)", read_only=True)
+    namespace: str = param(DEFAULT_NAMESPACE, None, "", "namespace of relative topic names", read_only=True)
+    loop: bool = param(False, None, "", "start again at the end, until Ctrl-C", read_only=True)
+    clock: float = param(0.0, (0.0, 1e4), "Hz", "publish /clock from the bag's log time at this rate (0: off; "
+                         "the recorded /clock is then not replayed)", read_only=True)
+    delay: float = param(1.0, (0.0, 3600.0), "s", "wait this long after creating the publishers", read_only=True)
+    wait_subscribers: int = param(0, (0, 1000), "", "before playing, wait until every topic has this many "
+                                  "subscribers", read_only=True)
+
+
+def parse_args(argv: Sequence[str]) -> dict:
+    """The command line, generated from ReplayParams (the bag positional): the parameters given."""
     parser = argparse.ArgumentParser(prog="replay", description="Replay a rosbag2 MCAP bag.")
-    parser.add_argument("bag", type=Path, help="bag directory (or one .mcap file)")
-    parser.add_argument("--rate", type=float, default=1.0,
-                        help="rate factor: 2 plays twice as fast (default 1, > 0)")
-    parser.add_argument("--topics", nargs="+", default=None,
-                        help="replay only these topics (relative names under --namespace)")
-    parser.add_argument("--namespace", default=DEFAULT_NAMESPACE,
-                        help=f"namespace of relative topic names (default {DEFAULT_NAMESPACE})")
-    parser.add_argument("--loop", action="store_true", help="start again at the end, until Ctrl-C")
-    parser.add_argument("--clock", type=float, default=0.0, metavar="HZ",
-                        help="publish /clock from the bag's log time at HZ (default 0: off)")
-    parser.add_argument("--delay", type=float, default=1.0,
-                        help="wait this long (s) after creating the publishers (default 1)")
-    parser.add_argument("--wait-subscribers", type=int, default=0, metavar="N",
-                        help="before playing, wait until every topic has N subscribers (default 0)")
+    parser.add_argument("bag", nargs="?", help="bag directory (or one .mcap file)")
+    dests = add_options(parser, ReplayParams, skip=("bag",))
     args = parser.parse_args(argv)
-    if not args.rate > 0:
-        parser.error(f"--rate must be > 0, got {args.rate}")
-    if args.clock < 0:
-        parser.error(f"--clock must be >= 0 Hz, got {args.clock}")
-    if args.delay < 0:
-        parser.error(f"--delay must be >= 0 s, got {args.delay}")
-    if args.wait_subscribers < 0:
-        parser.error(f"--wait-subscribers must be >= 0, got {args.wait_subscribers}")
-    if args.topics is not None:
-        try:
-            args.topics = [resolve(t, args.namespace) for t in args.topics]
-        except ValueError as exc:
-            parser.error(f"--topics: {exc}")
-    return args
+    return {**given(args, dests), **({"bag": args.bag} if args.bag is not None else {})}
 
 
 def _publisher_qos(bag: Bag, topic: str) -> QoSProfile:
@@ -139,20 +142,36 @@ class Player:
 
 
 class Replay(Node):
-    """The replay node: one pass over the bag (or passes, with ``--loop``), then the rest of its queue."""
+    """The replay node: one pass over the bag (or passes, with ``loop``), then the rest of its queue."""
 
-    def __init__(self, args: argparse.Namespace, bag: Bag, topics: list[str]) -> None:
+    def __init__(self) -> None:
         super().__init__("replay")
-        self.args = args
-        self.player = Player(self, bag, topics, args.rate, args.clock)
+        p = self.params = ParameterBridge(self, ReplayParams()).params
+        if not p.bag:
+            raise ParameterError("bag", "no bag given: replay BAG, or -p bag:=PATH")
+        try:
+            bag = Bag(p.bag)
+            if ALL_TOPICS in p.topics:
+                topics = sorted(bag.topics())
+            else:
+                topics = bag.check_topics([resolve(t, p.namespace) for t in p.topics])
+            for topic, type_name in bag.topics().items():
+                if topic in topics:
+                    message_class(type_name)
+        except (BagError, UnknownTypeError, ValueError) as exc:
+            raise ParameterError("bag", str(exc)) from None
+        if p.clock and "/clock" in topics:
+            topics.remove("/clock")
+            self.get_logger().info("clock given: the recorded /clock is not replayed")
+        self.player = Player(self, bag, topics, p.rate, p.clock)
 
     def run(self, executor: Executor) -> None:
         log = self.get_logger()
-        time.sleep(self.args.delay)
-        if self.args.wait_subscribers and not self.player.wait_for_subscribers(self.args.wait_subscribers):
+        time.sleep(self.params.delay)
+        if self.params.wait_subscribers and not self.player.wait_for_subscribers(self.params.wait_subscribers):
             return
-        log.info(f"replaying {self.args.bag}: {len(self.player.topics)} topics at rate {self.args.rate}")
-        while self.player.play_once() and self.args.loop:
+        log.info(f"replaying {self.params.bag}: {len(self.player.topics)} topics at rate {self.params.rate}")
+        while self.player.play_once() and self.params.loop:
             log.info("loop: starting again")
         if self.context.ok():
             self.player.flush()
@@ -160,27 +179,15 @@ class Replay(Node):
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv if argv is None else argv)
-    args = parse_args(remove_ros_args(argv)[1:])
+    values = parse_args(remove_ros_args(argv)[1:])
     logging.basicConfig(format="replay: %(levelname)s: %(message)s")
-    try:
-        bag = Bag(args.bag)
-        topics = bag.check_topics(args.topics) if args.topics else sorted(bag.topics())
-        for topic, type_name in bag.topics().items():
-            if topic in topics:
-                message_class(type_name)
-    except (BagError, UnknownTypeError) as exc:
-        print(f"replay: error: {exc}", file=sys.stderr)
-        return BAD_START
-    if args.clock and "/clock" in topics:
-        topics.remove("/clock")
-        print("replay: --clock given: the recorded /clock is not replayed", file=sys.stderr)
     started: list[Replay] = []
 
     def make_replay() -> Replay:
-        started.append(Replay(args, bag, topics))
+        started.append(Replay())
         return started[-1]
 
-    code = run_node("replay", make_replay, (), argv)
+    code = run_node("replay", make_replay, (ParameterError,), node_arguments(argv, values))
     if started:
         print(f"replay: published {started[0].player.published}", flush=True)
     return code

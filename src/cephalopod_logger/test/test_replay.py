@@ -107,7 +107,7 @@ def test_loop_replays_again(node_processes, write_bag, rclpy_node):
 @pytest.mark.parametrize("args, message", [
     (["/nonexistent/bag"], "does not exist"),
     (["BAG", "--topics", "nope"], "['/cephalopod/nope'] not in bag"),
-    (["BAG", "--rate", "0"], "--rate must be > 0"),
+    (["BAG", "--rate", "0"], "rate: 0.0 is outside its valid range [0.001, 1000]"),
 ])
 def test_bad_input_is_a_clear_error(write_bag, args, message):
     bag_dir = write_bag("b", mantle_and_motor(2))

@@ -11,9 +11,15 @@ therefore the in-process ``CoupledVehicle``'s whatever the machine's load;
 when the machine cannot keep the requested pace, simulated time runs slower
 and ``/diagnostics`` reports the achieved real-time factor.
 
-If no answer comes within ``driver_timeout`` (wall seconds), the node holds
-the last tension, reports it (WARN) and runs on without waiting; the first
-answer that arrives again restores the lockstep.
+Start barrier (``wait_for_drive``, on by default): simulated time does not
+leave 0 until the drive has answered the first coupling request, however
+long the drive takes to start; the request is sent again every
+RESEND_PERIOD and the executor is served meanwhile. With
+``wait_for_drive:=false`` the node runs without a drive after
+``driver_timeout``. Once running, if no answer comes within
+``driver_timeout`` (wall seconds), the node holds the last tension, reports
+it (WARN) and runs on without waiting; the first answer that arrives again
+restores the lockstep.
 
 Pacing (``mode``): ``realtime`` is simulated time paced at 1x the wall clock,
 ``scaled`` at ``rate_factor``, ``fast`` as fast as the loop goes. The node
@@ -51,11 +57,12 @@ from cephalopod_sim.pacing import Pacer
 from cephalopod_sim.schedule import Schedule
 from cephalopod_sim.shell import ShellDivergenceError, ShellModel, ShellParams
 from cephalopod_sim.shell.model import compile_kernels
-from cephalopod_sim.simulator_params import READ_ONLY, SimulatorParams
+from cephalopod_sim.simulator_params import SimulatorParams
 from cephalopod_sim.vehicle import require_tension_drive
 
 SHELL_PREFIX = "shell"
 RESEND_PERIOD = 0.02    # s of wall time: an unanswered coupling request is sent again this often
+BARRIER_NOTE_PERIOD = 5.0   # s of wall time: the start barrier says what it waits for this often
 MAX_CATCH_UP = 0.25     # s of wall time: a loop further behind its pace gives the delay up instead of racing
 
 
@@ -64,8 +71,7 @@ class Simulator(Node):
 
     def __init__(self) -> None:
         super().__init__("simulator")
-        self._node_parameters = ParameterBridge(self, SimulatorParams(), read_only=READ_ONLY,
-                                                on_change=self._on_node_change)
+        self._node_parameters = ParameterBridge(self, SimulatorParams(), on_change=self._on_node_change)
         self._shell_parameters = ParameterBridge(self, ShellParams.from_yaml(config_path(self.params.config)),
                                                  SHELL_PREFIX, check=require_tension_drive,
                                                  on_change=self._on_shell_change)
@@ -164,6 +170,29 @@ class Simulator(Node):
             schedule.restart(self.model.t)
         self.get_logger().info(f"reset at t = {self.sim_time:.3f} s")
 
+    # -- the start barrier ----------------------------------------------------
+    def _start_barrier(self, executor: Executor) -> None:
+        """Hold simulated time at its start until the drive answers the first request (``wait_for_drive``)."""
+        request = self._request(to_stamp(self.sim_time))
+        started = time.monotonic()
+        next_note = started + BARRIER_NOTE_PERIOD
+        self.get_logger().info("start barrier: waiting for the drive's first answer on cable/tension")
+        while self.context.ok():
+            self.pub_attachment.publish(request)
+            msg = self.answers.take(RESEND_PERIOD)
+            if msg is not None and msg.header.stamp == request.header.stamp:
+                self._last_answer_wall = time.monotonic()
+                self._accept(msg.tension)
+                self.get_logger().info(f"the drive answered after {time.monotonic() - started:.2f} s (wall): "
+                                       "simulated time starts")
+                return
+            executor.spin_once(timeout_sec=0.0)
+            if time.monotonic() >= next_note:
+                next_note += BARRIER_NOTE_PERIOD
+                self.get_logger().info(
+                    f"start barrier: no drive on cable/tension after {time.monotonic() - started:.0f} s; start "
+                    "motor_driver or tension_player in this namespace, or set wait_for_drive:=false")
+
     # -- one coupling step --------------------------------------------------
     @property
     def sim_time(self) -> float:
@@ -214,9 +243,7 @@ class Simulator(Node):
     def _coupling_step(self) -> None:
         """Publish the band at t_k (and what is due), wait for the drive's answer, integrate [t_k, t_k + step]."""
         stamp = to_stamp(self.sim_time)
-        band = band_state(self._out, self.step)
-        request = AttachmentState(header=Header(stamp=stamp), displacement=band.displacement,
-                                  velocity=band.velocity, step=band.step, reset_count=self.reset_count)
+        request = self._request(stamp)
         self.pub_attachment.publish(request)
         self._publish_due(stamp)   # while the drive computes its answer
         self._await_answer(request)
@@ -226,6 +253,12 @@ class Simulator(Node):
             self.divergence = error
             self.get_logger().error(f"{error}; integration stopped, call ~/reset to restart")
         self._out = self.model.outputs()
+
+    def _request(self, stamp: Time) -> AttachmentState:
+        """The coupling request at ``stamp``: the attachment band now."""
+        band = band_state(self._out, self.step)
+        return AttachmentState(header=Header(stamp=stamp), displacement=band.displacement,
+                               velocity=band.velocity, step=band.step, reset_count=self.reset_count)
 
     def _publish_due(self, stamp: Time) -> None:
         t = self.model.t
@@ -293,6 +326,8 @@ class Simulator(Node):
         """Step, pace and serve the executor until the context shuts down."""
         gc.collect()
         gc.freeze()   # start-up objects leave the collector's scans: shorter pauses in the loop
+        if self.params.wait_for_drive:
+            self._start_barrier(executor)
         self.pacer.anchor(self.model.t)
         next_service = 0.0
         while self.context.ok():

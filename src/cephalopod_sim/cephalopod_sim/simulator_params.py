@@ -10,7 +10,6 @@ from dataclasses import dataclass
 from cephalopod_common.parameters import Parameters, param
 from cephalopod_sim.pacing import MODES
 
-READ_ONLY = ("config", "mode", "rate_factor", "step", "clock_rate")   # read at start only
 MARKER_STYLES = ("surface", "wireframe")
 
 
@@ -18,20 +17,26 @@ MARKER_STYLES = ("surface", "wireframe")
 class SimulatorParams(Parameters):
     """The node's own parameters (the shell's are ``shell.*``, from the config file)."""
 
-    config: str = param("prototype", None, "", "vehicle config: 'prototype', 'modified' or a YAML path")
+    config: str = param("prototype", None, "", "vehicle config: 'prototype', 'modified' or a YAML path",
+                        read_only=True)
     mode: str = param("realtime", MODES, "", "pacing of simulated time: realtime (1x), scaled (rate_factor) "
-                      "or fast")
-    rate_factor: float = param(1.0, (0.01, 1000.0), "", "simulated seconds per wall second in scaled mode")
+                      "or fast", read_only=True)
+    rate_factor: float = param(1.0, (0.01, 1000.0), "", "simulated seconds per wall second in scaled mode",
+                               read_only=True)
     step: float = param(0.001, (1e-4, 0.01), "s", "coupling step: one exchange with the drive, the tension "
-                        "held this long")
+                        "held this long", read_only=True)
     state_rate: float = param(200.0, (0.0, 1000.0), "Hz", "mantle/state publication rate, simulated time")
     pose_rate: float = param(100.0, (0.0, 1000.0), "Hz", "pose and velocity publication rate, simulated time")
     marker_rate: float = param(10.0, (0.0, 100.0), "Hz", "mantle/marker publication rate, simulated time")
     marker_style: str = param("surface", MARKER_STYLES, "", "mantle/marker: surface (triangles coloured by "
                               "hoop strain) or wireframe")
-    clock_rate: float = param(100.0, (1.0, 1000.0), "Hz", "/clock publication rate, simulated time")
+    clock_rate: float = param(100.0, (1.0, 1000.0), "Hz", "/clock publication rate, simulated time",
+                              read_only=True)
     diagnostics_rate: float = param(1.0, (0.1, 10.0), "Hz", "/diagnostics publication rate, wall time")
     driver_timeout: float = param(0.5, (0.01, 60.0), "s", "wall time to wait for the drive's answer before "
                                   "holding the last tension")
+    wait_for_drive: bool = param(True, None, "", "start barrier: simulated time stays at 0 until the drive's "
+                                 "first answer on cable/tension (false: run on without one after driver_timeout)",
+                                 read_only=True)
     max_tension: float = param(500.0, (0.0, 1e5), "N", "cable tensions above this are refused")
     frame_id: str = param("odom", None, "", "world frame of pose, velocity and marker")
