@@ -110,7 +110,6 @@ def test_a_late_voltage_cmd_gets_every_command_into_the_bag_whose_times_are_simu
             "--wait-timeout", str(START_S)])
         assert cmd.popen.wait(timeout=START_S + 60) == 0, cmd.output()
         assert "matched on /cephalopod/motor/voltage_cmd: commanding" in cmd.output(), cmd.output()
-    spin_until(rclpy_node, lambda: False, 1.0)   # the last 0 V on its way
     assert sim_logger.stop(grace_s=30) == 0, sim_logger.output()[-2000:]
     assert wall_logger.stop(grace_s=30) == 0, wall_logger.output()[-2000:]
     node_processes.stop_all()
@@ -120,7 +119,7 @@ def test_a_late_voltage_cmd_gets_every_command_into_the_bag_whose_times_are_simu
         commands = [m.data for m in bag[f"{NS}/motor/voltage_cmd"]]
         counts = {v: commands.count(v) for v in volts}
         print(f"{bag_dir.name}: commands in the bag {counts}, 0 V: {commands.count(0.0)}")
-        assert counts == {v: 20 for v in volts}, commands
+        assert counts == {v: 20 for v in volts}, f"{bag_dir.name}: {commands}"
         assert commands.count(0.0) == len(volts)   # each one's last: 0 V
         taken = {m.voltage_command for m in bag[f"{NS}/motor/state"]}
         assert set(volts) <= taken, f"the driver did not take every commander's voltage: {sorted(taken)}"
@@ -149,9 +148,9 @@ def test_a_late_voltage_cmd_gets_every_command_into_the_bag_whose_times_are_simu
     # replay --clock: the bag's log time, which is the run's simulated time
     clocks: list[Clock] = []
     rclpy_node.create_subscription(Clock, "/clock", clocks.append, QOS)
-    replay = node_processes.start("replay", ["replay", str(sim_bag), "--clock", "100", "--rate", "4",
-                                             "--topics", "mantle/state", "--delay", "0",
-                                             "--wait-subscribers", "0"])
+    rclpy_node.create_subscription(MantleState, topic, lambda _: None, QOS)
+    replay = node_processes.start("replay", ["replay", str(sim_bag), "--clock", "100", "--topics", "mantle/state",
+                                             "--delay", "0", "--wait-subscribers", "1"])
     assert spin_until(rclpy_node, lambda: replay.popen.poll() is not None, START_S), replay.output()
     assert replay.popen.returncode == 0, replay.output()
     played = np.array([stamp_s(c.clock) for c in clocks])

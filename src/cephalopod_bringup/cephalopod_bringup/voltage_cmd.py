@@ -3,7 +3,8 @@
 Publishes std_msgs/Float64 on ``<namespace>/motor/voltage_cmd`` at a fixed
 rate (the driver's watchdog sets 0 V when commands stop), either a constant
 voltage or a ``time_s,voltage_V`` schedule, for a duration or until Ctrl-C;
-it sends 0 V before it exits. Before the first command it waits until the
+it sends 0 V before it exits, once every subscriber has acknowledged every
+command. Before the first command it waits until the
 nodes of ``wait_for`` (the driver; add ``logger`` for a recording) have
 matched its publisher, for at most ``wait_timeout``: a command published
 before a subscription is matched never reaches it (docs/CONTRACTS.md,
@@ -25,6 +26,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from rclpy.duration import Duration
 from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -40,6 +42,7 @@ from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_common.topics import DEFAULT_NAMESPACE
 
 NOT_MATCHED = 1   # exit code when the subscribers did not match within wait_timeout
+ACK_TIMEOUT_S = 5.0   # s of wall time to wait, before exiting, until the subscribers have every command
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)   # the contract's: reliable, volatile
 
 
@@ -96,6 +99,8 @@ class VoltageCommander(Node):
         finally:
             if self.context.ok():
                 self.publisher.publish(Float64(data=0.0))
+                # a reliable writer's unacknowledged samples die with it: the last commands would be lost
+                self.publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
 
 
 def parse_args(argv: list[str]) -> tuple[argparse.Namespace, dict]:

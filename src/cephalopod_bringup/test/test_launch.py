@@ -78,3 +78,7 @@ def test_twin_launch_runs_the_nodes_under_the_namespace_and_records(node_process
     assert bag.info.custom_data["cephalopod_logger.status"] == "closed"
     assert all(recorded(bag_dir)[t] > 0 for t in wanted)
     assert "share/cephalopod_sim/config/modified.yaml" in launch.output()  # config:=modified
+    # the start barrier: the simulator waited for the driver, whichever process came up first
+    assert "simulated time starts" in launch.output()
+    assert "no answer on cable/tension" not in launch.output(), launch.output()[-3000:]
+    assert "log times simulated (/clock)" in launch.output()   # the logger's use_sim_time, on by default

@@ -59,8 +59,8 @@ class ReplayParams(Parameters):
     clock: float = param(0.0, (0.0, 1e4), "Hz", "publish /clock from the bag's log time at this rate (0: off; "
                          "the recorded /clock is then not replayed)", read_only=True)
     delay: float = param(1.0, (0.0, 3600.0), "s", "wait this long after creating the publishers", read_only=True)
-    wait_subscribers: int = param(0, (0, 1000), "", "before playing, wait until every topic has this many "
-                                  "subscribers", read_only=True)
+    wait_subscribers: int = param(0, (0, 1000), "", "before playing, wait until every topic (and /clock) has "
+                                  "this many subscribers", read_only=True)
 
 
 def parse_args(argv: Sequence[str]) -> dict:
@@ -129,7 +129,9 @@ class Player:
         return True
 
     def wait_for_subscribers(self, count: int) -> bool:
-        while any(p.get_subscription_count() < count for p in self.publishers.values()):
+        """Wait until every publisher (/clock's too) has ``count`` subscriptions; False on shutdown."""
+        publishers = [*self.publishers.values(), *([self.clock_pub] if self.clock_pub is not None else [])]
+        while any(p.get_subscription_count() < count for p in publishers):
             if not self.node.context.ok():
                 return False
             time.sleep(0.05)

@@ -7,10 +7,12 @@ recorder takes its messages in batches; the middleware's receive times
 others of a batch back in the order they arrived, so the batching does not
 change a log time. A ``/clock`` message is logged at its own value.
 
-Messages that arrive before the first ``/clock`` are held and logged at its
-value (the run starts there). If no ``/clock`` comes within ``HOLD_S`` of
-wall time, the recording keeps wall-clock receive times throughout, with a
-warning: a bag never mixes the two.
+Messages that arrive before the first ``/clock`` (the simulator may take a
+while to start, and waits for the drive) are held and logged at its value:
+the run starts there. If more than ``MAX_HELD`` messages wait (something
+publishes, but no ``/clock`` comes), or the recording ends without one, the
+bag keeps wall-clock receive times throughout, with a warning: a bag never
+mixes the two.
 """
 from __future__ import annotations
 
@@ -19,7 +21,8 @@ import time
 from typing import Any
 
 CLOCK_TOPIC = "/clock"
-HOLD_S = 10.0   # s of wall time: messages wait this long for the first /clock
+MAX_HELD = 10_000   # messages that may wait for the first /clock
+NOTE_PERIOD_S = 10.0   # s of wall time: while messages wait, a note this often
 
 Taken = tuple[int, str, bytes, int]   # receive time (wall ns), topic, CDR bytes, publish time (wall ns)
 Entry = tuple[str, bytes, int, int]   # topic, CDR bytes, log time ns, publish time ns: one message for the bag
@@ -40,7 +43,7 @@ class SimClock:
         self.now_ns: int | None = None      # the latest /clock, ns of simulated time
         self.wall = False                   # no /clock came in time: wall-clock log times throughout
         self._held: list[Taken] = []
-        self._held_since = 0.0
+        self._next_note = time.monotonic() + NOTE_PERIOD_S
 
     def entries(self, taken: list[Taken]) -> list[Entry]:
         """The bag entries of ``taken`` (one batch, any order), oldest first; held ones when their time is known."""
@@ -53,16 +56,17 @@ class SimClock:
             if self.wall:
                 out.append((topic, data, received, published))
             elif self.now_ns is None:
-                if not self._held:
-                    self._held_since = time.monotonic()
                 self._held.append(item)
             else:
                 out.append((topic, data, self.now_ns, published))
-        if self._held and time.monotonic() - self._held_since > HOLD_S:
-            self.logger.warning(f"use_sim_time: no {CLOCK_TOPIC} within {HOLD_S:g} s: the log times of this "
-                                "bag are wall-clock receive times")
+        if len(self._held) > MAX_HELD:
+            self.logger.warning(f"use_sim_time: {len(self._held)} messages and no {CLOCK_TOPIC}: the log times "
+                                "of this bag are wall-clock receive times")
             self.wall = True
             out = [*self._release(None), *out]
+        elif self._held and time.monotonic() >= self._next_note:
+            self._next_note = time.monotonic() + NOTE_PERIOD_S
+            self.logger.info(f"use_sim_time: {len(self._held)} messages wait for the first {CLOCK_TOPIC}")
         return out
 
     def finish(self) -> list[Entry]:
