@@ -158,7 +158,8 @@ def test_the_ros_loop_computes_the_in_process_model_state_for_state(load, node_p
 
 
 def test_clock_and_every_stamp_are_simulated_time_in_realtime_mode(node_processes, rclpy_node):
-    node_processes.start("simulator", ["simulator", *_args(mode="realtime")])
+    # no drive: past the start barrier, the simulator runs alone (its clock is what is checked here)
+    node_processes.start("simulator", ["simulator", *_args(mode="realtime", wait_for_drive="false")])
     clocks = _collect(rclpy_node, Clock, "/clock")
     states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
     assert spin_until(rclpy_node, lambda: len(clocks) > 20 and len(states) > 20, 30.0), "no /clock in realtime"
