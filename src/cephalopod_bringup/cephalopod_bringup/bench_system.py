@@ -21,6 +21,7 @@ at the end, the lockstep losses, and whether the bag holds every
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -39,6 +40,7 @@ import yaml
 from cephalopod_bringup.config import RunConfig, load_run_config
 from cephalopod_common.nodes import shipped_file
 from cephalopod_common.processes import ProcessGroup
+from cephalopod_study.metrics import declared
 
 CASES = {  # name -> (busy cores, command flood)
     "quiet": (0, False),
@@ -49,14 +51,6 @@ CASES = {  # name -> (busy cores, command flood)
 CASE_TITLES = {"quiet": "quiet machine", "hog1": "one core busy (CPU hog)",
                "hog2": "both cores busy (two CPU hogs)", "flood": "5 kHz flood of motor/voltage_cmd"}
 FLOOD_RATE = 5000.0  # Hz
-FIGURES = (  # Metrics field, label, scale, unit
-    ("pulse_rate", "pulse rate", 1.0, "pps"),
-    ("mean_speed", "mean speed", 100.0, "cm/s"),
-    ("contraction_volume", "contraction", 1e6, "mL"),
-    ("electrical_power", "electric power", 1.0, "W"),
-    ("eta_energy", "eta_E", 1.0, ""),
-    ("eta", "eta (eq. 23)", 1.0, ""),
-)
 PROCESS_NAMES = ("bringup", "logger", "simulator", "motor_driver")
 HOG = [sys.executable, "-c", "while True: pass"]
 
@@ -73,7 +67,7 @@ def in_process_reference(config: RunConfig) -> dict:
                              DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")))
     trace = vehicle.run(config.duration, config.schedule().at)
     metrics = steady_metrics(trace, config.settle_time, config.vehicle_mass)
-    return {f.name: getattr(metrics, f.name) for f in metrics.__dataclass_fields__.values()}
+    return dataclasses.asdict(metrics)
 
 
 @dataclass
@@ -222,12 +216,11 @@ def print_case(result: CaseResult, reference: dict) -> None:
     if metrics is None:
         print(f"NO FIGURES: {summary['problem']}")
     else:
-        print(f"  {'figure':<16}{'ROS loop':>12}{'in process':>12}{'rel. diff':>11}")
-        for key, label, scale, unit in FIGURES:
-            ros, ref = metrics[key] * scale, reference[key] * scale
+        print(f"  {'figure':<18}{'ROS loop':>12}{'in process':>12}{'rel. diff':>11}")
+        for key, display in declared():
             diff = (metrics[key] - reference[key]) / abs(reference[key]) if reference[key] else math.nan
-            print(f"  {label:<16}{ros:>12.5g}{ref:>12.5g}{diff:>+10.3%}  {unit}")
-        print(f"  {'pulses':<16}{metrics['pulses']:>12d}{reference['pulses']:>12d}")
+            print(f"  {display.label:<18}{display.number(metrics[key]):>12}{display.number(reference[key]):>12}"
+                  f"{diff:>+10.3%}  {display.unit}")
     total = sum(result.cpu.values())
     shares = ", ".join(f"{name} {share * 100:.1f} %" for name, share in result.cpu.items())
     print(f"CPU (share of one core over the run): {shares}; total {total:.2f} cores")

@@ -45,6 +45,7 @@ from cephalopod_bringup.run_data import (
 )
 from cephalopod_logger.bag_reader import BagError
 from cephalopod_study.cycles import NoSteadyPulses, pulse_boundaries
+from cephalopod_study.metrics import shown
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
@@ -125,20 +126,11 @@ def panels(data: RunData) -> list[Panel]:
 
 
 def table_rows(data: RunData) -> list[tuple[str, str]]:
-    """The pulse table: the bring-up summary's figures, formatted."""
+    """The pulse table: the bring-up summary's figures, as the summary shows them."""
     m = data.summary
     if isinstance(m, str):
         return [("no summary", m)]
-    return [("pulses", f"{m.pulses} complete"), ("pulse rate", f"{m.pulse_rate:.3f} pps"),
-            ("mean speed", f"{m.mean_speed * 100:+.2f} cm/s (+ apex first)"),
-            ("speed drift", f"{m.speed_drift * 100:+.2f} cm/s (later half minus earlier half of the pulses)"),
-            ("contraction", f"{m.contraction_volume * 1e6:.1f} mL per pulse"),
-            ("electric power", f"{m.electrical_power:.3f} W"),
-            ("thrust power", f"{m.thrust_power * 1e3:.3f} mW"),
-            ("elastic power", f"{m.elastic_power * 1e3:.3f} mW (energy put in)"),
-            ("eta (eq. 23)", f"{m.eta:.4f} +/- {m.eta_spread:.4f} between pulses"),
-            ("eta_E (energy)", f"{m.eta_energy:.4f} thrust work / elastic energy"),
-            ("cost of transport", f"{m.cost_of_transport:.2f}")]
+    return shown(m)
 
 
 def versions() -> dict[str, str]:

@@ -20,7 +20,7 @@ from cephalopod_bringup.config import RunConfig
 from cephalopod_common.nodes import stamp_s
 from cephalopod_sim.vehicle import Trace
 from cephalopod_study.cycles import NoSteadyPulses
-from cephalopod_study.metrics import Metrics, steady_metrics
+from cephalopod_study.metrics import Metrics, shown, steady_metrics
 
 MANTLE_FIELDS = ("volume", "volume_rate", "velocity", "position", "thrust_power", "elastic_power",
                  "cable_tension")
@@ -176,18 +176,7 @@ def format_summary(summary: Metrics | str, loop: LoopReport, config: RunConfig, 
         if summary.mean_speed != 0.0 and abs(summary.speed_drift) > STEADY_DRIFT * abs(summary.mean_speed):
             lines.append(f"NOT STEADY       the mean speed drifts by {summary.speed_drift * 100:+.2f} cm/s between "
                          f"the halves of the window (more than {STEADY_DRIFT:.0%}): run longer or settle longer")
-        lines += [
-            f"pulses           {summary.pulses} complete, {summary.pulse_rate:.3f} pps",
-            f"mean speed       {summary.mean_speed * 100:+.2f} cm/s (+ apex first)",
-            f"contraction      {summary.contraction_volume * 1e6:.1f} mL per pulse",
-            f"electric power   {summary.electrical_power:.3f} W mean",
-            f"thrust power     {summary.thrust_power * 1e3:.3f} mW mean",
-            f"elastic power    {summary.elastic_power * 1e3:.3f} mW mean (energy put in)",
-            f"eta (eq. 23)     {summary.eta:.4f} +/- {summary.eta_spread:.4f} between pulses "
-            f"({summary.we_crossings:.1f} W_e zero crossings per pulse, regularised)",
-            f"eta (energy)     {summary.eta_energy:.4f} thrust work / elastic energy per pulse",
-            f"cost of transport {summary.cost_of_transport:.2f}",
-        ]
+        lines += [f"{label:<16} {text}" for label, text in shown(summary)]
     if bag_dir is not None:
         lines.append(f"bag              {bag_dir}")
     return "\n".join(lines)

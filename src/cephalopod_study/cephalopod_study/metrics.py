@@ -20,9 +20,11 @@ and the electrical power are NaN under the tension protocol (no motor).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from itertools import pairwise
+from typing import Any
 
 import numpy as np
 
@@ -34,24 +36,77 @@ from .cycles import pulse_boundaries
 G = 9.80665  # m/s^2, standard gravity
 
 
+METRIC_KEY = "cephalopod_metric"
+
+
+@dataclass(frozen=True)
+class Display:
+    """How a metric is shown: its label, the unit it is shown in, the scale from SI to that unit, its format."""
+
+    label: str
+    unit: str       # of the shown value ("" for a ratio or a count)
+    scale: float    # shown value = SI value * scale
+    fmt: str        # format spec of the shown value: ".3f", "+.2f", "d"
+    note: str = ""  # what a reader needs beside the value: "per pulse", "(+ apex first)"
+
+    @property
+    def heading(self) -> str:
+        """``mean speed (cm/s)``: a table's column or a plot's axis."""
+        return f"{self.label} ({self.unit})" if self.unit else self.label
+
+    def number(self, value: float) -> str:
+        """The value in the shown unit, formatted; ``n/a`` for NaN (e.g. no motor under the tension protocol)."""
+        if isinstance(value, float) and math.isnan(value):
+            return "n/a"
+        return format(value if self.scale == 1.0 else value * self.scale, self.fmt)
+
+    def text(self, value: float) -> str:
+        """``+9.35 cm/s (+ apex first)``: the number, its unit and its note."""
+        return " ".join(part for part in (self.number(value), self.unit, self.note) if part)
+
+
+def metric(label: str, unit: str, scale: float, fmt: str, note: str = "") -> Any:
+    """A ``Metrics`` field declared with how every table, plot and JSON shows it."""
+    return dataclasses.field(metadata={METRIC_KEY: Display(label, unit, scale, fmt, note)})
+
+
 @dataclass(frozen=True)
 class Metrics:
-    """Means over the complete pulses of the steady window (SI units)."""
+    """Means over the complete pulses of the steady window, in SI units (each field's comment).
 
-    pulses: int                  # complete pulses averaged
-    pulse_rate: float            # 1/s
-    mean_speed: float            # m/s, + apex first
-    speed_drift: float           # m/s, mean speed of the later half of the pulses minus the earlier half
-    contraction_volume: float    # m^3 per pulse, max U - min U
-    electrical_power: float      # W, mean voltage * current
-    thrust_power: float          # W, thrust work per pulse / pulse duration (mean W_t)
-    elastic_power: float         # W, elastic energy put in per pulse (integral of max(W_e, 0)) / duration
-    eta: float                   # eq. 23, mean over the pulses
-    eta_spread: float            # standard deviation of eq. 23's eta between pulses
-    eta_raw: float               # eq. 23 with the paper's raw ratio W_t / W_e (kappa = 0), mean over the pulses
-    eta_energy: float            # energy ratio, mean over the pulses
-    we_crossings: float          # sign changes of W_e per pulse (mean), regularised in eta
-    cost_of_transport: float     # 1
+    Each field is declared once, with ``metric(label, unit, scale, format, note)``
+    for how it is shown; the bring-up's summary and summary.json, the run
+    report, the system benchmark and the study's tables and figures loop over
+    :func:`declared`. A new metric is one such field and its value in
+    :func:`steady_metrics` (docs/ARCHITECTURE.md, "How to add a metric").
+    """
+
+    pulses: int = metric("pulses", "", 1.0, "d", "complete")
+    pulse_rate: float = metric("pulse rate", "pps", 1.0, ".3f")                              # 1/s
+    mean_speed: float = metric("mean speed", "cm/s", 100.0, "+.2f", "(+ apex first)")       # m/s
+    # m/s, the mean speed of the later half of the pulses minus that of the earlier half
+    speed_drift: float = metric("speed drift", "cm/s", 100.0, "+.3f", "(later half minus earlier half of the pulses)")
+    contraction_volume: float = metric("contraction", "mL", 1e6, ".1f", "per pulse")       # m^3, max U - min U
+    electrical_power: float = metric("electric power", "W", 1.0, ".3f", "mean")            # W, voltage * current
+    thrust_power: float = metric("thrust power", "mW", 1e3, ".3f", "mean")                 # W, thrust work / duration
+    # W, the elastic energy put in per pulse (integral of max(W_e, 0)) / the pulse's duration
+    elastic_power: float = metric("elastic power", "mW", 1e3, ".1f", "mean (energy put in)")
+    eta: float = metric("eta (eq. 23)", "", 1.0, ".4f", "(W_e's zero crossings regularised)")  # mean over the pulses
+    eta_spread: float = metric("eta spread", "", 1.0, ".4f", "between pulses")   # standard deviation of eq. 23's eta
+    eta_raw: float = metric("eta raw, kappa 0", "", 1.0, ".4f", "(eq. 23 with the paper's raw ratio W_t / W_e)")
+    eta_energy: float = metric("eta_E (energy)", "", 1.0, ".4f", "thrust work / elastic energy per pulse")
+    we_crossings: float = metric("W_e crossings", "", 1.0, ".1f", "sign changes of W_e per pulse")   # mean
+    cost_of_transport: float = metric("cost of transport", "", 1.0, ".2f")                 # 1
+
+
+def declared(metrics: Metrics | type[Metrics] | None = None) -> list[tuple[str, Display]]:
+    """(field name, display) of every metric of ``metrics`` (an instance or class; default: ``Metrics``)."""
+    return [(f.name, f.metadata[METRIC_KEY]) for f in dataclasses.fields(metrics or Metrics)]
+
+
+def shown(metrics: Metrics) -> list[tuple[str, str]]:
+    """(label, text) of every metric of ``metrics``: the rows of a summary or a report's table."""
+    return [(display.label, display.text(getattr(metrics, name))) for name, display in declared(metrics)]
 
 
 def steady_metrics(trace: Trace, settle_time: float, vehicle_mass: float, kappa: float = 0.05) -> Metrics:

@@ -15,9 +15,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 
+from .metrics import declared  # noqa: E402
 from .report import swept_names  # noqa: E402
 from .runs import RunResult  # noqa: E402
 
+PULSE_RATE_PANELS = ("eta", "eta_energy", "mean_speed", "contraction_volume")   # metrics against the pulse rate
 PROTOCOL_TITLES = {"vehicle": "vehicle: motor-driven crank", "tension": "tension: prescribed cable tension"}
 
 
@@ -93,10 +95,8 @@ def efficiency_and_speed(results: list[RunResult], out: Path) -> Path:
     """eta (eq. 23; dashed: the raw ratio), the energy ratio, the mean speed and the volume per pulse
     against the pulse rate: a row per protocol, a line per curve (the same colour in every panel)."""
     protocols = _protocols(results)
-    panels = [("eta", "pulsation efficiency $\\eta$ (eq. 23)", 1.0),
-              ("eta_energy", "energy ratio $\\eta_E$", 1.0),
-              ("mean_speed", "mean speed (cm/s)", 100.0),
-              ("contraction_volume", "volume per pulse (mL)", 1e6)]
+    displays = dict(declared())
+    panels = [(name, displays[name]) for name in PULSE_RATE_PANELS]   # the raw eta goes on the first, eta's
     fig, axes = plt.subplots(len(protocols), len(panels), figsize=(15.0, 3.4 * len(protocols) + 0.4),
                              sharex=True, sharey="col", squeeze=False)
     colours: dict[str, str] = {}
@@ -107,15 +107,15 @@ def efficiency_and_speed(results: list[RunResult], out: Path) -> Path:
             if not ok:
                 continue
             x = [m.pulse_rate for m in ok]
-            for ax, (name, _, scale) in zip(axes[row], panels, strict=True):
-                (line,) = ax.plot(x, [getattr(m, name) * scale for m in ok], "o-", label=label,
+            for ax, (name, display) in zip(axes[row], panels, strict=True):
+                (line,) = ax.plot(x, [getattr(m, name) * display.scale for m in ok], "o-", label=label,
                                   color=colours.get(label))
                 colours[label] = line.get_color()
             axes[row, 0].plot(x, [m.eta_raw for m in ok], "x--", color=colours[label], lw=0.8,
                               label=f"{label}, raw ratio (kappa = 0)")
     for row, protocol in enumerate(protocols):
-        for ax, (_, ylabel, _) in zip(axes[row], panels, strict=True):
-            ax.set_ylabel(ylabel)
+        for ax, (_, display) in zip(axes[row], panels, strict=True):
+            ax.set_ylabel(display.heading)
             ax.grid(alpha=0.3)
             ax.yaxis.set_tick_params(labelleft=True)
             ax.axhline(0.0, color="0.6", lw=0.5)

@@ -1,15 +1,12 @@
-"""Result tables: CSV with every figure in SI units, Markdown with the headline figures in readable units."""
+"""Result tables: CSV with every metric in SI units, Markdown with every metric as ``metrics.declared`` shows it."""
 from __future__ import annotations
 
 import csv
 import math
-from dataclasses import fields
 from pathlib import Path
 
-from .metrics import Metrics
+from .metrics import declared
 from .runs import RunResult
-
-METRIC_FIELDS = [f.name for f in fields(Metrics)]
 
 
 def swept_names(results: list[RunResult]) -> list[str]:
@@ -51,7 +48,7 @@ def write_csv(results: list[RunResult], path: Path) -> None:
     swept = swept_names(results)
     header = (["protocol", "morphology", *swept, "refill_thrust_share", "target_pulse_rate", "input",
                "voltage", "voltage_source", "status", "failure_time", "failure_field", "failure_message"]
-              + METRIC_FIELDS + ["wall_time"])
+              + [name for name, _ in declared()] + ["wall_time"])
     with open(path, "w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
         writer.writerow(header)
@@ -62,26 +59,8 @@ def write_csv(results: list[RunResult], path: Path) -> None:
                    _target(r), r.spec.input_label(), r.voltage, r.voltage_source,
                    "ok" if f is None else f.kind, f.time if f else "", f.field if f else "",
                    f.message if f else ""]
-            row += [getattr(r.metrics, n) if r.metrics else "" for n in METRIC_FIELDS]
+            row += [getattr(r.metrics, name) if r.metrics else "" for name, _ in declared()]
             writer.writerow(row + [round(r.wall_time, 3)])
-
-
-# (header, Metrics field, scale to the unit in the header, format)
-MARKDOWN_COLUMNS = [
-    ("pulse rate (pps)", "pulse_rate", 1.0, "{:.3f}"),
-    ("mean speed (cm/s)", "mean_speed", 100.0, "{:.2f}"),
-    ("speed drift (cm/s)", "speed_drift", 100.0, "{:+.3f}"),
-    ("volume/pulse (mL)", "contraction_volume", 1e6, "{:.1f}"),
-    ("P_el (W)", "electrical_power", 1.0, "{:.3f}"),
-    ("thrust power (mW)", "thrust_power", 1e3, "{:.2f}"),
-    ("elastic power in (mW)", "elastic_power", 1e3, "{:.1f}"),
-    ("eta eq. 23", "eta", 1.0, "{:.4f}"),
-    ("eta spread", "eta_spread", 1.0, "{:.4f}"),
-    ("eta raw (kappa 0)", "eta_raw", 1.0, "{:.4f}"),
-    ("eta_E energy ratio", "eta_energy", 1.0, "{:.4f}"),
-    ("W_e sign changes/pulse", "we_crossings", 1.0, "{:.1f}"),
-    ("cost of transport", "cost_of_transport", 1.0, "{:.1f}"),
-]
 
 
 def _input(result: RunResult) -> str:
@@ -91,15 +70,11 @@ def _input(result: RunResult) -> str:
     return result.spec.input_label()
 
 
-def _cell(value: float, scale: float, fmt: str) -> str:
-    return "n/a" if math.isnan(value) else fmt.format(value * scale)   # NaN: e.g. no motor under tension
-
-
 def markdown_table(results: list[RunResult]) -> str:
-    """The headline figures of every run as a Markdown table."""
+    """Every run as a Markdown table, each metric in its declared unit and format."""
     swept = swept_names(results)
     head = ["protocol", "morphology", *swept, "refill share", "target (pps)", "input", "voltage (V)",
-            *[h for h, *_ in MARKDOWN_COLUMNS], "status"]
+            *[display.heading for _, display in declared()], "status"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in results:
         o = dict(r.spec.overrides)
@@ -107,7 +82,6 @@ def markdown_table(results: list[RunResult]) -> str:
                  f"{refill_share(r):g}",
                  "" if r.spec.pulse_rate is None else f"{r.spec.pulse_rate:g}", _input(r),
                  "" if math.isnan(r.voltage) else f"{r.voltage:.3f}"]
-        for _, name, scale, fmt in MARKDOWN_COLUMNS:
-            cells.append(_cell(getattr(r.metrics, name), scale, fmt) if r.metrics else "")
+        cells += [display.number(getattr(r.metrics, name)) if r.metrics else "" for name, display in declared()]
         lines.append("| " + " | ".join(cells + [status(r)]) + " |")
     return "\n".join(lines) + "\n"
