@@ -33,6 +33,7 @@ import yaml
 
 SPEC_KEY = "cephalopod_spec"
 P = TypeVar("P", bound="Parameters")
+EXPECTED = {float: "a number", int: "an integer", str: "a string", bool: "true or false"}   # kind -> in words
 
 
 class ParameterError(ValueError):
@@ -81,12 +82,11 @@ class Spec:
 
     def check(self, name: str, value: Any) -> Any:
         """``value`` as the field's type if it is valid (an int in a float field becomes a float)."""
-        expected = {float: "a number", int: "an integer", str: "a string", bool: "true or false"}
         if self.kind is None:
             return value
         wanted = (int, float) if self.kind is float else (self.kind,)
         if (isinstance(value, bool) and self.kind is not bool) or not isinstance(value, wanted):
-            raise ParameterError(name, f"{value!r} is not {expected[self.kind]}{self._valid()}")
+            raise ParameterError(name, f"{value!r} is not {EXPECTED[self.kind]}{self._valid()}")
         if self.kind is float:
             value = float(cast(SupportsFloat, value))
             if not math.isfinite(value):
@@ -96,6 +96,23 @@ class Spec:
         if self.choices is not None and value not in self.choices:
             raise ParameterError(name, f"{value!r} is not valid{self._valid()}")
         return value
+
+    def parse(self, name: str, text: str) -> Any:
+        """A value given as text (a command line; YAML's ``60e3``, which it reads as a string) as the
+        field's type, then checked as ``check`` does."""
+        text = text.strip()
+        if self.kind is None:
+            raise ParameterError(name, f"{text!r}: this parameter cannot be given as text")
+        try:
+            if self.kind is bool:
+                if text.lower() not in ("true", "false"):
+                    raise ValueError(text)
+                value: Any = text.lower() == "true"
+            else:
+                value = self.kind(text)
+        except ValueError:
+            raise ParameterError(name, f"{text!r} is not {EXPECTED[self.kind]}{self._valid()}") from None
+        return self.check(name, value)
 
 
 def param(default: Any, valid: tuple | None, unit: str, description: str) -> Any:
@@ -159,12 +176,22 @@ def build(cls: type[P], data: Any, prefix: str = "") -> P:
         raise error.within(prefix) from None
 
 
+LISTED = 20   # known names listed in full up to this many; more are listed by their first section
+
+
 def unknown_message(key: str, known: Mapping[str, Any] | list[str]) -> str:
-    """``unknown parameter; did you mean 'x'?`` with the known names."""
+    """``unknown parameter; did you mean 'x'?`` with the known names.
+
+    The suggestion is a known name with the same last part (``young_modulus`` for
+    ``shell.material.young_modulus``), else the closest spelling. Up to ``LISTED``
+    names are listed; more are summarised by their first section (``shell.*``).
+    """
     names = sorted(known)
-    close = difflib.get_close_matches(key, names, n=1)
+    leaf = key.rsplit(".", 1)[-1]
+    close = [n for n in names if n.rsplit(".", 1)[-1] == leaf] or difflib.get_close_matches(key, names, n=1)
     hint = f"did you mean '{close[0]}'? " if close else ""
-    return f"unknown parameter; {hint}known: {', '.join(names)}"
+    listed = names if len(names) <= LISTED else sorted({n.split(".")[0] + ".*" if "." in n else n for n in names})
+    return f"unknown parameter; {hint}known: {', '.join(listed)}"
 
 
 def load_yaml(path: str | Path) -> dict[str, Any]:

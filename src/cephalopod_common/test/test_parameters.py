@@ -1,7 +1,7 @@
 """The parameter kit: declarations, validation, YAML loading, dotted names, and one throwaway parameter."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import pytest
@@ -16,6 +16,7 @@ from cephalopod_common.parameters import (
     leaves,
     param,
     rebuild,
+    unknown_message,
 )
 
 
@@ -96,3 +97,30 @@ def test_rebuild_changes_only_the_named_leaves_and_revalidates() -> None:
     with pytest.raises(ParameterError) as info:
         rebuild(Outer(), "p", {"p.hihg": 0.7})
     assert info.value.parameter == "p.hihg" and "did you mean 'p.high'" in str(info.value)
+
+
+def test_text_is_typed_by_the_declaration_then_checked() -> None:
+    specs = {f.name: field_spec(f) for f in fields(Inner)}
+    assert specs["gain"].parse("gain", " 5e0 ") == 5.0
+    assert specs["count"].parse("count", "4") == 4
+    assert specs["law"].parse("law", "cubic") == "cubic"
+    with pytest.raises(ParameterError, match=r"^count: '4.0' is not an integer; valid range \[1, 9\]$"):
+        specs["count"].parse("count", "4.0")
+    with pytest.raises(ParameterError, match=r"^gain: 'fast' is not a number; valid range \[0, 10\] V/A$"):
+        specs["gain"].parse("gain", "fast")
+    with pytest.raises(ParameterError, match=r"^gain: 12.0 is outside its valid range \[0, 10\] V/A$"):
+        specs["gain"].parse("gain", "12")
+    with pytest.raises(ParameterError, match=r"^law: 'square' is not valid; valid: one of linear, cubic$"):
+        specs["law"].parse("law", "square")
+    flag = param(True, None, "", "a switch")
+    assert flag.metadata["cephalopod_spec"].parse("flag", "False") is False
+    with pytest.raises(ParameterError, match="^flag: 'yes' is not true or false$"):
+        flag.metadata["cephalopod_spec"].parse("flag", "yes")
+
+
+def test_an_unknown_dotted_name_is_matched_by_its_last_part_and_long_lists_by_section() -> None:
+    known = [f"shell.s{i}.p{i}" for i in range(30)] + ["shell.material.young_modulus", "voltage"]
+    message = unknown_message("young_modulus", known)
+    assert message == "unknown parameter; did you mean 'shell.material.young_modulus'? known: shell.*, voltage"
+    assert unknown_message("voltag", known).startswith("unknown parameter; did you mean 'voltage'?")
+    assert unknown_message("gian", ["gain", "count"]) == "unknown parameter; did you mean 'gain'? known: count, gain"

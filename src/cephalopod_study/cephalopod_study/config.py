@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from cephalopod_common.parameters import ParameterError, build, load_sections
+from cephalopod_common.parameters import ParameterError, Spec, build, load_sections
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 
@@ -41,8 +41,9 @@ from .overrides import (
     Value,
     check_name,
     parameter_names,
-    parse_value,
+    parameter_specs,
     protocol_error,
+    typed_value,
 )
 from .runs import PROTOCOLS, RunSpec
 from .tension import TensionInput
@@ -84,6 +85,11 @@ class StudyConfig:
         first = next(iter(self.morphologies.values()))
         return parameter_names(first, self.drive, protocols or self.protocols)
 
+    def specs(self, protocols: tuple[str, ...] | None = None) -> dict[str, Spec]:
+        """The declaration of every name of ``names(protocols)``."""
+        first = next(iter(self.morphologies.values()))
+        return parameter_specs(first, self.drive, protocols or self.protocols)
+
     def overrides_of(self, protocol: str) -> dict[str, Value]:
         """The overrides of every run of ``protocol`` before the sweeps."""
         return {**PROTOCOL_DEFAULTS[protocol], **self.overrides, **self.protocol_overrides[protocol]}
@@ -99,7 +105,7 @@ def parse_protocols(value: Any, where: str) -> tuple[str, ...]:
     return tuple(names)
 
 
-def _typed_overrides(where: str, data: Any, known: dict[str, Any]) -> dict[str, Value]:
+def _typed_overrides(where: str, data: Any, specs: dict[str, Spec]) -> dict[str, Value]:
     """A mapping of dotted names to values, typed like the parameters (YAML reads 60e3 as a string)."""
     if not isinstance(data, dict):
         raise ConfigError(f"{where}: must be a mapping of dotted parameter names to values")
@@ -108,8 +114,8 @@ def _typed_overrides(where: str, data: Any, known: dict[str, Any]) -> dict[str, 
         if name in ("voltage", "pulse_rate"):
             raise ConfigError(f"{where}: {name}: give the rate axis as 'voltages' or 'pulse_rates'")
         try:
-            check_name(name, known)
-            result[name] = parse_value(name, str(value), known[name])
+            check_name(name, specs)
+            result[name] = typed_value(name, value, specs)
         except OverrideError as exc:
             raise ConfigError(f"{where}: {exc}") from exc
     return result
@@ -153,15 +159,15 @@ def load_config(path: str | Path) -> StudyConfig:
     output = (base / str(data["output"])).resolve() if data.get("output") else None
     protocols = parse_protocols(data.get("protocol", "vehicle"), f"{path}: protocol")
     config = StudyConfig(path, drive, morphologies, axis, run, output=output, protocols=protocols)
-    known = config.names(PROTOCOLS)
-    config.overrides = _typed_overrides(f"{path}: overrides", data.get("overrides") or {}, known)
+    specs = config.specs(PROTOCOLS)
+    config.overrides = _typed_overrides(f"{path}: overrides", data.get("overrides") or {}, specs)
     for protocol in PROTOCOLS:
         section = data.get(protocol) or {}
         allowed = TENSION_KEYS if protocol == "tension" else ("overrides",)
         if not isinstance(section, dict) or set(section) - set(allowed):
             raise ConfigError(f"{path}: {protocol}: a mapping with the keys {', '.join(allowed)}")
         config.protocol_overrides[protocol] = _typed_overrides(f"{path}: {protocol}.overrides",
-                                                               section.get("overrides") or {}, known)
+                                                               section.get("overrides") or {}, specs)
     tension = dict(data.get("tension") or {})
     try:
         file = tension.get("file")

@@ -3,8 +3,10 @@
 Shell and drive parameters are the leaves of ``ShellParams`` and
 ``DriveParams`` under the prefixes ``shell`` and ``drive``, flattened and
 rebuilt with ``cephalopod_common.parameters`` (the simulator node's
-parameter names, so that a study and a ROS run speak the same names). A
-rebuilt dataclass validates itself: a bad value fails with its own message.
+parameter names, so that a study and a ROS run speak the same names). The
+kit also answers an unknown name ("did you mean") and types a value given
+as text by the parameter's declaration; a rebuilt dataclass validates
+itself: a bad value fails with its own message.
 The run-level names are ``voltage`` (V) and ``pulse_rate`` (1/s, the voltage
 is then found by a root-find).
 
@@ -14,16 +16,20 @@ half-sine) to the ``tension`` protocol only (``protocol_error``).
 """
 from __future__ import annotations
 
-import difflib
+from collections.abc import Mapping
 from typing import Any
 
-from cephalopod_common.parameters import Spec, field_spec, flatten, leaves, rebuild
+from cephalopod_common.parameters import ParameterError, Spec, field_spec, flatten, leaves, rebuild, unknown_message
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 SHELL = "shell"
 DRIVE = "drive"
-RUN_NAMES = ("voltage", "pulse_rate")
+RUN_SPECS = {   # the run-level names
+    "voltage": Spec(float, None, "V", "constant motor voltage (vehicle protocol)"),
+    "pulse_rate": Spec(float, (1e-3, 100.0), "1/s", "pulse rate; the vehicle's voltage is root-found for it"),
+}
+RUN_NAMES = tuple(RUN_SPECS)
 # The shell's own calibration input: in the coupled vehicle the drive sets the tension, and the rate
 # axis is pulse_rate; only its half-sine amplitude F0 is used, by the tension protocol.
 UNUSED = (f"{SHELL}.nominal_drive.",)
@@ -48,16 +54,24 @@ def parameter_names(shell: ShellParams, drive: DriveParams,
     return names
 
 
-def parameter_specs(shell: ShellParams, drive: DriveParams) -> dict[str, Spec | None]:
-    """The declaration (unit, valid set, description) of every shell and drive name."""
-    return {name: field_spec(f) for prefix, params in ((SHELL, shell), (DRIVE, drive))
-            for name, f, _ in leaves(params, prefix)}
+def parameter_specs(shell: ShellParams, drive: DriveParams,
+                    protocols: tuple[str, ...] = ("vehicle",)) -> dict[str, Spec]:
+    """The declaration (type, valid set, unit, description) of every name of ``parameter_names``."""
+    declared = {name: field_spec(f) for prefix, params in ((SHELL, shell), (DRIVE, drive))
+                for name, f, _ in leaves(params, prefix)}
+    declared.update(RUN_SPECS)
+    return {name: spec for name in parameter_names(shell, drive, protocols)
+            if (spec := declared[name]) is not None}
 
 
 def describe(name: str, value: Any, spec: Spec | None) -> str:
-    """One line of ``study --list-parameters``: ``name = value (valid set, unit): description``."""
+    """One line of ``study --list-parameters``: ``name = value (valid set, unit): description``.
+
+    A run-level name has no value of its own: ``voltage (V): ...``."""
     if spec is None:
         return f"{name} = {value}"
+    if value is None:
+        return f"{name} ({spec.valid_text() or spec.unit}): {spec.description}"
     valid = f" ({spec.valid_text()})" if spec.valid_text() else f" {spec.unit}".rstrip()
     return f"{name} = {value}{valid}: {spec.description}"
 
@@ -72,8 +86,9 @@ def protocol_error(name: str, protocol: str) -> str | None:
     return None
 
 
-def check_name(name: str, known: dict[str, Any]) -> None:
-    """Raise OverrideError for an unknown ``name``, listing near matches."""
+def check_name(name: str, known: Mapping[str, Any]) -> None:
+    """Raise OverrideError for an unknown ``name`` (the kit's "did you mean"; the shell's calibration input
+    says what to use instead)."""
     if name in known:
         return
     if name.startswith(UNUSED):
@@ -81,43 +96,26 @@ def check_name(name: str, known: dict[str, Any]) -> None:
                             f"pulse_rate, in the vehicle the drive sets the tension (sweep voltage or "
                             f"drive.*), and the tension protocol's half-sine amplitude is "
                             f"{TENSION_AMPLITUDE}")
-    leaf = name.rsplit(".", 1)[-1]
-    near = [k for k in known if k.rsplit(".", 1)[-1] == leaf]
-    near += [k for k in difflib.get_close_matches(name, list(known), n=5, cutoff=0.6) if k not in near]
-    hint = f"; did you mean {', '.join(near)}?" if near else \
-        f"; names start with {SHELL}., {DRIVE}. or are one of {', '.join(RUN_NAMES)}"
-    raise OverrideError(f"unknown parameter '{name}'{hint}")
+    raise OverrideError(f"{name}: {unknown_message(name, list(known))}")
 
 
-def parse_value(name: str, text: str, current: Any) -> Value:
-    """``text`` as a value of the type of the parameter's present value (float for run-level names)."""
-    text = text.strip()
-    if isinstance(current, list):
-        raise OverrideError(f"{name}: list parameters cannot be swept from the command line")
+def typed_value(name: str, value: Any, specs: Mapping[str, Spec]) -> Value:
+    """``value`` (text, or a YAML scalar) as the declared type of the known parameter ``name``, checked."""
     try:
-        if isinstance(current, bool):
-            if text.lower() not in ("true", "false"):
-                raise ValueError
-            return text.lower() == "true"
-        if isinstance(current, int):
-            return int(text)
-        if isinstance(current, str):
-            return text
-        return float(text)
-    except ValueError:
-        kind = type(current).__name__ if current is not None else "float"
-        raise OverrideError(f"{name}: {text!r} is not a valid {kind}") from None
+        return specs[name].parse(name, str(value))
+    except ParameterError as exc:
+        raise OverrideError(str(exc)) from None
 
 
-def parse_sweep(text: str, known: dict[str, Any]) -> tuple[str, list[Value]]:
-    """``NAME=V1,V2,...`` -> (name, values), values typed like the parameter."""
+def parse_sweep(text: str, specs: Mapping[str, Spec]) -> tuple[str, list[Value]]:
+    """``NAME=V1,V2,...`` -> (name, values), each value typed and checked by the parameter's declaration."""
     name, sep, values = text.partition("=")
     name = name.strip()
     if not sep or not name or not values.strip():
         raise OverrideError(f"sweep {text!r}: expected NAME=VALUE[,VALUE...], "
                             f"e.g. shell.material.young_modulus=50e3,60e3")
-    check_name(name, known)
-    return name, [parse_value(name, v, known[name]) for v in values.split(",")]
+    check_name(name, specs)
+    return name, [typed_value(name, v, specs) for v in values.split(",")]
 
 
 def apply_overrides(shell: ShellParams, drive: DriveParams,

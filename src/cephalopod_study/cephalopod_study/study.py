@@ -25,7 +25,7 @@ from tqdm import tqdm
 from . import plots, report
 from .config import ConfigError, StudyConfig, build_grid, load_config, parse_protocols
 from .executors import Executor, make_executor
-from .overrides import OverrideError, describe, parameter_specs, parse_sweep
+from .overrides import OverrideError, describe, parse_sweep
 from .runs import PROTOCOLS, RunResult, RunSpec, run
 from .tension import TIMINGS, TensionInput
 
@@ -74,7 +74,7 @@ def grid(args: argparse.Namespace) -> tuple[StudyConfig, list[RunSpec]]:
                        ("n_nodes", args.n_nodes)):
         if value is not None:
             config.run[key] = value
-    known = config.names(PROTOCOLS)   # a name of the other protocol fails in build_grid, saying why
+    known = config.specs(PROTOCOLS)   # a name of the other protocol fails in build_grid, saying why
     sweeps = [parse_sweep(text, known) for text in args.sweep]
     return config, build_grid(config, sweeps)
 
@@ -126,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"study: error: {exc}", file=sys.stderr)
         return 2
     if args.list_parameters:
-        declarations = parameter_specs(next(iter(config.morphologies.values())), config.drive)
+        declarations = config.specs()
         for name, value in config.names().items():
             print(describe(name, value, declarations.get(name)))
         return 0

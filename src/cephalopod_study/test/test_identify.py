@@ -145,7 +145,7 @@ def test_a_checkpoint_of_another_problem_is_refused(no_effect, tmp_path, capsys)
     [
         (
             {"parameters": {"shell.material.youngs_modulus": [1e4, 1e5]}},
-            "did you mean shell.material.young_modulus",
+            "did you mean 'shell.material.young_modulus'",
         ),
         (
             {"parameters": {"shell.material.young_modulus": [70e3, 90e3]}},

@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import pytest
 
-from cephalopod_study.overrides import OverrideError, apply_overrides, parameter_names, parse_sweep
+from cephalopod_study.overrides import OverrideError, apply_overrides, parameter_specs, parse_sweep
 
 
 @pytest.fixture
 def known(shells, drive):
-    return parameter_names(shells["prototype"], drive)
+    return parameter_specs(shells["prototype"], drive)
 
 
 def test_sweep_values_are_typed_like_the_parameter(known):
@@ -25,8 +25,9 @@ def test_sweep_values_are_typed_like_the_parameter(known):
     ("drive.cable.stifness", "drive.cable.stiffness"),
 ])
 def test_unknown_names_list_near_matches(known, name, suggestion):
-    with pytest.raises(OverrideError, match=f"unknown parameter '{name}'.*{suggestion}"):
+    with pytest.raises(OverrideError, match=f"^{name}: unknown parameter; did you mean '{suggestion}'?") as info:
         parse_sweep(f"{name}=1", known)
+    assert str(info.value).endswith("known: drive.*, pulse_rate, shell.*, voltage")
 
 
 @pytest.mark.parametrize("text, message", [
@@ -34,8 +35,10 @@ def test_unknown_names_list_near_matches(known, name, suggestion):
     ("shell.material.young_modulus", "expected NAME=VALUE"),
     ("=1,2", "expected NAME=VALUE"),
     ("shell.material.young_modulus=", "expected NAME=VALUE"),
-    ("shell.material.young_modulus=soft", "'soft' is not a valid float"),
-    ("shell.numerics.n_nodes=31.5", "'31.5' is not a valid int"),
+    ("shell.material.young_modulus=soft", r"young_modulus: 'soft' is not a number; valid range \[1, 1e\+12\] Pa"),
+    ("shell.numerics.n_nodes=31.5", "n_nodes: '31.5' is not an integer"),
+    ("shell.material.young_modulus=-5", "young_modulus: -5.0 is outside its valid range"),
+    ("pulse_rate=1.1,0", r"pulse_rate: 0.0 is outside its valid range \[0.001, 100\] 1/s"),
 ])
 def test_malformed_sweeps_are_rejected(known, text, message):
     with pytest.raises(OverrideError, match=message):

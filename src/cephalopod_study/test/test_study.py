@@ -124,7 +124,7 @@ def test_command_sweeps_and_writes_tables_and_figures(config_file, tmp_path, mak
 
 
 @pytest.mark.parametrize("sweep, message", [
-    ("shell.material.youngs_modulus=1", "did you mean shell.material.young_modulus"),
+    ("shell.material.youngs_modulus=1", "did you mean 'shell.material.young_modulus'"),
     ("shell.material.poisson_ratio=0.7", "material.poisson_ratio: 0.7 is outside its valid range"),
 ])
 def test_command_rejects_bad_sweeps_before_running(config_file, tmp_path, sweep, message, capsys):
