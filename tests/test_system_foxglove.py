@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from cephalopod_bringup.foxglove_probe import FoxgloveProbe
+from cephalopod_common.nodes import stamp_s
 
 pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
 
@@ -70,8 +71,10 @@ def test_a_websocket_client_receives_the_mantle_live(node_processes):
         states, markers = [], []
         deadline = time.monotonic() + 120.0
         # Two seconds of simulated time: more than a pulse at 1.12 pps, so the mantle has collapsed.
-        while time.monotonic() < deadline and (len(markers) < 5 or not states or
-                                               _stamp(states[-1]) - _stamp(states[0]) < 2.0):
+        def span() -> float:
+            return stamp_s(states[-1].header.stamp) - stamp_s(states[0].header.stamp)
+
+        while time.monotonic() < deadline and (len(markers) < 5 or not states or span() < 2.0):
             received = probe.receive(max(0.1, deadline - time.monotonic()))
             if received is None:
                 break
@@ -79,7 +82,7 @@ def test_a_websocket_client_receives_the_mantle_live(node_processes):
             (states if topic.endswith("state") else markers).append(msg)
     assert len(states) >= 100 and len(markers) >= 5, (len(states), len(markers))
 
-    stamps = np.array([_stamp(s) for s in states])
+    stamps = np.array([stamp_s(s.header.stamp) for s in states])
     assert np.all(np.diff(stamps) > 0.0)
     volume = np.array([s.volume for s in states])
     assert np.all((volume > 50e-6) & (volume < 600e-6))               # m^3: a mantle of a few hundred mL
@@ -94,7 +97,3 @@ def test_a_websocket_client_receives_the_mantle_live(node_processes):
         points = np.array([(p.x, p.y, p.z) for p in marker.points])
         assert np.all(np.isfinite(points)) and np.abs(points).max() < 0.5   # m, in the body frame
         assert all(0.0 <= c.b <= 1.0 and c.a > 0.0 for c in marker.colors)
-
-
-def _stamp(msg) -> float:
-    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9

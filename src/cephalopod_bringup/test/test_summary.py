@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from cephalopod_bringup.summary import RunTrace, summarize
+from cephalopod_common.nodes import to_stamp
 from cephalopod_msgs.msg import MantleState, MotorState
 
 PULSE_HZ = 1.12
@@ -15,8 +16,7 @@ STROKE_VOLUME = 130e-6  # m^3
 
 
 def _stamped(msg, t: float):
-    msg.header.stamp.sec = int(t)
-    msg.header.stamp.nanosec = int(round((t - int(t)) * 1e9))
+    msg.header.stamp = to_stamp(t)
     return msg
 
 

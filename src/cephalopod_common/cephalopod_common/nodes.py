@@ -83,15 +83,27 @@ def run_node(name: str, make_node: Callable[[], LoopNode],
     return 0
 
 
+NS_PER_S = 1_000_000_000
+
+
 def stamp_s(stamp: Time) -> float:
     """A header stamp in seconds."""
     return stamp.sec + stamp.nanosec * 1e-9
 
 
+def stamp_ns(stamp: Time) -> int:
+    """A header stamp in integer nanoseconds, exactly."""
+    return stamp.sec * NS_PER_S + stamp.nanosec
+
+
+def ns_to_stamp(ns: int) -> Time:
+    """Integer nanoseconds (>= 0; a coupling instant, a bag's log time) as a header stamp, exactly."""
+    return Time(sec=ns // NS_PER_S, nanosec=ns % NS_PER_S)
+
+
 def to_stamp(t: float) -> Time:
     """Seconds (>= 0) as a header stamp, rounded to the nanosecond."""
-    ns = round(t * 1e9)
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    return ns_to_stamp(round(t * 1e9))
 
 
 def shipped_file(package: str, relative: str) -> Path:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import time
 
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -20,7 +19,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header
 
 from cephalopod_common.lockstep import DirectSubscription
-from cephalopod_common.nodes import stamp_s
+from cephalopod_common.nodes import ns_to_stamp, stamp_ns, stamp_s
 from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
 from .standin import BandStandIn
@@ -33,14 +32,6 @@ STEP_NS = 1_000_000            # the coupling step: 1 ms
 STEP = STEP_NS * 1e-9
 T0_NS = 1_000_000_000          # the first coupling instant: 1.0 s of simulated time
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
-
-
-def ns(stamp: Time) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-def to_time(t_ns: int) -> Time:
-    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
 
 
 class LockstepSim:
@@ -83,7 +74,7 @@ class LockstepSim:
             displacement = self.band.displacement if self.band else 0.0
         if velocity is None:
             velocity = self.band.velocity if self.band else 0.0
-        return AttachmentState(header=Header(stamp=to_time(self.t_ns)), displacement=displacement,
+        return AttachmentState(header=Header(stamp=ns_to_stamp(self.t_ns)), displacement=displacement,
                                velocity=velocity, step=step, reset_count=self.reset_count)
 
     def step(self, **band) -> CableTension:
@@ -102,8 +93,8 @@ class LockstepSim:
             self.attachment.publish(msg)
             copies += 1
         assert answers, f"no answer for t = {self.t_ns * 1e-9:.3f} s"
-        assert {ns(a.header.stamp) for a in answers} == {self.t_ns} and len(answers) <= copies, (
-            f"answers stamped {[ns(a.header.stamp) for a in answers]} ns to the request {self.t_ns} ns")
+        assert {stamp_ns(a.header.stamp) for a in answers} == {self.t_ns} and len(answers) <= copies, (
+            f"answers stamped {[stamp_ns(a.header.stamp) for a in answers]} ns to the request {self.t_ns} ns")
         assert len({a.tension for a in answers}) == 1   # copies of a request: the same answer
         if copies > 1:
             self.resends.append((self.t_ns, copies, time.monotonic() - start))
@@ -170,7 +161,7 @@ class LockstepSim:
             while (remaining := drain_until - time.monotonic()) > 0.0:
                 assert all(a.header.stamp == msg.header.stamp for a in self._answers.wait_all(remaining))
         self.answers = [answers[0]]
-        self._answered[ns(msg.header.stamp)] = answers[0].tension
+        self._answered[stamp_ns(msg.header.stamp)] = answers[0].tension
         self._advance(answers[0].tension)
         self.collect()
         while driver and not (self.states and self.joints):
@@ -186,7 +177,7 @@ class LockstepSim:
         """Without the answers to copies of requests already answered (each the same as the first)."""
         fresh = []
         for a in answers:
-            t = ns(a.header.stamp)
+            t = stamp_ns(a.header.stamp)
             if t in self._answered and t != self.t_ns:
                 assert a.tension == self._answered[t], f"a copy of the request {t} ns answered differently"
             else:
@@ -198,7 +189,7 @@ class LockstepSim:
         deadline = time.monotonic() + wait_s
         while (remaining := deadline - time.monotonic()) > 0.0:
             extra = self._late_copies_dropped(self._answers.wait_all(min(remaining, 0.05)))
-            assert not extra, f"answers nobody asked for: {[ns(a.header.stamp) for a in extra]} ns"
+            assert not extra, f"answers nobody asked for: {[stamp_ns(a.header.stamp) for a in extra]} ns"
             self.collect()
 
     # --- the command and the diagnostics ---------------------------------------
@@ -235,11 +226,11 @@ class LockstepSim:
 
         It follows the answer: wait for it up to ``timeout_s``; None if none came.
         """
-        end = ns(self.sent[index].header.stamp) + round(self.sent[index].step * 1e9)
+        end = stamp_ns(self.sent[index].header.stamp) + round(self.sent[index].step * 1e9)
         deadline = time.monotonic() + timeout_s
         while True:
             self.collect()
-            found = [s for s in self.states[since:] if ns(s.header.stamp) == end]
+            found = [s for s in self.states[since:] if stamp_ns(s.header.stamp) == end]
             if found or time.monotonic() > deadline:
                 return found[-1] if found else None
             time.sleep(0.01)

@@ -30,12 +30,12 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from std_msgs.msg import Float64
 
-from cephalopod_common.nodes import shipped_file
+from cephalopod_common.nodes import shipped_file, stamp_ns
 from cephalopod_common.parameters import rebuild
 from cephalopod_common.testing import spin_until
 from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
 from cephalopod_driver.standin import BandStandIn
-from cephalopod_driver.testing import DISCOVERY_S, NS, STEP, STEP_NS, T0_NS, LockstepSim, ns, report
+from cephalopod_driver.testing import DISCOVERY_S, NS, STEP, STEP_NS, T0_NS, LockstepSim, report
 
 STATE_PERIOD_NS = 10_000_000   # node.state_rate 100 Hz of simulated time
 
@@ -52,10 +52,10 @@ def voltages_in_force(sim: LockstepSim) -> list[float]:
     changes, stamped with the end of that step; 0 V before the first state (no
     command sent before ``connect``).
     """
-    by_end = {ns(s.header.stamp): s.voltage_command for s in sim.states}
+    by_end = {stamp_ns(s.header.stamp): s.voltage_command for s in sim.states}
     voltage, result = 0.0, []
     for msg in sim.sent:
-        end = ns(msg.header.stamp) + round(msg.step * 1e9)
+        end = stamp_ns(msg.header.stamp) + round(msg.step * 1e9)
         voltage = by_end.get(end, voltage)
         result.append(voltage)
     return result
@@ -93,9 +93,9 @@ def assert_matches_replay(sim: LockstepSim, ref: Replay) -> None:
     pairs = enumerate(zip(sim.answers, expected, strict=True))
     mismatches = [(k, a.tension, e) for k, (a, e) in pairs if a.tension != e]
     assert not mismatches, f"{len(mismatches)} answers differ from DriveTrain, first {mismatches[0]}"
-    index = {ns(m.header.stamp) + round(m.step * 1e9): k for k, m in enumerate(sim.sent)}
+    index = {stamp_ns(m.header.stamp) + round(m.step * 1e9): k for k, m in enumerate(sim.sent)}
     for state in sim.states:
-        out = ref.outputs[index[ns(state.header.stamp)]]
+        out = ref.outputs[index[stamp_ns(state.header.stamp)]]
         for name in ("voltage_command", "voltage", "current", "speed", "crank_angle", "crank_speed",
                      "torque", "load_torque", "stroke", "stroke_rate", "current_limited"):
             assert getattr(state, name) == getattr(out, name), (name, state.header.stamp)
@@ -159,14 +159,14 @@ def test_answers_every_step_with_its_stamp_and_publishes_state_on_the_simulated_
     assert tensions[0] == 0.0 and max(tensions) > 5.0   # slack at rest, then the crank pulls
 
     # motor/state at the end of a step, every 10 ms of simulated time, and where the command changed
-    ends = {ns(m.header.stamp) + STEP_NS for m in sim.sent}
-    stamps = [ns(s.header.stamp) for s in sim.states]
+    ends = {stamp_ns(m.header.stamp) + STEP_NS for m in sim.sent}
+    stamps = [stamp_ns(s.header.stamp) for s in sim.states]
     assert set(stamps) <= ends and stamps == sorted(stamps)
     assert all(s.header.frame_id == "motor_shaft" for s in sim.states)
     scheduled = [t for t in stamps if (t - stamps[0]) % STATE_PERIOD_NS == 0]
     assert all(b - a == STATE_PERIOD_NS for a, b in pairwise(scheduled))
     assert scheduled[-1] > max(ends) - STATE_PERIOD_NS            # none left out up to the last step
-    changed = [s for s in sim.states if (ns(s.header.stamp) - stamps[0]) % STATE_PERIOD_NS]
+    changed = [s for s in sim.states if (stamp_ns(s.header.stamp) - stamps[0]) % STATE_PERIOD_NS]
     assert [s.voltage_command for s in changed] in ([8.0], [])    # the extra state where 8 V took effect
     assert [s.voltage_command for s in sim.states][0] == 0.0 and sim.states[-1].voltage_command == 8.0
 
@@ -181,11 +181,11 @@ def test_answers_every_step_with_its_stamp_and_publishes_state_on_the_simulated_
 
     # joint_states: the crank, at the same instants as motor/state
     assert all(j.name == ["crank"] for j in sim.joints)
-    by_stamp = {ns(s.header.stamp): s for s in sim.states}
+    by_stamp = {stamp_ns(s.header.stamp): s for s in sim.states}
     for joint in sim.joints:
-        state = by_stamp[ns(joint.header.stamp)]
+        state = by_stamp[stamp_ns(joint.header.stamp)]
         assert joint.position[0] == state.crank_angle and joint.velocity[0] == state.crank_speed
-    assert [ns(j.header.stamp) for j in sim.joints] == stamps
+    assert [stamp_ns(j.header.stamp) for j in sim.joints] == stamps
 
 
 def test_does_not_step_without_the_simulator(node_processes, rclpy_node) -> None:
@@ -207,7 +207,7 @@ def test_does_not_step_without_the_simulator(node_processes, rclpy_node) -> None
     sim.drain(0.3)
     states, joints, answers = len(sim.states), len(sim.joints), len(sim.answers)
     assert states > 5
-    last_end = (ns(sim.sent[-1].header.stamp) + STEP_NS) * 1e-9
+    last_end = (stamp_ns(sim.sent[-1].header.stamp) + STEP_NS) * 1e-9
 
     sim.drain(1.0)   # the probe sends nothing: the drive must not move, whatever the wall clock does
     assert (len(sim.states), len(sim.joints), len(sim.answers)) == (states, joints, answers)
@@ -279,15 +279,15 @@ def test_watchdog_sets_zero_volts_after_its_timeout_of_simulated_time(node_proce
     sim.connect()
     sim.command(6.0)
     sim.step_until(lambda: sim.states[-1].voltage_command == 6.0)
-    taken = ns(next(s for s in sim.states if s.voltage_command == 6.0).header.stamp) - STEP_NS
+    taken = stamp_ns(next(s for s in sim.states if s.voltage_command == 6.0).header.stamp) - STEP_NS
     # taken: the instant t_j of the step that took 6 V
     sim.run(450, every=100, action=lambda k: sim.command_pub.publish(Float64(data=math.nan)))
     sim.drain(0.3)
-    tripped = [s for s in sim.states if s.voltage_command == 0.0 and ns(s.header.stamp) > taken]
+    tripped = [s for s in sim.states if s.voltage_command == 0.0 and stamp_ns(s.header.stamp) > taken]
     assert tripped, "the watchdog did not trip"
-    first = ns(tripped[0].header.stamp) - STEP_NS   # the instant of the first step at 0 V
+    first = stamp_ns(tripped[0].header.stamp) - STEP_NS   # the instant of the first step at 0 V
     assert first - taken in (300 * STEP_NS, 301 * STEP_NS)   # the first t_k with t_k - t_j > 0.3 s
-    assert all(s.voltage_command == 6.0 for s in sim.states if taken < ns(s.header.stamp) <= first)
+    assert all(s.voltage_command == 6.0 for s in sim.states if taken < stamp_ns(s.header.stamp) <= first)
     assert all(s.voltage_command == 0.0 for s in tripped)   # 0 V from then on (no valid command)
     assert tripped[-1].voltage == 0.0 and tripped[-1].crank_speed < 0.5 * tripped[0].crank_speed
     assert_matches_replay(sim, replay(sim))
@@ -326,8 +326,8 @@ def test_a_simulator_reset_returns_the_drive_to_rest(node_processes, rclpy_node)
         assert state.crank_angle == fresh.crank_angle and state.speed == fresh.speed
         assert 0.0 <= state.crank_angle < 1e-3 and state.stroke < drive_params().cable.slack
         sim.run(300)                           # the state schedule starts again from the reset
-        since = [ns(s.header.stamp) for s in sim.states[count:]]
-        assert since == [ns(state.header.stamp) + j * STATE_PERIOD_NS for j in range(len(since))]
+        since = [stamp_ns(s.header.stamp) for s in sim.states[count:]]
+        assert since == [stamp_ns(state.header.stamp) + j * STATE_PERIOD_NS for j in range(len(since))]
     sim.drain(0.3)
     assert_matches_replay(sim, replay(sim, resets=resets))
     assert wait_for_output(driver, "simulator reset at t =")
@@ -367,12 +367,12 @@ def test_state_rate_changes_the_simulated_interval_of_motor_state(node_processes
     sim = LockstepSim(rclpy_node, BandStandIn())
     sim.connect()
     sim.run(200)
-    stamps = [ns(s.header.stamp) for s in sim.states]
+    stamps = [stamp_ns(s.header.stamp) for s in sim.states]
     assert {b - a for a, b in pairwise(stamps)} == {20_000_000}
     assert set_parameter(rclpy_node, "node.state_rate", double(200.0)).successful
     count = len(sim.states)
     sim.run(200)
-    stamps = [ns(s.header.stamp) for s in sim.states[count + 1:]]   # after the one still due at 50 Hz
+    stamps = [stamp_ns(s.header.stamp) for s in sim.states[count + 1:]]   # after the one still due at 50 Hz
     assert len(stamps) > 30 and {b - a for a, b in pairwise(stamps)} == {5_000_000}
 
 

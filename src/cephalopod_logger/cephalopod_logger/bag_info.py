@@ -22,7 +22,7 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Chunk, Message, Schema
 from mcap.stream_reader import StreamReader
 
-from .bag_metadata import BagInfo, FileInfo, TopicInfo
+from .bag_metadata import BagInfo, FileInfo, TopicInfo, tally
 from .bag_reader import Bag, BagError, file_complete, truncation_errors, unfinished
 from .bag_writer import RECOVER_COMMAND
 
@@ -78,12 +78,7 @@ def scanned_info(bag: Bag) -> BagInfo:
                     record.topic, schemas.get(record.schema_id, ""), [],
                     record.metadata.get("topic_type_hash", "")))
             elif isinstance(record, Message) and record.channel_id in channels:
-                if file.message_count == 0:
-                    file.starting_time_ns = file.end_time_ns = record.log_time
-                file.starting_time_ns = min(file.starting_time_ns, record.log_time)
-                file.end_time_ns = max(file.end_time_ns, record.log_time)
-                file.message_count += 1
-                topics[channels[record.channel_id]].message_count += 1
+                tally(file, topics[channels[record.channel_id]], record.log_time)
         files.append(file)
     return BagInfo(list(topics.values()), files)
 

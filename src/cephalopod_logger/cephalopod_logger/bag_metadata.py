@@ -34,6 +34,17 @@ class FileInfo:
     message_count: int = 0
 
 
+def tally(file: FileInfo, topic: TopicInfo, log_time_ns: int, count: int = 1) -> None:
+    """Count ``count`` messages of ``topic`` logged at ``log_time_ns`` (ns): into the file's count and
+    time span and the topic's count. The writer, bag_recover and bag_info count with it."""
+    if file.message_count == 0:
+        file.starting_time_ns = file.end_time_ns = log_time_ns
+    file.starting_time_ns = min(file.starting_time_ns, log_time_ns)
+    file.end_time_ns = max(file.end_time_ns, log_time_ns)
+    file.message_count += count
+    topic.message_count += count
+
+
 @dataclass
 class BagInfo:
     """What metadata.yaml says about a bag."""

@@ -35,7 +35,7 @@ from mcap.records import Channel, Message, Schema
 from mcap.writer import Writer as McapWriter
 
 from . import bag_metadata
-from .bag_metadata import STATUS_KEY, BagInfo, FileInfo, TopicInfo
+from .bag_metadata import STATUS_KEY, BagInfo, FileInfo, TopicInfo, tally
 from .bag_reader import Bag, BagError, file_complete, unfinished
 from .bag_writer import COMPRESSIONS, DEFAULT_OPTIONS, LIBRARY, WriterOptions, finish_mcap
 
@@ -70,12 +70,7 @@ class _Tally:
         return self.files[-1]
 
     def message(self, file: FileInfo, topic: str, log_time_ns: int, count: int = 1) -> None:
-        if file.message_count == 0:
-            file.starting_time_ns = file.end_time_ns = log_time_ns
-        file.starting_time_ns = min(file.starting_time_ns, log_time_ns)
-        file.end_time_ns = max(file.end_time_ns, log_time_ns)
-        file.message_count += count
-        self.topics[topic].message_count += count
+        tally(file, self.topics[topic], log_time_ns, count)
 
     def info(self, custom: dict[str, str]) -> BagInfo:
         return BagInfo(list(self.topics.values()), self.files, custom)

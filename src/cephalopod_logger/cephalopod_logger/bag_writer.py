@@ -29,7 +29,7 @@ from mcap.writer import Writer as McapWriter
 from cephalopod_common.parameters import ParameterError, Parameters, param
 
 from . import bag_metadata
-from .bag_metadata import STATUS_KEY, BagInfo, FileInfo, TopicInfo
+from .bag_metadata import STATUS_KEY, BagInfo, FileInfo, TopicInfo, tally
 from .bag_reader import unfinished
 from .msg_definitions import schema_text, type_hash
 from .qos_profiles import qos_list_to_yaml
@@ -205,12 +205,7 @@ class BagWriter:
         if current.message_count and self._split_due(current, log_time_ns):
             self._split()
             current = self._files[-1]
-        if current.message_count == 0:
-            current.starting_time_ns = current.end_time_ns = log_time_ns
-        current.starting_time_ns = min(current.starting_time_ns, log_time_ns)
-        current.end_time_ns = max(current.end_time_ns, log_time_ns)
-        current.message_count += 1
-        self._topics[topic].message_count += 1
+        tally(current, self._topics[topic], log_time_ns)
         if self._chunk_started is None:
             self._chunk_started = time.monotonic()
         try:

@@ -17,7 +17,6 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from builtin_interfaces.msg import Time
 from rclpy.duration import Duration
 from rclpy.executors import Executor
 from rclpy.node import Node
@@ -25,7 +24,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
 
-from cephalopod_common.nodes import BAD_START, run_node
+from cephalopod_common.nodes import BAD_START, ns_to_stamp, run_node
 from cephalopod_common.topics import DEFAULT_NAMESPACE, resolve
 
 from .bag_reader import Bag, BagError
@@ -77,11 +76,6 @@ def _publisher_qos(bag: Bag, topic: str) -> QoSProfile:
     return qos
 
 
-def _stamp(ns: int) -> Time:
-    """Integer nanoseconds (a bag's log time, since the epoch) as a stamp, exactly."""
-    return Time(sec=ns // 10**9, nanosec=ns % 10**9)
-
-
 class Player:
     """Publishes one pass over the bag in real time scaled by the rate factor."""
 
@@ -107,7 +101,7 @@ class Player:
                 if tick <= wall:
                     time.sleep(max(0.0, tick - now))
                     bag_ns = bag_t0 + int((tick - wall0) * self.rate * 1e9)
-                    self.clock_pub.publish(Clock(clock=_stamp(bag_ns)))
+                    self.clock_pub.publish(Clock(clock=ns_to_stamp(bag_ns)))
                     continue
             time.sleep(min(SLEEP_SLICE_S, wall - now))
 

@@ -22,7 +22,6 @@ import time
 from pathlib import Path
 
 import rclpy
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -31,6 +30,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker
 
+from cephalopod_common.nodes import to_stamp
 from cephalopod_msgs.msg import MantleState, MotorState
 
 N_PROFILE = 63
@@ -50,14 +50,10 @@ DEMO_RATES = {  # Hz
 }
 
 
-def stamp(t: float) -> Time:
-    return Time(sec=int(math.floor(t)), nanosec=int((t - math.floor(t)) * 1e9))
-
-
 def fill(msg, t: float, k: int):
     """Put the simulated time ``t`` (s) and a value depending on ``k`` into ``msg``."""
     if hasattr(msg, "header"):
-        msg.header.stamp = stamp(t)
+        msg.header.stamp = to_stamp(t)
     if isinstance(msg, Float64):
         msg.data = 6.0 * math.sin(2 * math.pi * t)
     elif isinstance(msg, MotorState):
@@ -76,7 +72,7 @@ def fill(msg, t: float, k: int):
     elif isinstance(msg, JointState):
         msg.name, msg.position = ["crank"], [t % 6.283]
     elif isinstance(msg, Clock):
-        msg.clock = stamp(t)
+        msg.clock = to_stamp(t)
     elif isinstance(msg, DiagnosticArray):
         msg.status = [DiagnosticStatus(name="traffic", message=f"tick {k}")]
     return msg

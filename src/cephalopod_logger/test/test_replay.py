@@ -84,8 +84,10 @@ def test_rate_factor_topic_filter_and_clock(node_processes, write_bag, rclpy_nod
     # (the pace, twice the recorded one, is wall-clock timing: measured, not asserted in a test)
     from rclpy.serialization import deserialize_message
     from rosgraph_msgs.msg import Clock
+
+    from cephalopod_common.nodes import stamp_ns
     clocks = [deserialize_message(d, Clock).clock for d, _ in received["/clock"]]
-    clock_ns = [c.sec * 10**9 + c.nanosec for c in clocks]
+    clock_ns = [stamp_ns(c) for c in clocks]
     assert len(clock_ns) >= 2
     assert clock_ns == sorted(clock_ns)
     t0 = 1_700_000_000_000_000_000

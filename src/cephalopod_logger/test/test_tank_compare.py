@@ -19,13 +19,14 @@ SIM_T0 = 100.0  # s, sim time of the run's first message
 def run_items(mean_velocity: float, start_s: float, lag_s: float = 0.0, rate_hz: float = 200.0,
               duration_s: float = 14.0):
     """MantleState messages of a run swimming like the synthetic tank, stamped with sim time."""
+    from cephalopod_common.nodes import to_stamp
     from cephalopod_msgs.msg import MantleState
     for k in range(int(duration_s * rate_hz)):
         tau = k / rate_hz - start_s
         v = 0.0 if tau <= 0 else mean_velocity + AMPLITUDE * math.sin(2 * math.pi * FREQ * (tau - lag_s))
         msg = MantleState(velocity=v)
         t = SIM_T0 + k / rate_hz
-        msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int(round((t % 1) * 1e9))
+        msg.header.stamp = to_stamp(t)
         yield "/cephalopod/mantle/state", msg, 1_700_000_000_000_000_000 + k * 5_000_000
 
 
