@@ -23,6 +23,6 @@ for _bin in "$_ws"/install/*/lib/*/; do
 done
 export PATH
 export COLCON_DEFAULTS_FILE="$_ws/colcon_defaults.yaml"
-# Keep DDS discovery on this machine unless the user says otherwise.
+# Keep DDS discovery on the local host unless the user says otherwise.
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 unset _ws _bin

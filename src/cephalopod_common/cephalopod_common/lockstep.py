@@ -2,8 +2,8 @@
 
 The simulator and the drive exchange two messages per coupling step, a
 thousand per simulated second. Through rclpy's SingleThreadedExecutor each
-message received costs about 330 us of CPU on a 2-core machine of this
-project (the executor rebuilds its wait set from every entity of the node on
+message received costs about 330 us of CPU on a 2-core x86-64 machine
+(Intel Xeon, 2.0 GHz; the executor rebuilds its wait set from every entity of the node on
 every spin); taken from a wait set that holds only its subscription, a
 round trip costs about 120 us per side (measured with two processes
 exchanging 3000 messages, ``time.process_time`` per round), and a message

@@ -6,7 +6,7 @@ that each package's tests run alone (``colcon test --packages-select``) as
 well as together (``make test``). System tests start real nodes in real
 processes and talk to them over DDS. Each test holds its own
 ROS_DOMAIN_ID, reserved with a lock file so that concurrent test runs on
-this machine never share a domain, and DDS discovery stays on localhost.
+one host never share a domain, and DDS discovery stays on localhost.
 """
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ DOMAIN_IDS = range(1, 101)  # 0 is the default domain; above 101 collides with e
 
 
 def reserve_domain() -> tuple[int, IO[str]]:
-    """A ROS_DOMAIN_ID no other test on this machine holds, and its lock (held until the handle is closed)."""
+    """A ROS_DOMAIN_ID no other test on this host holds, and its lock (held until the handle is closed)."""
     LOCK_DIR.mkdir(parents=True, exist_ok=True)
     start = os.getpid() % len(DOMAIN_IDS)
     for offset in range(len(DOMAIN_IDS)):

@@ -5,7 +5,7 @@
 set -e
 cd "$(dirname "$0")/../../.." && source ros2_ws/env.sh
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-91}  # a domain nobody else uses
-OUT=${1:-/tmp/m60}; DUR=${2:-60}
+OUT=${1:-runs/measure_recorder}; DUR=${2:-60}
 if [ -e "$OUT" ]; then echo "$OUT exists; name a new directory" >&2; exit 1; fi
 mkdir -p "$OUT"
 logger -o "$OUT/bag" > "$OUT/rec.log" 2>&1 &

@@ -1,6 +1,6 @@
 """Compiled right-hand side of the discretised shell (eq. 2-21), numba.
 
-Discretisation (docs/MODEL.md, D8: what an independent check found):
+Discretisation (docs/MODEL.md, D8: facts a separate implementation of the model found):
 - nodes i = 0..N-1 on a uniform grid in the reference arc length X carry the
   positions r, z, the director angle theta and their rates (Cartesian r_dot,
   z_dot instead of the director-frame V_a, V_b of eq. 3: the same velocity
