@@ -27,7 +27,7 @@ import math
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, SupportsFloat, TypeVar, cast
+from typing import Any, ClassVar, SupportsFloat, TypeVar, cast
 
 import yaml
 
@@ -133,6 +133,13 @@ def field_spec(field: dataclasses.Field) -> Spec | None:
 
 class Parameters:
     """Base of every parameter dataclass: construction validates the declared fields, then ``check``."""
+
+    YAML_SKIP: ClassVar[tuple[str, ...]] = ()   # top-level keys of the class's YAML files that are not its own
+
+    @classmethod
+    def from_yaml(cls: type[P], path: str | Path) -> P:
+        """From a YAML parameter file, validated; its top-level keys in ``YAML_SKIP`` are left out."""
+        return from_yaml(cls, path, skip=cls.YAML_SKIP)
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):  # type: ignore[arg-type]

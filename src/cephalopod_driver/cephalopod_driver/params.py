@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 from cephalopod_common.parameters import Parameters, build, load_yaml, param
 
@@ -25,16 +26,13 @@ NODE_SECTION = "node"
 class DriveParams(Parameters):
     """Motor, amplifier, gearhead, crank and cable parameters."""
 
+    YAML_SKIP: ClassVar[tuple[str, ...]] = (NODE_SECTION,)   # from_yaml leaves out the node's section (NodeParams)
+
     motor: MotorParams = field(default_factory=MotorParams)
     amplifier: AmplifierParams = field(default_factory=AmplifierParams)
     gearhead: GearheadParams = field(default_factory=GearheadParams)
     crank: CrankParams = field(default_factory=CrankParams)
     cable: CableParams = field(default_factory=CableParams)
-
-    @classmethod
-    def from_yaml(cls, path: str | Path) -> DriveParams:
-        """From a YAML parameter file (its ``node`` section is the node's, read by ``NodeParams``)."""
-        return build(cls, {k: v for k, v in load_yaml(path).items() if k != NODE_SECTION})
 
 
 @dataclass(frozen=True)

@@ -64,9 +64,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         write_csv(args.output, args.duration, args.fps, args.mean_velocity, args.amplitude,
                   args.frequency, args.start, args.noise)
-    except (ValueError, OSError) as exc:
-        print(f"tank_example: error: {exc}", file=sys.stderr)
-        return 2
+    except (ValueError, OSError) as exc:   # a bad value or an unwritable file: argparse's message and status 2
+        parser.exit(2, f"{parser.prog}: error: {exc}\n")
     print(f"wrote {args.output}")
     return 0
 

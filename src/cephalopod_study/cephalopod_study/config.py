@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from cephalopod_common.parameters import ParameterError, Spec, build, load_sections
+from cephalopod_common.parameters import Spec, build, load_sections
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 
@@ -122,13 +122,9 @@ def _typed_overrides(where: str, data: Any, specs: dict[str, Spec]) -> dict[str,
 
 
 def load_config(path: str | Path) -> StudyConfig:
-    """Read and check a study configuration file."""
+    """Read and check a study configuration file: ConfigError, or the kit's ParameterError for an unknown key."""
     path = Path(path)
-    try:
-        data = load_sections(path, KEYS)
-    except ParameterError as exc:
-        raise ConfigError(str(exc)) from exc
-    base = path.parent
+    data, base = load_sections(path, KEYS), path.parent
 
     def params(key: str, loader: Any, file: Any) -> Any:
         try:

@@ -22,6 +22,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from cephalopod_common.parameters import ParameterError
+
 from . import plots, report
 from .config import ConfigError, StudyConfig, build_grid, load_config, parse_protocols
 from .executors import Executor, make_executor
@@ -122,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     try:
         config, specs = grid(args)
-    except (ConfigError, OverrideError) as exc:
+    except (ConfigError, OverrideError, ParameterError) as exc:
         print(f"study: error: {exc}", file=sys.stderr)
         return 2
     if args.list_parameters:

@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
-from cephalopod_common.parameters import ParameterError, Parameters, from_yaml, param, rebuild
+from cephalopod_common.parameters import ParameterError, Parameters, param, rebuild
 
 HOOP_LAWS = ("green", "biot")
 ACTUATION_MODES = ("tension", "stroke")
@@ -160,6 +159,8 @@ class NominalDrive(Parameters):
 class ShellParams(Parameters):
     """All parameters of the shell model."""
 
+    YAML_SKIP: ClassVar[tuple[str, ...]] = COMMENT_KEYS   # from_yaml leaves out a file's comments
+
     geometry: GeometryParams = field(default_factory=GeometryParams)
     material: MaterialParams = field(default_factory=MaterialParams)
     fluid: FluidParams = field(default_factory=FluidParams)
@@ -167,11 +168,6 @@ class ShellParams(Parameters):
     boundary: BoundaryParams = field(default_factory=BoundaryParams)
     numerics: NumericsParams = field(default_factory=NumericsParams)
     nominal_drive: NominalDrive = field(default_factory=NominalDrive)
-
-    @classmethod
-    def from_yaml(cls, path: str | Path) -> ShellParams:
-        """Load and validate a parameter file (sections as the dataclass fields)."""
-        return from_yaml(cls, path, skip=COMMENT_KEYS)
 
     def replace(self, **sections: dict[str, Any]) -> ShellParams:
         """A validated copy with some fields changed, e.g. ``replace(material={"young_modulus": 5e4})``."""
