@@ -18,8 +18,8 @@ test: setup
 test-fast: setup   # leaves out the tests marked slow (physics validation, whole-system runs)
 	@$(IN_WS) python -m pytest -m "not slow" $(PYTEST_ARGS)
 
-lint: setup   # ruff (pyflakes, pycodestyle, bugbear, pyupgrade, isort) and mypy; configured in pyproject.toml
-	@$(IN_WS) ruff check . && $(IN_WS) mypy
+lint: setup   # ruff (pyflakes, pycodestyle, bugbear, pyupgrade, isort) and mypy (pyproject.toml); hadolint (Dockerfile)
+	@$(IN_WS) ruff check . && mypy && hadolint docker/Dockerfile
 
 bench: bench-shell bench-system
 
