@@ -16,7 +16,7 @@ FIGURES = ("pulse_rate", "mean_speed", "contraction_volume", "electrical_power",
 
 
 def test_the_bringup_summary_is_the_in_process_models(tmp_path):
-    """A short demo run in fast mode: its summary figures are CoupledVehicle's within the issue's 1 %, lockstep held.
+    """A short demo run in fast mode: its summary figures are CoupledVehicle's within 1 %, lockstep held.
 
     The states themselves agree to 1e-12 (test_system_simulator.py); the summary's figures differ only
     by its 5 ms sampling of the pulse boundaries (up to 2 x 5 ms over a few pulses) and window.

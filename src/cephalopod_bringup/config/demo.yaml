@@ -1,4 +1,4 @@
-# The README's demo: simulator, driver and logger, a constant motor voltage.
+# The demo (make demo): simulator, driver and logger, a constant motor voltage.
 namespace: /cephalopod
 duration: 25.0          # s of run time
 duration_clock: sim     # 'sim' (simulated time) or 'wall'

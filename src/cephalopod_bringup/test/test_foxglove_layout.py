@@ -1,4 +1,4 @@
-"""The shipped Foxglove layout is the generator's output and holds the issue's panels."""
+"""The shipped Foxglove layout is the generator's output: the mantle in 3D, the plots and the diagnostics."""
 from __future__ import annotations
 
 import json

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 DEFAULT_NAMESPACE = "/cephalopod"
-# The interface contract (README, "Interface contract"): every topic's type. Relative names
+# The interface contract (docs/ROS.md, "The interface"): every topic's type. Relative names
 # live under the namespace; absolute ones are global. Every contract publisher offers
 # reliable, volatile (qos_profiles.CONTRACT_QOS), so the logger subscribes to these at start.
 CONTRACT_TYPES = {

@@ -96,7 +96,7 @@ def recording_qos(offered: list[QoSProfile], depth: int) -> QoSProfile:
 
 def contract_qos(depth: int) -> QoSProfile:
     """The subscription QoS for a contract topic, before any publisher exists: reliable and
-    volatile, like every contract publisher (README, "Interface contract")."""
+    volatile, like every contract publisher (docs/ROS.md, "The interface")."""
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 

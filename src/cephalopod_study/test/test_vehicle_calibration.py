@@ -1,6 +1,6 @@
 """The calibrated vehicle (motor, crank, cables, shell) meets docs/MODEL.md's calibration targets at constant voltage.
 
-The voltages are the README's, found by the study's root-find
+The voltages are those docs/ROS.md gives, found by the study's root-find
 (``cephalopod_study.voltage.find_voltage``, 0.1 % on the pulse rate, 10 s
 settling, 30 s runs); this test checks that they give the tank tests' pulse rates, 130 +/- 5 mL per
 pulse at 1.12 pps and a forward mean speed of a few cm/s at all three rates.
@@ -17,16 +17,16 @@ from cephalopod_sim.vehicle import CoupledVehicle
 from cephalopod_study.metrics import steady_metrics
 
 SRC = Path(__file__).resolve().parents[2]
-README_VOLTAGES = {0.87: 6.781, 1.12: 8.670, 1.22: 9.424}   # pps: V
+DOCUMENTED_VOLTAGES = {0.87: 6.781, 1.12: 8.670, 1.22: 9.424}   # pps: V
 VEHICLE_MASS = 0.3335  # kg
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("pulse_rate", sorted(README_VOLTAGES))
+@pytest.mark.parametrize("pulse_rate", sorted(DOCUMENTED_VOLTAGES))
 def test_constant_voltage_gives_the_pulse_rate_contraction_and_forward_speed(pulse_rate: float) -> None:
     shell = ShellParams.from_yaml(SRC / "cephalopod_sim" / "config" / "prototype.yaml")
     drive = DriveParams.from_yaml(SRC / "cephalopod_driver" / "config" / "driver.yaml")
-    trace = CoupledVehicle(shell, drive).run(25.0, README_VOLTAGES[pulse_rate])
+    trace = CoupledVehicle(shell, drive).run(25.0, DOCUMENTED_VOLTAGES[pulse_rate])
     metrics = steady_metrics(trace, settle_time=10.0, vehicle_mass=VEHICLE_MASS)
     assert metrics.pulse_rate == pytest.approx(pulse_rate, rel=0.01)
     assert 0.005 < metrics.mean_speed < 0.15, "not a forward speed of a few cm/s"
