@@ -25,6 +25,7 @@ setup(
         "console_scripts": [
             "study = cephalopod_study.study:main",
             "identify = cephalopod_study.identify.cli:main",
+            "optimize = cephalopod_study.optimize.cli:main",
         ],
     },
 )

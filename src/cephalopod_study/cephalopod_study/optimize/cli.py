@@ -1,0 +1,161 @@
+"""``optimize``: search the vehicle's morphology and actuation for efficiency, speed or cost of transport.
+
+    optimize --config src/cephalopod_study/config/optimize_example.yaml
+    optimize --config ... --trials 300 --workers 2 --seed 1 --output runs/opt
+    optimize --config ... --executor dask [--dask-address tcp://scheduler:8786]
+
+Writes to the output folder: report.md, trials.csv, the figures, the best
+designs' YAMLs (designs/<name>/shell.yaml, driver.yaml, study.yaml), the run
+cache evaluations.jsonl (an interrupted search started again with the same
+command resumes from it; --fresh discards it) and optuna.db (the optuna
+study, for optuna-dashboard). Exit status 0, 2 for an invalid command line
+or set-up, 130 when interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+from cephalopod_sim.shell import ShellParams
+
+from ..executors import make_executor
+from ..study import _git
+from . import report
+from .configs import write_design
+from .confirm import confirm
+from .design import DesignResult
+from .evaluate import Cache
+from .problem import ProblemError, load_problem
+from .search import search
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="optimize", description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", required=True, type=Path, help="optimisation YAML (cephalopod_study.optimize)")
+    parser.add_argument("--output", type=Path, help="output folder (default: the configuration's 'output')")
+    parser.add_argument("--trials", type=int, help="designs to evaluate (search.trials)")
+    parser.add_argument("--seed", type=int, help="seed of the sampler (search.seed)")
+    parser.add_argument("--executor", choices=("pool", "serial", "dask"), default="pool")
+    parser.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
+    parser.add_argument("--dask-address", help="scheduler of a running Dask cluster (default: a local cluster)")
+    parser.add_argument("--fresh", action="store_true", help="discard the output folder's run cache")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    args = parse_args(argv)
+    try:
+        problem = load_problem(args.config, args.trials, args.seed)
+        executor = make_executor(args.executor, args.workers, args.dask_address)
+    except (ProblemError, ValueError, RuntimeError) as exc:
+        print(f"optimize: error: {exc}", file=sys.stderr)
+        return 2
+    out = args.output or problem.output or Path("optimize_output")
+    out.mkdir(parents=True, exist_ok=True)
+    cache_path = out / "evaluations.jsonl"
+    if args.fresh and cache_path.exists():
+        cache_path.unlink()
+    cache = Cache(cache_path)
+    references = {problem.shell_path.stem: problem.shell}
+    references.update({name: ShellParams.from_yaml(path) for name, path in problem.compare.items()})
+    start = time.perf_counter()
+    workers = executor.workers
+    try:
+        with executor:
+            outcome = search(problem, executor, cache, out, progress=not args.no_progress)
+            confirmation = confirm(problem, outcome, executor, cache, references)
+    except KeyboardInterrupt:
+        print(f"optimize: interrupted; the runs so far are in {cache_path}: the same command resumes",
+              file=sys.stderr)
+        return 130
+    wall = time.perf_counter() - start
+    stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    text = markdown(problem, outcome, confirmation, argv, wall, workers, args.executor, stamp, out)
+    (out / "report.md").write_text(text, encoding="utf-8")
+    print(text.split("## Pulse table")[0].rstrip())
+    print(f"\nreport {out / 'report.md'}; {wall:.1f} s wall time")
+    return 0
+
+
+def markdown(problem, outcome, confirmation, argv, wall, workers, executor, stamp, out: Path) -> str:  # noqa: ANN001
+    """report.md, with the trials, the figures and the best designs' YAMLs written beside it."""
+    s = problem.settings
+    report.write_trials(problem, outcome, out / "trials.csv")
+    weights = report.importances(outcome, problem)
+    pictures = report.figures(problem, outcome, confirmation, weights, out)
+    named: list[tuple[str, DesignResult]] = []
+    written = []
+    order = ([confirmation.best] if confirmation.best is not None else []) + [
+        i for i in range(len(confirmation.high)) if i != confirmation.best]
+    if len(problem.objectives) == 2:
+        order = confirmation.pareto(problem)
+    for rank, i in enumerate(order):
+        design, trial = confirmation.high[i], confirmation.candidates[i]
+        name = f"best{rank + 1}_trial{trial}"
+        named.append((name, design))
+        if design.feasible:
+            header = (f"{name}: design of trial {trial} of `optimize {' '.join(argv)}` ({stamp}), "
+                      f"problem {problem.fingerprint()}")
+            study = {"duration": s.max_duration, "settle_time": round(0.65 * s.max_duration, 3),
+                     "n_nodes": s.confirm_nodes, "coupling_step": s.coupling_step, "vehicle_mass": s.vehicle_mass,
+                     "kappa": s.kappa, "trace_pulses": 3,
+                     "voltage_search": {"tolerance": s.voltage_search.tolerance,
+                                        "max_probes": s.voltage_search.max_probes,
+                                        "probe_pulses": s.voltage_search.probe_pulses}}
+            files = write_design(problem, design.values, out / "designs" / name, header, study)
+            written.append((name, files))
+    refs = [(f"{name} ({high.nodes} nodes)", high) for name, (_, high) in confirmation.references.items()]
+    fidelity = [(f"trial {c} at {d.nodes}", d) for c, pair in zip(confirmation.candidates, zip(
+        confirmation.low, confirmation.high, strict=True), strict=True) for d in pair]
+    fidelity += [(f"{name} at {d.nodes}", d) for name, pair in confirmation.references.items() for d in pair]
+    variables = "\n".join(f"| {v.name} | {v.low:g} | {v.high:g} | {v.start if v.start is not None else '-'} | "
+                          + " | ".join(f"{d.values.get(v.name, float('nan')):.5g}" for _, d in named) + " |"
+                          for v in problem.variables)
+    parts = [
+        f"# Optimisation: {', '.join(problem.objectives)}\n",
+        f"Command: `optimize {' '.join(argv)}`  \nCheckout `{_git('describe', '--always', '--dirty')}`, {stamp}; "
+        f"problem `{problem.fingerprint()}` ({problem.path.name})  \nWall time {wall:.0f} s on {workers} {executor} "
+        f"worker(s); {outcome.runs_evaluated} runs evaluated, {outcome.runs_cached} from the cache; sampler "
+        f"{problem.search.sampler}, seed {problem.search.seed}, {problem.search.trials} designs in batches of "
+        f"{problem.search.batch}.\n",
+        "## Problem\n",
+        f"Operating points: {', '.join(f'{a} {v:g}' for a, v in problem.points(problem.start_values()))}; each "
+        f"objective is the mean over them. Constraints: "
+        + (", ".join(f"{k} {v}" for k, v in problem.constraints.items()) or "none") + ", and no failed run.\n",
+        "| variable | low | high | start | " + " | ".join(n for n, _ in named) + " |",
+        "|---|---|---|---|" + "---|" * len(named),
+        variables + "\n",
+        "## Cost of an evaluation\n",
+        *report.cost_lines(outcome),
+        "",
+        f"{sum(d.feasible for d in outcome.designs)} of {len(outcome.designs)} designs feasible. Every design, "
+        f"with the reason it breaks a constraint, is in trials.csv.\n",
+        "## Best designs and the references\n",
+        f"At {s.confirm_nodes} nodes (the confirmation):\n",
+        report.summary_table(problem, named + refs) + "\n",
+        "## Multi-fidelity check\n",
+        f"First objective at {s.n_nodes} and {s.confirm_nodes} nodes; Kendall's tau over these designs "
+        f"{confirmation.kendall_tau:.3f}"
+        + (f"; the search's best candidate is {'also' if confirmation.search_best_holds else 'NOT'} the best at "
+           f"{s.confirm_nodes} nodes" if len(problem.objectives) == 1 else "") + ".\n",
+        report.summary_table(problem, fidelity) + "\n",
+    ]
+    parts += ["## Figures\n", *[f"![{p}]({p})\n" for p in pictures]]
+    if weights:
+        parts += ["## Which variables matter\n", "PED-ANOVA importances (optuna) for the first objective:\n",
+                  "\n".join(f"- {k}: {v:.3f}" for k, v in weights.items()) + "\n"]
+    parts += [f"## Pulse table ({s.confirm_nodes} nodes)\n", report.pulse_table(named + refs) + "\n",
+              "## The best designs' files\n",
+              "\n".join(f"- {name}: {', '.join(str(p.relative_to(out)) for p in files.values())} "
+                        f"(`study --config {files['study'].relative_to(out)}`)" for name, files in written) + "\n"]
+    return "\n".join(parts)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,174 @@
+"""The designer's report: trials.csv, the figures and report.md.
+
+Figures: convergence.png (every design's first objective at the search's
+fidelity, the best feasible so far), pareto.png (two objectives),
+profiles.png (the rest profiles of the confirmed designs over the
+references'), importance.png (optuna's PED-ANOVA importances of the
+variables for the first objective).
+"""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import optuna  # noqa: E402
+
+from cephalopod_sim.shell.geometry import build_grid  # noqa: E402
+
+from .confirm import Confirmation  # noqa: E402
+from .design import DesignResult  # noqa: E402
+from .problem import Problem  # noqa: E402
+from .search import SearchOutcome  # noqa: E402
+
+LABELS = {"cost_of_transport": "cost of transport (1)", "eta": "eta, eq. 23 (1)", "eta_energy": "eta_E (1)",
+          "mean_speed": "mean speed (m/s)"}
+
+
+def write_trials(problem: Problem, outcome: SearchOutcome, path: Path) -> None:
+    """Every design of the search, feasible or not, with its reason."""
+    names = [v.name for v in problem.variables]
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        out = csv.writer(handle)
+        out.writerow(["trial", *names, *problem.objectives, "inner_volume_m3", "feasible", "reason"])
+        for i, d in enumerate(outcome.designs):
+            out.writerow([i, *[f"{d.values[n]:.6g}" for n in names], *[f"{v:.6g}" for v in d.objectives],
+                          f"{d.inner_volume:.6g}", d.feasible, d.reason])
+
+
+def importances(outcome: SearchOutcome, problem: Problem) -> dict[str, float]:
+    """PED-ANOVA importances of the variables for the first objective ({} if too few designs)."""
+    feasible = [d for d in outcome.designs if d.feasible]
+    if len(feasible) < 10 or len(problem.variables) < 2:
+        return {}
+    try:
+        return dict(optuna.importance.get_param_importances(
+            outcome.study, evaluator=optuna.importance.PedAnovaImportanceEvaluator(),
+            target=lambda t: t.values[0]))
+    except (ValueError, RuntimeError):
+        return {}
+
+
+def figures(problem: Problem, outcome: SearchOutcome, confirmation: Confirmation, weights: dict[str, float],
+            out: Path) -> list[str]:
+    """Write the figures; their file names."""
+    names = []
+    objective = problem.objectives[0]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    x = np.arange(len(outcome.designs))
+    y = np.array([d.objectives[0] if d.objectives else math.nan for d in outcome.designs])
+    ok = np.array([d.feasible for d in outcome.designs])
+    ax.plot(x[ok], y[ok], "o", ms=4, color="tab:blue", label="feasible design")
+    ax.plot(x[~ok], y[~ok], "x", ms=5, color="tab:red", label="breaks a constraint (value where it ran)")
+    ax.plot(x, outcome.best_history, "-", color="black", label="best feasible so far")
+    ax.set(xlabel="design (trial)", ylabel=LABELS[objective],
+           title=f"Convergence at {problem.settings.n_nodes} nodes ({problem.search.sampler})")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "convergence.png", dpi=110)
+    plt.close(fig)
+    names.append("convergence.png")
+    if len(problem.objectives) == 2:
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        pts = np.array([d.objectives for d in outcome.designs if d.feasible and all(map(math.isfinite, d.objectives))])
+        if len(pts):
+            ax.plot(pts[:, 0], pts[:, 1], "o", ms=4, color="0.6", label="feasible designs")
+        front = [outcome.designs[t.number] for t in outcome.study.best_trials if outcome.designs[t.number].feasible]
+        if front:
+            f = np.array(sorted(d.objectives for d in front))
+            ax.plot(f[:, 0], f[:, 1], "o-", color="tab:blue", label=f"Pareto front ({problem.settings.n_nodes} nodes)")
+        for name, (_, high) in confirmation.references.items():
+            if all(map(math.isfinite, high.objectives)):
+                ax.plot(*high.objectives, "s", ms=8, label=f"{name} ({problem.settings.confirm_nodes} nodes)")
+        ax.set(xlabel=LABELS[problem.objectives[0]], ylabel=LABELS[problem.objectives[1]], title="Pareto front")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / "pareto.png", dpi=110)
+        plt.close(fig)
+        names.append("pareto.png")
+    fig, ax = plt.subplots(figsize=(6, 6))
+    drawn = [(name, pair[1]) for name, pair in confirmation.references.items()]
+    drawn += [(f"design {confirmation.candidates[i]}", d) for i, d in enumerate(confirmation.high)][:3]
+    for k, (name, design) in enumerate(drawn):
+        shell = design.shell if design.shell is not None else problem.params(design.values)[0]
+        g = build_grid(shell.geometry, problem.settings.confirm_nodes)
+        style = "--" if design.shell is not None else "-"
+        line, = ax.plot(g.r0 * 1e3, g.z0 * 1e3, style, lw=2 if k < len(confirmation.references) else 2.5,
+                        label=f"{name}: {g.volume0 * 1e6:.0f} mL")
+        ax.plot(-g.r0 * 1e3, g.z0 * 1e3, style, color=line.get_color(), lw=1)
+        band = g.band > 0
+        ax.plot(g.r0[band] * 1e3, g.z0[band] * 1e3, "|", color=line.get_color(), ms=8)
+    ax.set(xlabel="r (mm)", ylabel="z (mm), nozzle rim at 0", title="Mantle at rest (ticks: the cable band)",
+           aspect="equal")
+    ax.legend(fontsize=8, loc="lower center")
+    fig.tight_layout()
+    fig.savefig(out / "profiles.png", dpi=110)
+    plt.close(fig)
+    names.append("profiles.png")
+    if weights:
+        fig, ax = plt.subplots(figsize=(6, 0.5 + 0.45 * len(weights)))
+        keys = list(weights)[::-1]
+        ax.barh(keys, [weights[k] for k in keys], color="tab:green")
+        ax.set(xlabel="importance (PED-ANOVA, sums to 1)", title=f"What matters for {objective}")
+        fig.tight_layout()
+        fig.savefig(out / "importance.png", dpi=110)
+        plt.close(fig)
+        names.append("importance.png")
+    return names
+
+
+def _cell(value: float, scale: float = 1.0, digits: int = 4) -> str:
+    return f"{value * scale:.{digits}g}" if math.isfinite(value) else "-"
+
+
+def pulse_table(rows: list[tuple[str, DesignResult]]) -> str:
+    """Per design and operating point: the pulse figures and the constraints' quantities."""
+    lines = ["| design | point | pulse rate (1/s) | voltage (V) | mean speed (cm/s) | cost of transport | eta (eq. 23) "
+             "| eta_E | contraction (mL) | P_el (W) | I_rms (A) | max tension (N) | band r min (mm) | simulated (s) "
+             "| periodic | failure |",
+             "|" + "---|" * 16]
+    for name, d in rows:
+        for (axis, value), r in zip(d.points, d.results, strict=True):
+            point = f"{axis} {value:g}"
+            if r is None:
+                lines.append(f"| {name} | {point} | | | | | | | | | | | | | | {d.reason} |")
+                continue
+            m = r.metrics or {}
+            g = lambda k: m.get(k, math.nan)  # noqa: E731
+            lines.append(f"| {name} | {point} | {_cell(g('pulse_rate'))} | {_cell(r.voltage)} | "
+                         f"{_cell(g('mean_speed'), 100)} | {_cell(g('cost_of_transport'))} | {_cell(g('eta'))} | "
+                         f"{_cell(g('eta_energy'))} | {_cell(g('contraction_volume'), 1e6)} | "
+                         f"{_cell(g('electrical_power'))} | {_cell(r.current_rms)} | {_cell(r.max_tension)} | "
+                         f"{_cell(r.min_band_radius, 1e3)} | {r.simulated:.1f} | {'yes' if r.periodic else 'no'} | "
+                         f"{r.failure} |")
+    return "\n".join(lines)
+
+
+def summary_table(problem: Problem, rows: list[tuple[str, DesignResult]]) -> str:
+    """Per design: the objectives (mean over the points), the inner volume, feasibility."""
+    head = " | ".join(problem.objectives)
+    lines = [f"| design | nodes | {head} | inner volume (mL) | feasible | reason |",
+             "|" + "---|" * (5 + len(problem.objectives))]
+    for name, d in rows:
+        values = " | ".join(_cell(v) for v in d.objectives) if d.objectives else " | ".join("-" for _ in problem.objectives)
+        lines.append(f"| {name} | {d.nodes} | {values} | {_cell(d.inner_volume, 1e6)} | "
+                     f"{'yes' if d.feasible else 'no'} | {d.reason} |")
+    return "\n".join(lines)
+
+
+def cost_lines(outcome: SearchOutcome) -> list[str]:
+    """CPU seconds, simulated seconds and nodes of the search's runs."""
+    runs = [r for d in outcome.designs for r in d.results if r is not None]
+    if not runs:
+        return ["No design of the search ran."]
+    cpu = np.array([r.cpu_time for r in runs])
+    sim = np.array([r.simulated for r in runs])
+    periodic = sum(r.periodic for r in runs)
+    return [f"{len(runs)} runs at {runs[0].nodes} nodes: CPU {cpu.mean():.1f} s per run (median {np.median(cpu):.1f}, "
+            f"max {cpu.max():.1f}), simulated {sim.mean():.1f} s per run (root-find probes included); "
+            f"{periodic} of {len(runs)} ended by the periodicity test, the others at max_duration."]
