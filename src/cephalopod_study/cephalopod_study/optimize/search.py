@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     from .problem import Problem
 
 SAMPLERS = ("tpe", "nsga2", "cmaes", "random")
-# Every constraint's violation, in one order for optuna's constraints_func.
+# Every constraint's violation, in one order (optuna's constraints of a trial).
 VIOLATIONS = ("valid_parameters", "inner_volume", "no_failure", "current_rms", "max_tension", "min_band_radius")
 PENALTY = 1e6   # the value told for a design without objectives (samplers rank, so only the order matters)
 STUDY_NAME = "optimize"
@@ -58,20 +58,14 @@ class Search(Parameters):
     enqueue_start: bool = param(True, None, "", "the first design is the start design (if within the bounds)")
 
 
-def constraints_of(trial: optuna.trial.FrozenTrial) -> Sequence[float]:
-    """optuna's constraints_func: the violations kept on the trial (> 0: broken)."""
-    return trial.user_attrs.get("violations", [0.0] * len(VIOLATIONS))
-
-
 def make_sampler(search: Search, objectives: int) -> optuna.samplers.BaseSampler:
-    """The seeded sampler; TPE and NSGA-II see the constraints, CMA-ES a penalised value."""
+    """The seeded sampler; TPE and NSGA-II see the constraints (Trial.set_constraint), CMA-ES and random search a
+    penalised value."""
     if search.sampler == "tpe":
         return optuna.samplers.TPESampler(seed=search.seed, n_startup_trials=search.startup_trials,
-                                          constant_liar=search.batch > 1, constraints_func=constraints_of,
-                                          multivariate=True)
+                                          constant_liar=search.batch > 1, multivariate=True)
     if search.sampler == "nsga2":
-        return optuna.samplers.NSGAIISampler(seed=search.seed, population_size=search.population,
-                                             constraints_func=constraints_of)
+        return optuna.samplers.NSGAIISampler(seed=search.seed, population_size=search.population)
     if search.sampler == "cmaes":
         return optuna.samplers.CmaEsSampler(seed=search.seed, n_startup_trials=0, warn_independent_sampling=False)
     return optuna.samplers.RandomSampler(seed=search.seed)
@@ -149,7 +143,8 @@ def search(problem: Problem, executor: Executor, cache: Cache, out: Path, progre
         for _ in evaluate_all(problem, batch, tasks, executor, cache):
             bar.update()
         for trial, design in zip(trials, batch, strict=True):
-            trial.set_user_attr("violations", [max(v, 0.0) for v in normalised_violations(problem, design)])
+            for name, violation in zip(VIOLATIONS, normalised_violations(problem, design), strict=True):
+                trial.set_constraint(name, violation)
             trial.set_user_attr("reason", design.reason)
             trial.set_user_attr("inner_volume", design.inner_volume)
             study.tell(trial, told_values(problem, design))
