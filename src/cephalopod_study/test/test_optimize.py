@@ -51,6 +51,7 @@ def optimize(config: Path, out: Path, *extra: str) -> int:
     return cli.main(["--config", str(config), "--output", str(out), "--executor", "serial", "--no-progress", *extra])
 
 
+@pytest.mark.slow   # validation: several optimiser or long runs
 def test_one_variable_optimum_agrees_with_a_brute_force_study_grid(problem_file, tmp_path, config_paths):
     """Crank stroke at 8 V for the least cost of transport: the optimiser's optimum lies within one step of the
     grid's (the cost of transport has an interior minimum near 13 mm in these short coarse runs)."""
@@ -73,6 +74,7 @@ def test_one_variable_optimum_agrees_with_a_brute_force_study_grid(problem_file,
     assert float(best["cost_of_transport"]) <= cot[grid_best] * 1.02
 
 
+@pytest.mark.slow   # validation: several optimiser or long runs
 def test_the_best_design_is_reproduced_by_study_of_its_yaml(problem_file, tmp_path):
     """The best design's study.yaml, run by study (a fixed-duration run of its own), gives the cost of
     transport the optimiser reported within the periodicity tolerance's reach."""
@@ -131,6 +133,7 @@ def test_a_broken_design_is_recorded_with_its_reason(problem_file, tmp_path):
     assert broken and all("max_tension" in t["reason"] for t in broken)
 
 
+@pytest.mark.slow   # validation: several optimiser or long runs
 def test_interrupted_search_resumes_to_the_same_result_as_an_uninterrupted_one(problem_file, tmp_path, monkeypatch):
     config = problem_file(search={"trials": 4})
     assert optimize(config, tmp_path / "whole") == 0
@@ -166,17 +169,18 @@ def test_the_cache_key_is_the_full_parameter_set(shells, drive):
     assert PointTask(base, Settings(**{**SHORT, "kappa": 0.1})).key() != PointTask(base, settings).key()
 
 
+@pytest.mark.slow   # validation: several optimiser or long runs
 def test_a_run_stops_once_its_pulses_are_periodic(shells, drive):
-    """At 12 nodes the periodic run ends well before 40 s, and its speed is the 40 s run's last window's."""
-    periodic = Settings(**{**SHORT, "periodic_tolerance": 2e-3, "min_duration": 6.0, "max_duration": 40.0,
+    """At 12 nodes the periodic run ends well before 50 s, and its speed is the 50 s run's last window's."""
+    periodic = Settings(**{**SHORT, "periodic_tolerance": 2e-3, "min_duration": 6.0, "max_duration": 50.0,
                            "window_pulses": 4})
-    fixed = Settings(**{**SHORT, "min_duration": 40.0, "max_duration": 40.0, "window_pulses": 4})
+    fixed = Settings(**{**SHORT, "min_duration": 50.0, "max_duration": 50.0, "window_pulses": 4})
     spec = make_spec(shells["prototype"], drive, {}, ("voltage", 8.0), periodic, 12)
     short = run_point(PointTask(spec, periodic))
     long = run_point(PointTask(make_spec(shells["prototype"], drive, {}, ("voltage", 8.0), fixed, 12), fixed))
     assert short.periodic and not long.periodic
     assert short.simulated < 0.8 * long.simulated
-    assert short.metrics["mean_speed"] == pytest.approx(long.metrics["mean_speed"], rel=0.01)
+    assert short.metrics["mean_speed"] == pytest.approx(long.metrics["mean_speed"], rel=4e-3)
     assert not math.isnan(short.min_band_radius)
 
 

@@ -14,8 +14,9 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from cephalopod_sim.shell import ShellParams
 from scipy.stats import kendalltau
+
+from cephalopod_sim.shell import ShellParams
 
 from ..executors import Executor
 from ..overrides import RUN_NAMES

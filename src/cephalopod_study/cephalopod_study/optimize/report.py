@@ -138,12 +138,12 @@ def pulse_table(rows: list[tuple[str, DesignResult]]) -> str:
             if r is None:
                 lines.append(f"| {name} | {point} | | | | | | | | | | | | | | {d.reason} |")
                 continue
-            m = r.metrics or {}
-            g = lambda k: m.get(k, math.nan)  # noqa: E731
-            lines.append(f"| {name} | {point} | {_cell(g('pulse_rate'))} | {_cell(r.voltage)} | "
-                         f"{_cell(g('mean_speed'), 100)} | {_cell(g('cost_of_transport'))} | {_cell(g('eta'))} | "
-                         f"{_cell(g('eta_energy'))} | {_cell(g('contraction_volume'), 1e6)} | "
-                         f"{_cell(g('electrical_power'))} | {_cell(r.current_rms)} | {_cell(r.max_tension)} | "
+            m = {k: math.nan for k in ("pulse_rate", "mean_speed", "cost_of_transport", "eta", "eta_energy",
+                                       "contraction_volume", "electrical_power")} | (r.metrics or {})
+            lines.append(f"| {name} | {point} | {_cell(m['pulse_rate'])} | {_cell(r.voltage)} | "
+                         f"{_cell(m['mean_speed'], 100)} | {_cell(m['cost_of_transport'])} | {_cell(m['eta'])} | "
+                         f"{_cell(m['eta_energy'])} | {_cell(m['contraction_volume'], 1e6)} | "
+                         f"{_cell(m['electrical_power'])} | {_cell(r.current_rms)} | {_cell(r.max_tension)} | "
                          f"{_cell(r.min_band_radius, 1e3)} | {r.simulated:.1f} | {'yes' if r.periodic else 'no'} | "
                          f"{r.failure} |")
     return "\n".join(lines)
@@ -155,7 +155,7 @@ def summary_table(problem: Problem, rows: list[tuple[str, DesignResult]]) -> str
     lines = [f"| design | nodes | {head} | inner volume (mL) | feasible | reason |",
              "|" + "---|" * (5 + len(problem.objectives))]
     for name, d in rows:
-        values = " | ".join(_cell(v) for v in d.objectives) if d.objectives else " | ".join("-" for _ in problem.objectives)
+        values = " | ".join(_cell(v) for v in d.objectives or [math.nan] * len(problem.objectives))
         lines.append(f"| {name} | {d.nodes} | {values} | {_cell(d.inner_volume, 1e6)} | "
                      f"{'yes' if d.feasible else 'no'} | {d.reason} |")
     return "\n".join(lines)

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -108,7 +107,9 @@ def new_study(problem: Problem, out: Path) -> optuna.Study:
     if STUDY_NAME in optuna.get_all_study_names(storage):
         optuna.delete_study(study_name=STUDY_NAME, storage=storage)
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(study_name=STUDY_NAME, storage=storage, directions=problem.directions,
+    directions = [optuna.study.StudyDirection.MINIMIZE if d == "minimize" else optuna.study.StudyDirection.MAXIMIZE
+                  for d in problem.directions]
+    study = optuna.create_study(study_name=STUDY_NAME, storage=storage, directions=directions,
                                 sampler=make_sampler(problem.search, len(problem.objectives)))
     study.set_user_attr("fingerprint", problem.fingerprint())
     start = problem.start_values()
