@@ -4,7 +4,7 @@ SHELL := /bin/bash
 WS := ros2_ws
 IN_WS := source $(WS)/env.sh &&
 
-.PHONY: setup demo test test-fast lint bench bench-shell bench-system shell study study-paper clean
+.PHONY: setup demo test test-fast lint bench bench-shell bench-system shell study study-paper optimize-example clean
 
 setup:
 	@$(WS)/bootstrap.sh
@@ -23,7 +23,10 @@ lint: setup   # ruff (pyflakes, pycodestyle, bugbear, pyupgrade, isort) and mypy
 
 bench: bench-shell bench-system
 
-bench-shell: setup
+bench-optimize-example: setup   # the committed optimisation example -> docs/optimize/ (docs/OPTIMIZE.md)
+	@$(IN_WS) optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh
+
+shell: setup
 	@$(IN_WS) python -m cephalopod_sim.bench
 
 bench-system: setup   # BENCH_ARGS=--soak for the one-hour soak
@@ -34,6 +37,9 @@ study: setup
 
 study-paper: setup   # the paper's prescribed tension beside the vehicle -> docs/study/paper_protocol/
 	@$(IN_WS) study --config src/cephalopod_study/config/paper_protocol.yaml
+
+optimize-example: setup   # the committed optimisation example -> docs/optimize/ (docs/OPTIMIZE.md)
+	@$(IN_WS) optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh
 
 shell: setup
 	@bash --rcfile <(echo 'source ~/.bashrc 2>/dev/null; source $(WS)/env.sh; PS1="(cephalopod) $$PS1"') -i
