@@ -14,6 +14,7 @@ or set-up, 130 when interrupted.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from datetime import UTC, datetime
@@ -139,6 +140,7 @@ def markdown(problem, outcome, confirmation, argv, wall, workers, executor, stam
         "## Best designs and the references\n",
         f"At {s.confirm_nodes} nodes (the confirmation):\n",
         report.summary_table(problem, named + refs) + "\n",
+        comparison(problem, confirmation),
         "## Multi-fidelity check\n",
         f"First objective at {s.n_nodes} and {s.confirm_nodes} nodes; Kendall's tau over these designs "
         f"{confirmation.kendall_tau:.3f}"
@@ -155,6 +157,21 @@ def markdown(problem, outcome, confirmation, argv, wall, workers, executor, stam
               "\n".join(f"- {name}: {', '.join(str(p.relative_to(out)) for p in files.values())} "
                         f"(`study --config {files['study'].relative_to(out)}`)" for name, files in written) + "\n"]
     return "\n".join(parts)
+
+
+def comparison(problem, confirmation) -> str:  # noqa: ANN001
+    """How much better the confirmed best is than each reference, in the first objective."""
+    if confirmation.best is None:
+        return "No confirmed design is feasible.\n"
+    best = confirmation.high[confirmation.best].objectives[0]
+    lines = []
+    for name, (_, high) in confirmation.references.items():
+        value = high.objectives[0]
+        if math.isfinite(value) and value != 0.0:
+            change = 100.0 * (best - value) / abs(value)
+            lines.append(f"- {problem.objectives[0]} {best:.4g} against {name}'s {value:.4g}: {change:+.1f} %"
+                         + ("" if high.feasible else f" ({name} breaks: {high.reason})"))
+    return "The confirmed best:\n\n" + "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

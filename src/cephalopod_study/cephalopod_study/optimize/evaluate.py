@@ -18,6 +18,7 @@ the executors); ``Cache`` keys its results by the task's full parameter set.
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -71,8 +72,11 @@ class PointTask:
     settings: Settings
 
     def key(self) -> str:
-        """The cache key: a hash of every parameter the run depends on (reprs of the frozen dataclasses)."""
-        return hashlib.sha256(repr(self).encode()).hexdigest()
+        """The cache key: a hash of every parameter the run depends on, the overrides applied (so that the
+        same model reached by other overrides is the same run); reprs of the frozen dataclasses."""
+        shell, drive = self.spec.params()
+        resolved = dataclasses.replace(self.spec, morphology="", shell=shell, drive=drive, overrides=())
+        return hashlib.sha256(repr((resolved, self.settings)).encode()).hexdigest()
 
 
 @dataclass
