@@ -23,10 +23,7 @@ lint: setup   # ruff (pyflakes, pycodestyle, bugbear, pyupgrade, isort) and mypy
 
 bench: bench-shell bench-system
 
-bench-optimize-example: setup   # the committed optimisation example -> docs/optimize/ (docs/OPTIMIZE.md)
-	@$(IN_WS) optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh
-
-shell: setup
+bench-shell: setup
 	@$(IN_WS) python -m cephalopod_sim.bench
 
 bench-system: setup   # BENCH_ARGS=--soak for the one-hour soak
@@ -38,7 +35,7 @@ study: setup
 study-paper: setup   # the paper's prescribed tension beside the vehicle -> docs/study/paper_protocol/
 	@$(IN_WS) study --config src/cephalopod_study/config/paper_protocol.yaml
 
-optimize-example: setup   # the committed optimisation example -> docs/optimize/ (docs/OPTIMIZE.md)
+optimize-example: setup   # the committed optimisation example (reduced) -> docs/optimize/ (docs/OPTIMIZE.md)
 	@$(IN_WS) optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh
 
 shell: setup

@@ -118,6 +118,8 @@ def test_each_constraint_broken_by_a_design_known_to_break_it(problem_file):
     assert volume.results == [None]   # not run: the volume at rest is known before any run
     diverged = _evaluate_start(problem_file("diverged.yaml", overrides={"shell.numerics.max_speed": 1e-3}))
     assert not diverged.feasible and "diverged" in diverged.reason and diverged.violations["no_failure"] == 1.0
+    backwards = _evaluate_start(problem_file("backwards.yaml", overrides={"shell.fluid.refill_thrust_share": 1.0}))
+    assert backwards.violations["forward_speed"] == 1.0 and "swims backwards" in backwards.reason   # MODEL.md
     problem = load_problem(problem_file("invalid.yaml", variables={"shell.geometry.sphere_radius": [0.005, 0.04]}))
     broken = check_at_rest(problem, {"shell.geometry.sphere_radius": 0.005}, 12)   # too small for the profile
     assert "invalid design" in broken.reason and "profile_length" in broken.reason

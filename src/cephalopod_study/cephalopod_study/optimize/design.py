@@ -1,6 +1,9 @@
 """A design's evaluation: its runs at every operating point, its objectives and its constraints.
 
 An objective is the mean of a ``Metrics`` field over the operating points.
+Where the cost of transport is one, a design must swim forwards at every
+point (``forward_speed``): Metrics' cost of transport of a vehicle swimming
+backwards is negative, and would otherwise win.
 A constraint's violation is positive when broken (in the constraint's unit,
 or 1 for a failed run), zero or negative when met; every design keeps its
 violations and, when broken, the reason in words.
@@ -64,6 +67,13 @@ def finish(problem: Problem, design: DesignResult) -> DesignResult:
         design.reasons += failures
     elif runs:
         design.violations["no_failure"] = 0.0
+    if "cost_of_transport" in problem.objectives and not failures:
+        backwards = [f"{name}={value:g}: {r.metrics['mean_speed']:.3g} m/s"
+                     for (name, value), r in zip(design.points, design.results, strict=True)
+                     if r is not None and r.metrics is not None and not r.metrics["mean_speed"] > 0.0]
+        design.violations["forward_speed"] = 1.0 if backwards else 0.0
+        if backwards:
+            design.reasons.append(f"swims backwards or stalls, no cost of transport ({', '.join(backwards)})")
     limits = problem.constraints
     measured = {
         "current_rms": max((r.current_rms for r in runs), default=math.nan),

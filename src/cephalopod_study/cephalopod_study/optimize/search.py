@@ -38,7 +38,8 @@ if TYPE_CHECKING:
 
 SAMPLERS = ("tpe", "nsga2", "cmaes", "random")
 # Every constraint's violation, in one order (optuna's constraints of a trial).
-VIOLATIONS = ("valid_parameters", "inner_volume", "no_failure", "current_rms", "max_tension", "min_band_radius")
+VIOLATIONS = ("valid_parameters", "inner_volume", "no_failure", "forward_speed", "current_rms", "max_tension",
+              "min_band_radius")
 PENALTY = 1e6   # the value told for a design without objectives (samplers rank, so only the order matters)
 STUDY_NAME = "optimize"
 
