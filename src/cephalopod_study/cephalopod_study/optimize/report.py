@@ -66,6 +66,9 @@ def figures(problem: Problem, outcome: SearchOutcome, confirmation: Confirmation
     ax.plot(x[ok], y[ok], "o", ms=4, color="tab:blue", label="feasible design")
     ax.plot(x[~ok], y[~ok], "x", ms=5, color="tab:red", label="breaks a constraint (value where it ran)")
     ax.plot(x, outcome.best_history, "-", color="black", label="best feasible so far")
+    finite = np.abs(y[np.isfinite(y)])
+    if finite.size and finite.max() > 20.0 * max(float(np.median(finite)), 1e-12):   # a few designs far off
+        ax.set_yscale("symlog", linthresh=float(np.median(finite)))
     ax.set(xlabel="design (trial)", ylabel=LABELS[objective],
            title=f"Convergence at {problem.settings.n_nodes} nodes ({problem.search.sampler})")
     ax.legend(fontsize=8)
@@ -98,13 +101,13 @@ def figures(problem: Problem, outcome: SearchOutcome, confirmation: Confirmation
         shell = design.shell if design.shell is not None else problem.params(design.values)[0]
         g = build_grid(shell.geometry, problem.settings.confirm_nodes)
         style = "--" if design.shell is not None else "-"
-        line, = ax.plot(g.r0 * 1e3, g.z0 * 1e3, style, lw=2 if k < len(confirmation.references) else 2.5,
-                        label=f"{name}: {g.volume0 * 1e6:.0f} mL")
+        line, = ax.plot(g.r0 * 1e3, g.z0 * 1e3, style, lw=3 if design.shell is not None else 1.5,
+                        label=f"{name}: {g.volume0 * 1e6:.0f} mL, wall {2e3 * shell.material.half_thickness:.2f} mm")
         ax.plot(-g.r0 * 1e3, g.z0 * 1e3, style, color=line.get_color(), lw=1)
-        band = g.band > 0
-        ax.plot(g.r0[band] * 1e3, g.z0[band] * 1e3, "|", color=line.get_color(), ms=8)
-    ax.set(xlabel="r (mm)", ylabel="z (mm), nozzle rim at 0", title="Mantle at rest (ticks: the cable band)",
-           aspect="equal")
+        band = g.band > 0   # the band, drawn beside the profile, one lane per design
+        ax.plot(g.r0[band] * 1e3 + 3.0 + 2.0 * k, g.z0[band] * 1e3, "-", color=line.get_color(), lw=3, alpha=0.6)
+    ax.set(xlabel="r (mm)", ylabel="z (mm), nozzle rim at 0",
+           title="Mantle at rest (bars right of it: each design's cable band)", aspect="equal")
     ax.legend(fontsize=8, loc="lower center")
     fig.tight_layout()
     fig.savefig(out / "profiles.png", dpi=110)

@@ -1,0 +1,20 @@
+# best2_trial14: design of trial 14 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor serial --no-progress` (2026-12-16 18:39 UTC), problem 10b6031fbb214e08
+#   study --config study.yaml  (run in this folder)
+drive: driver.yaml
+morphologies:
+  optimised: shell.yaml
+pulse_rates:
+- 0.8
+- 1.3
+duration: 70.0
+settle_time: 45.5
+n_nodes: 63
+coupling_step: 0.001
+vehicle_mass: 0.3335
+kappa: 0.05
+trace_pulses: 3
+voltage_search:
+  tolerance: 0.005
+  max_probes: 8
+  probe_pulses: 2
+output: study
