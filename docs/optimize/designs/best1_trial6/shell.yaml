@@ -1,8 +1,6 @@
-# best1_trial6: design of trial 6 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor serial --no-progress` (2026-12-16 18:39 UTC), problem 10b6031fbb214e08
-# Start file: /work/wt/issue21/src/cephalopod_sim/config/prototype.yaml
-description: 'optimised design from prototype.yaml: best1_trial6: design of trial
-  6 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor
-  serial --no-progress` (2026-12-16 18:39 UTC), problem 10b6031fbb214e08'
+# best1_trial6: design of trial 6 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor serial --no-progress` (2026-12-16 18:43 UTC), problem 10b6031fbb214e08
+# Start file: prototype.yaml
+description: optimised from prototype.yaml (best1_trial6)
 geometry:
   kind: hemisphere_cylinder
   sphere_radius: 0.031

@@ -1,4 +1,4 @@
-# best1_trial6: design of trial 6 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor serial --no-progress` (2026-12-16 18:39 UTC), problem 10b6031fbb214e08
+# best1_trial6: design of trial 6 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor serial --no-progress` (2026-12-16 18:43 UTC), problem 10b6031fbb214e08
 #   study --config study.yaml  (run in this folder)
 drive: driver.yaml
 morphologies:

@@ -1,5 +1,5 @@
-# best2_trial14: design of trial 14 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor serial --no-progress` (2026-12-16 18:39 UTC), problem 10b6031fbb214e08
-# Start file: /work/wt/issue21/src/cephalopod_driver/config/driver.yaml
+# best2_trial14: design of trial 14 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor serial --no-progress` (2026-12-16 18:43 UTC), problem 10b6031fbb214e08
+# Start file: driver.yaml
 motor:
   terminal_resistance: 2.18
   terminal_inductance: 0.000238

@@ -45,9 +45,10 @@ def write_design(problem: Problem, values: dict[str, float], out: Path, header: 
             if name.startswith(kind + "."):
                 _set(data, name[len(kind) + 1:], value)
         if kind == SHELL and "description" in data:
-            data["description"] = f"optimised design from {source.name}: {header.splitlines()[0]}"
+            data["description"] = f"optimised from {source.name} ({out.name})"
         path = out / f"{'shell' if kind == SHELL else 'driver'}.yaml"
-        path.write_text(prefix + f"# Start file: {source}\n" + yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+        path.write_text(prefix + f"# Start file: {source.name}\n" + yaml.safe_dump(data, sort_keys=False),
+                        encoding="utf-8")
         files[kind] = path
     if ShellParams.from_yaml(files[SHELL]) != shell or DriveParams.from_yaml(files[DRIVE]) != drive:
         raise RuntimeError(f"the written configurations in {out} do not hold the design's parameters")
