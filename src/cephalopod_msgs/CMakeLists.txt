@@ -10,6 +10,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/CableTension.msg"
   "msg/MantleState.msg"
   "msg/AttachmentState.msg"
+  "msg/SpeedControllerState.msg"
   DEPENDENCIES std_msgs
 )
 

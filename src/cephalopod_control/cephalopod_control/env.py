@@ -1,0 +1,326 @@
+"""A Gymnasium environment around the in-process coupled vehicle (the ROS loop's physics, docs/CONTROL.md).
+
+    import gymnasium as gym
+    env = gym.make("cephalopod_control.env:Swim-v0", episode_duration=10.0, render_mode="rgb_array")
+    obs, info = env.reset(seed=1)
+    obs, reward, terminated, truncated, info = env.step(np.array([8.67]))
+
+Each step holds the action for ``control_period`` (20 ms by default): that many coupling steps of
+``cephalopod_sim.vehicle.CoupledVehicle`` (1 ms each, the rule of ``cephalopod_driver.coupling``),
+so that a policy tuned here meets the same physics over ROS.
+
+- **Action** (``action_type``): ``voltage``, the motor terminal voltage (V) in the amplifier's
+  range [-supply, +supply]; or ``pulse_rate``, a target pulse rate (1/s) in [0, MAX_PULSE_RATE]
+  that the project's PI controller (:mod:`cephalopod_control.controller`, the ``speed_controller``
+  node's core) turns into the voltage, sampling the drive every 10 ms.
+- **Observation**: the channels of :data:`CHANNELS` (each with its unit and bounds), all or the
+  subset named in ``observations``, in that order, as float64. ``noise``: ``True`` adds Gaussian
+  noise of each channel's ``noise`` standard deviation (a tank's sensors: tracked position, a
+  current sensor, an encoder); a mapping gives other deviations by channel name. Values are
+  clipped to the bounds, as a sensor's range clips.
+- **Reward** (``reward``): ``speed_minus_cost`` (default), the forward speed over the step minus
+  ``cost_weight`` times the electrical power over m g (the speed that the cost of transport
+  charges: summed over an episode it is (distance - cost_weight E / m g) / control_period);
+  ``forward_speed``; ``target_speed``, minus the distance of the mean speed over the last
+  ``speed_window`` seconds from ``target_speed`` (pulsed swimming oscillates within a pulse, so
+  the window should hold a pulse or more); or any function of a :class:`StepResult`.
+- **Episode end**: truncated at ``episode_duration`` of simulated time; terminated when the shell
+  diverges (``ShellDivergenceError``), with ``info["termination"]`` saying why and the last good
+  state as the observation.
+- **Parameters** by the project's dotted names (``shell.material.young_modulus``,
+  ``drive.cable.stiffness``; ``study --list-parameters``), in the constructor's ``overrides`` or
+  in ``reset(options={"overrides": {...}})``, applied by ``cephalopod_study.overrides``.
+- ``reset(seed=...)`` is deterministic: the vehicle starts at rest, crank at dead centre, and the
+  seed drives only the sensor noise. ``render_mode="rgb_array"`` draws the mantle profile
+  (``gymnasium.wrappers.RecordVideo`` works; ``metadata["render_fps"]`` is real time).
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from cephalopod_common.nodes import shipped_file
+from cephalopod_driver.model import DriveOutput, DriveParams
+from cephalopod_sim.morphologies import config_path
+from cephalopod_sim.shell import ShellDivergenceError, ShellOutputs, ShellParams
+from cephalopod_sim.vehicle import CoupledVehicle
+from cephalopod_study.metrics import G
+from cephalopod_study.overrides import RUN_NAMES, OverrideError, apply_overrides, check_name, parameter_names
+
+from .closed_loop import DRIVE_STATE_PERIOD
+from .controller import SpeedController, SpeedControllerParams
+from .render import ProfileFrame
+
+ACTION_TYPES = ("voltage", "pulse_rate")
+REWARDS = ("speed_minus_cost", "forward_speed", "target_speed")
+MAX_PULSE_RATE = 3.0   # 1/s, the pulse-rate action's upper bound
+VEHICLE_MASS = 0.3335  # kg, the whole prototype (paper 2.1), for the cost of transport
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One observation channel: its unit, the bounds of its Box and a tank sensor's noise (1 sd)."""
+
+    name: str
+    unit: str
+    low: float
+    high: float
+    noise: float
+    description: str
+    value: Callable[[DriveOutput, ShellOutputs], float]
+
+
+CHANNELS: tuple[Channel, ...] = (
+    Channel("velocity", "m/s", -2.0, 2.0, 5e-3, "swimming velocity V, + apex first (tracked: 0.5 mm at 25 fps)",
+            lambda d, s: s.velocity),
+    Channel("position", "m", -1e3, 1e3, 5e-4, "travelled distance along x of odom (video tracking)",
+            lambda d, s: s.position),
+    Channel("volume", "m^3", 0.0, 5e-3, 2e-6, "mantle inner volume U", lambda d, s: s.volume),
+    Channel("volume_rate", "m^3/s", -0.05, 0.05, 2e-5, "dU/dt", lambda d, s: s.volume_rate),
+    Channel("current", "A", -20.0, 20.0, 1e-2, "motor armature current (a current sensor)", lambda d, s: d.current),
+    Channel("crank_sin", "1", -1.0, 1.0, 5e-3, "sin of the crank angle (0: the slack dead centre; an encoder)",
+            lambda d, s: math.sin(d.crank_angle)),
+    Channel("crank_cos", "1", -1.0, 1.0, 5e-3, "cos of the crank angle", lambda d, s: math.cos(d.crank_angle)),
+    Channel("tension", "N", 0.0, 500.0, 0.2, "cable bundle tension (a load cell)", lambda d, s: d.tension),
+)
+CHANNEL_NAMES = tuple(c.name for c in CHANNELS)
+# The drive's state after DriveTrain.reset(): at rest, the crank at dead centre, the cable slack.
+AT_REST = DriveOutput(voltage_command=0.0, voltage=0.0, current=0.0, speed=0.0, crank_angle=0.0, crank_speed=0.0,
+                      torque=0.0, load_torque=0.0, current_limited=False, tension=0.0, stroke=0.0, stroke_rate=0.0)
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """What one environment step did: the reward functions' input (SI units)."""
+
+    t: float                  # s, simulated time at the end of the step
+    duration: float           # s, the control period (shorter when the shell diverged in it)
+    distance: float           # m travelled over the step
+    electrical_energy: float  # J into the motor terminals over the step
+    voltage: float            # V, mean terminal voltage over the step
+    window_speed: float       # m/s, mean speed over the last speed_window seconds (or since the start)
+    vehicle_mass: float       # kg
+
+    @property
+    def speed(self) -> float:
+        """Mean forward speed over the step (m/s)."""
+        return self.distance / self.duration if self.duration > 0 else 0.0
+
+    @property
+    def power(self) -> float:
+        """Mean electrical power over the step (W)."""
+        return self.electrical_energy / self.duration if self.duration > 0 else 0.0
+
+
+RewardFunction = Callable[[StepResult], float]
+
+
+def _drive_config() -> DriveParams:
+    return DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml"))
+
+
+class SwimEnv(gym.Env):
+    """The coupled vehicle as a Gymnasium environment (the module's doc says what is what)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(self, *, shell_config: str = "prototype", drive_config: str | None = None,
+                 overrides: Mapping[str, Any] | None = None, n_nodes: int | None = None,
+                 coupling_step: float = 1e-3, control_period: float = 0.02, episode_duration: float = 20.0,
+                 action_type: str = "voltage", controller: SpeedControllerParams | None = None,
+                 observations: tuple[str, ...] | None = None, noise: bool | Mapping[str, float] = False,
+                 reward: str | RewardFunction = "speed_minus_cost", cost_weight: float = 0.1,
+                 target_speed: float = 0.09, speed_window: float = 1.0, vehicle_mass: float = VEHICLE_MASS,
+                 render_mode: str | None = None) -> None:
+        _check(action_type in ACTION_TYPES, "action_type", f"{action_type!r} is not one of {ACTION_TYPES}")
+        _check(callable(reward) or reward in REWARDS, "reward", f"{reward!r} is not one of {REWARDS} or a function")
+        _check(render_mode is None or render_mode in self.metadata["render_modes"], "render_mode",
+               f"{render_mode!r}: only 'rgb_array' (or None)")
+        for name, value, low, high in (("control_period", control_period, coupling_step, 10.0),
+                                       ("episode_duration", episode_duration, control_period, 1e5),
+                                       ("cost_weight", cost_weight, 0.0, 1e3),
+                                       ("target_speed", target_speed, -2.0, 2.0),
+                                       ("speed_window", speed_window, control_period, 1e3),
+                                       ("vehicle_mass", vehicle_mass, 1e-3, 1e3)):
+            _check(math.isfinite(value) and low <= value <= high, name,
+                   f"{value!r} is outside its valid range [{low:g}, {high:g}]")
+        self._steps_per_action = round(control_period / coupling_step)
+        _check(abs(self._steps_per_action * coupling_step - control_period) < 1e-9 * control_period, "control_period",
+               f"{control_period!r} s must be a whole number of coupling steps ({coupling_step} s)")
+        self.channels = _select(observations)
+        self._noise = _noise_levels(noise, self.channels)
+        self.shell_params = ShellParams.from_yaml(config_path(shell_config))
+        self.drive_params = DriveParams.from_yaml(drive_config) if drive_config else _drive_config()
+        self._n_nodes, self._coupling_step = n_nodes, coupling_step
+        self._overrides: dict[str, Any] = {}
+        self.vehicle = self._build(dict(overrides or {}))
+        self.control_period, self.episode_duration = float(control_period), float(episode_duration)
+        self.action_type = action_type
+        self.reward_function: RewardFunction = reward if callable(reward) else _REWARDS[reward](
+            cost_weight=cost_weight, target_speed=target_speed)
+        self.speed_window, self.vehicle_mass = float(speed_window), float(vehicle_mass)
+        self.controller = SpeedController(controller) if action_type == "pulse_rate" else None
+        supply = self.drive_params.amplifier.supply_voltage
+        self.action_space = gym.spaces.Box(*((-supply, supply) if action_type == "voltage" else (0.0, MAX_PULSE_RATE)),
+                                           shape=(1,), dtype=np.float64)
+        self.observation_space = gym.spaces.Box(np.array([c.low for c in self.channels]),
+                                                np.array([c.high for c in self.channels]), dtype=np.float64)
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.control_period)}
+        self._frame: ProfileFrame | None = None
+        self._restart()
+
+    # -- parameters ------------------------------------------------------------------------------
+    def _build(self, overrides: dict[str, Any]) -> CoupledVehicle:
+        """A vehicle with ``overrides`` (dotted names) applied to the configured shell and drive."""
+        known = parameter_names(self.shell_params, self.drive_params)
+        for name in overrides:
+            if name in RUN_NAMES:
+                raise OverrideError(f"{name}: the environment's action sets the motor; override shell.* or drive.*")
+            check_name(name, known)
+        shell, drive = apply_overrides(self.shell_params, self.drive_params, overrides)
+        self._overrides = overrides
+        return CoupledVehicle(shell, drive, n_nodes=self._n_nodes, coupling_step=self._coupling_step)
+
+    # -- the Gymnasium API --------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        unknown = set(options or {}) - {"overrides"}
+        _check(not unknown, "options", f"unknown key(s) {sorted(unknown)}; known: overrides")
+        if options and "overrides" in options and dict(options["overrides"]) != self._overrides:
+            self.vehicle = self._build(dict(options["overrides"]))
+        self._restart()
+        return self._observation(), self._info()
+
+    def _restart(self) -> None:
+        self.vehicle.reset()
+        self._drive, self._shell = AT_REST, self.vehicle.shell.outputs()
+        self._rest = (self._shell.r.copy(), self._shell.z.copy())
+        self._history: deque[tuple[float, float]] = deque([(0.0, 0.0)])   # (t, position) per step
+        self._energy = 0.0
+        self._next_sample = 0.0
+        self.termination: str | None = None
+        if self.controller is not None:
+            self.controller.reset()
+
+    def step(self, action):
+        command = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], self.action_space.low[0],
+                                self.action_space.high[0]))
+        if self.controller is not None:
+            self.controller.set_params(_with_target(self.controller.params, command))
+        start_t, start_x = self.vehicle.t, self._shell.position
+        energy = volts = 0.0
+        terminated = False
+        for _ in range(self._steps_per_action):
+            voltage = command if self.controller is None else self._controlled_voltage()
+            try:
+                self._drive, self._shell = self.vehicle.step(voltage)
+            except ShellDivergenceError as error:
+                self.termination = f"shell divergence: {error}"
+                terminated = True
+                break
+            energy += self._drive.voltage * self._drive.current * self._coupling_step
+            volts += self._drive.voltage * self._coupling_step
+        duration = self.vehicle.t - start_t
+        self._energy += energy
+        self._history.append((self.vehicle.t, self._shell.position))
+        while self._history[0][0] < self.vehicle.t - self.speed_window - 1e-9:
+            self._history.popleft()
+        (t0, x0), (t1, x1) = self._history[0], self._history[-1]
+        result = StepResult(self.vehicle.t, duration, self._shell.position - start_x, energy,
+                            volts / duration if duration > 0 else 0.0,
+                            (x1 - x0) / (t1 - t0) if t1 > t0 else 0.0, self.vehicle_mass)
+        reward = float(self.reward_function(result))
+        truncated = not terminated and self.vehicle.t >= self.episode_duration - 1e-9
+        info = self._info()
+        info.update(step_speed=result.speed, step_power=result.power, step_voltage=result.voltage)
+        return self._observation(), reward, terminated, truncated, info
+
+    def _controlled_voltage(self) -> float:
+        """The controller's command, sampling the drive's state every DRIVE_STATE_PERIOD of simulated time."""
+        assert self.controller is not None
+        t = self.vehicle.t
+        if t >= self._next_sample - 1e-9:
+            self._next_sample = t + DRIVE_STATE_PERIOD
+            self.controller.update(t, self.vehicle.drive.crank_angle)
+        return self.controller.output.voltage
+
+    def _observation(self) -> np.ndarray:
+        values = np.array([c.value(self._drive, self._shell) for c in self.channels])
+        if self._noise is not None:
+            values = values + self.np_random.normal(0.0, self._noise)
+        return np.clip(values, self.observation_space.low, self.observation_space.high)
+
+    def _info(self) -> dict[str, Any]:
+        info: dict[str, Any] = {"t": self.vehicle.t, "position": self._shell.position,
+                                "electrical_energy": self._energy, "crank_angle": self._drive.crank_angle}
+        if self.controller is not None:
+            info["measured_pulse_rate"] = self.controller.output.measured_rate
+        if self.termination is not None:
+            info["termination"] = self.termination
+        return info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        if self._frame is None:
+            self._frame = ProfileFrame(*self._rest)
+        return self._frame.render(self._shell.r, self._shell.z,
+                                  f"t = {self.vehicle.t:.2f} s, U = {self._shell.volume * 1e6:.0f} mL, "
+                                  f"V = {self._shell.velocity * 100:+.1f} cm/s")
+
+
+def _check(ok: bool, name: str, message: str) -> None:
+    if not ok:
+        raise ValueError(f"{name}: {message}")
+
+
+def _select(names: tuple[str, ...] | None) -> tuple[Channel, ...]:
+    if names is None:
+        return CHANNELS
+    unknown = [n for n in names if n not in CHANNEL_NAMES]
+    _check(not unknown and len(names) > 0 and len(set(names)) == len(names), "observations",
+           f"{list(names)}: name each of {', '.join(CHANNEL_NAMES)} at most once, at least one")
+    return tuple(c for n in names for c in CHANNELS if c.name == n)
+
+
+def _noise_levels(noise: bool | Mapping[str, float], channels: tuple[Channel, ...]) -> np.ndarray | None:
+    if noise is False:
+        return None
+    if noise is True:
+        return np.array([c.noise for c in channels])
+    chosen = {c.name for c in channels}
+    bad = {k: v for k, v in noise.items() if k not in chosen or not (math.isfinite(v) and v >= 0)}
+    _check(not bad, "noise", f"{bad}: standard deviations >= 0 (in each channel's unit) of observed channels "
+           f"({', '.join(sorted(chosen))})")
+    return np.array([float(noise.get(c.name, 0.0)) for c in channels])
+
+
+def _with_target(params: SpeedControllerParams, target: float) -> SpeedControllerParams:
+    from dataclasses import replace
+
+    return params if params.target_pulse_rate == target else replace(params, target_pulse_rate=target)
+
+
+def _speed_minus_cost(cost_weight: float, **_) -> RewardFunction:
+    return lambda r: r.speed - cost_weight * r.power / (r.vehicle_mass * G)
+
+
+def _forward_speed(**_) -> RewardFunction:
+    return lambda r: r.speed
+
+
+def _target_speed(target_speed: float, **_) -> RewardFunction:
+    return lambda r: -abs(r.window_speed - target_speed)
+
+
+_REWARDS: dict[str, Callable[..., RewardFunction]] = {
+    "speed_minus_cost": _speed_minus_cost, "forward_speed": _forward_speed, "target_speed": _target_speed}
+
+gym.register("Swim-v0", entry_point=SwimEnv)

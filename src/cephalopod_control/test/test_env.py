@@ -1,0 +1,161 @@
+"""The Gymnasium environment: the API checks, determinism, vectorisation, the episode's end, parameters, video.
+
+Short episodes of a coarse mantle (21 nodes): the physics is CoupledVehicle's, tested elsewhere.
+"""
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import imageio_ffmpeg
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from cephalopod_control.env import CHANNEL_NAMES, CHANNELS, SwimEnv
+from cephalopod_study.overrides import OverrideError
+
+FAST = {"n_nodes": 21}
+# A long crank stroke pulling a very soft mantle: a node reaches the axis within a fraction of a second.
+COLLAPSE = {"drive.crank.max_stroke": 0.05, "drive.crank.guide_distance": 0.08,
+            "shell.material.young_modulus": 6000.0}
+
+
+def rollout(env: gym.Env, seed: int, actions: np.ndarray) -> np.ndarray:
+    obs, _ = env.reset(seed=seed)
+    rows = [obs]
+    for action in actions:
+        obs, *_ = env.step(action)
+        rows.append(obs)
+    return np.array(rows)
+
+
+def test_check_env_passes_with_rendering_and_noise():
+    env = gym.make("cephalopod_control.env:Swim-v0", **FAST, episode_duration=0.2, noise=True,
+                   render_mode="rgb_array").unwrapped
+    check_env(env, skip_render_check=False)
+    frame = env.render()
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
+
+
+def test_every_channel_is_declared_with_unit_and_bounds_and_subsets_keep_the_order():
+    for channel in CHANNELS:
+        assert channel.unit and channel.low < channel.high and channel.noise > 0 and channel.description
+    env = SwimEnv(**FAST, observations=("tension", "velocity"))
+    assert env.observation_space.shape == (2,)
+    assert env.observation_space.high[0] == CHANNELS[CHANNEL_NAMES.index("tension")].high
+    env.reset(seed=0)
+    for _ in range(10):
+        obs, *_ = env.step(np.array([9.0]))
+    assert obs[0] > 0.0   # the cable pulls
+    with pytest.raises(ValueError, match="observations"):
+        SwimEnv(**FAST, observations=("speed",))
+
+
+def test_reset_with_a_seed_is_deterministic_and_the_seed_drives_the_noise():
+    env = SwimEnv(**FAST, noise=True)
+    actions = np.full((15, 1), 8.67)
+    first, again, other = rollout(env, 3, actions), rollout(env, 3, actions), rollout(env, 4, actions)
+    np.testing.assert_array_equal(first, again)
+    assert not np.array_equal(first, other)
+    quiet = rollout(SwimEnv(**FAST), 3, actions)
+    assert np.abs(first - quiet).max() > 0 and np.abs(first - quiet)[:, 0].max() < 0.05   # velocity noise, m/s
+
+
+def test_two_vectorised_environments_give_the_trajectories_of_two_single_runs():
+    steps = 12
+    actions = np.stack([np.full(steps, 8.0), np.linspace(6.0, 10.0, steps)], axis=1)   # (steps, env)
+    vector = gym.vector.AsyncVectorEnv([lambda: SwimEnv(**FAST, noise=True, episode_duration=1.0)] * 2)
+    try:
+        obs, _ = vector.reset(seed=[11, 12])
+        rows = [obs]
+        for k in range(steps):
+            obs, *_ = vector.step(actions[k][:, None])
+            rows.append(obs)
+    finally:
+        vector.close()
+    vectorised = np.array(rows)
+    for i, seed in enumerate((11, 12)):
+        single = rollout(SwimEnv(**FAST, noise=True, episode_duration=1.0), seed, actions[:, i:i + 1])
+        np.testing.assert_array_equal(vectorised[:, i], single)
+
+
+def test_a_shell_divergence_terminates_with_the_reason_in_info():
+    env = SwimEnv(**FAST, overrides=COLLAPSE, episode_duration=5.0)
+    env.reset(seed=0)
+    for _ in range(250):
+        obs, reward, terminated, truncated, info = env.step(np.array([12.0]))
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+    assert info["termination"].startswith("shell divergence") and "axis" in info["termination"]
+    assert env.observation_space.contains(obs) and math.isfinite(reward)
+
+
+def test_the_time_limit_truncates():
+    env = SwimEnv(**FAST, episode_duration=0.1, control_period=0.02)
+    env.reset(seed=0)
+    ends = [env.step(np.array([5.0]))[3] for _ in range(5)]
+    assert ends == [False] * 4 + [True]
+
+
+def test_parameters_by_dotted_name_in_the_constructor_and_in_reset():
+    actions = np.full((40, 1), 8.67)
+    base = rollout(SwimEnv(**FAST), 0, actions)
+    env = SwimEnv(**FAST, overrides={"drive.crank.max_stroke": 0.012})
+    short = rollout(env, 0, actions)
+    assert short[-1, CHANNEL_NAMES.index("volume")] > base[-1, CHANNEL_NAMES.index("volume")] + 5e-6   # less pulled in
+    obs, _ = env.reset(seed=0, options={"overrides": {}})
+    np.testing.assert_array_equal(rollout(env, 0, actions), base)
+    with pytest.raises(OverrideError, match="did you mean shell.material.young_modulus"):
+        SwimEnv(**FAST, overrides={"shell.young_modulus": 1e5})
+    with pytest.raises(OverrideError, match="action"):
+        SwimEnv(**FAST, overrides={"voltage": 5.0})
+    with pytest.raises(OverrideError, match="young_modulus"):
+        env.reset(options={"overrides": {"shell.material.young_modulus": -1.0}})
+
+
+def test_rewards_are_the_documented_choices_or_a_function():
+    env = SwimEnv(**FAST, reward="forward_speed")
+    env.reset(seed=0)
+    for _ in range(30):
+        _, reward, *_, info = env.step(np.array([8.67]))
+    assert reward == pytest.approx(info["step_speed"])
+    costly = SwimEnv(**FAST, reward="speed_minus_cost", cost_weight=1.0)
+    costly.reset(seed=0)
+    for _ in range(30):
+        _, reward, *_, info = costly.step(np.array([8.67]))
+    assert reward == pytest.approx(info["step_speed"] - info["step_power"] / (0.3335 * 9.80665))
+    custom = SwimEnv(**FAST, reward=lambda step: -step.electrical_energy)
+    custom.reset(seed=0)
+    _, reward, *_ = custom.step(np.array([8.67]))
+    assert reward < 0.0
+    with pytest.raises(ValueError, match="reward"):
+        SwimEnv(**FAST, reward="speed")
+
+
+def test_the_pulse_rate_action_runs_the_speed_controller():
+    env = SwimEnv(**FAST, action_type="pulse_rate", episode_duration=8.0, control_period=0.1)
+    assert env.action_space.low[0] == 0.0
+    env.reset(seed=0)
+    rates = []
+    for _ in range(80):
+        _, _, _, truncated, info = env.step(np.array([1.12]))
+        rates.append(info["measured_pulse_rate"])
+    assert truncated
+    assert abs(rates[-1] - 1.12) < 0.02 * 1.12
+
+
+def test_record_video_writes_the_mantle_profile(tmp_path):
+    env = gym.wrappers.RecordVideo(SwimEnv(**FAST, episode_duration=0.4, render_mode="rgb_array"),
+                                   str(tmp_path), episode_trigger=lambda _: True, disable_logger=True)
+    env.reset(seed=0)
+    for _ in range(20):
+        *_, truncated, _ = env.step(np.array([12.0]))
+    env.close()
+    (video,) = tmp_path.glob("*.mp4")
+    reader = imageio_ffmpeg.read_frames(str(video))
+    meta = next(reader)
+    frames = [np.frombuffer(f, np.uint8) for f in reader]
+    assert meta["fps"] == 50 and len(frames) == 21   # the reset's frame and one per step
+    assert np.abs(frames[-1].astype(int) - frames[0].astype(int)).max() > 50   # the mantle moved
