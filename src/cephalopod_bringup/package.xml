@@ -14,6 +14,7 @@
   <exec_depend>cephalopod_study</exec_depend>
   <exec_depend>cephalopod_common</exec_depend>
   <exec_depend>cephalopod_msgs</exec_depend>
+  <exec_depend>cephalopod_control</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>launch</exec_depend>

@@ -27,7 +27,7 @@ from std_msgs.msg import Float64
 
 from cephalopod_bringup.config import RunConfig, load_run_config
 from cephalopod_bringup.report import write_bag_report
-from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record
+from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record, run_origin
 from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize, summary_record
 from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.nodes import ros_context
@@ -100,9 +100,12 @@ class RunMonitor:
     def _find_origin(self, commanded_at: float) -> None:
         """The run's origin, once it is known: the start of the first coupling step under the first command.
 
-        The drive's first state under it is stamped at the end of that step.
+        The drive's first state under it is stamped at the end of that step. Where a node commands
+        (``voltage.source: node``), the first non-zero command of the run is the first command.
         """
-        if self.started_at is None:
+        if self.started_at is None and self._first_command is None:
+            self.started_at = run_origin(self.trace, self._step)
+        elif self.started_at is None:
             took_effect = self.trace.command_took_effect(self._first_command, commanded_at)
             if took_effect is not None:
                 self.started_at = took_effect - self._step
@@ -137,17 +140,23 @@ class RunMonitor:
         """Publish the voltage until the configured duration has passed."""
         self.take()
         commanded_at = self.sim_time()
+        publish = self.config.voltage.source == "bringup"
+        if not publish:   # a node commands: it may have started before the run
+            self._first_command = None
+            self._find_origin(commanded_at)
         self.trace.clear()
         self.loop.clear()
         period = 1.0 / self.config.voltage.publish_rate
-        self._first_command = self.schedule.at(0.0)
+        if publish:
+            self._first_command = self.schedule.at(0.0)
         wall_start = time.monotonic()
         self.loop.start(wall_start, commanded_at)
         next_report = wall_start
         elapsed = 0.0
         while elapsed < self.config.duration:
             self._check_alive(group)
-            self.voltage_pub.publish(Float64(data=self.schedule.at(elapsed)))
+            if publish:
+                self.voltage_pub.publish(Float64(data=self.schedule.at(elapsed)))
             time.sleep(period)
             self.take()
             self._find_origin(commanded_at)
@@ -159,7 +168,8 @@ class RunMonitor:
                       f"V = {self.trace.last_velocity * 100:+.2f} cm/s", flush=True)
                 next_report += 5.0
         self.loop.stop(time.monotonic(), self.sim_time())
-        self.voltage_pub.publish(Float64(data=0.0))
+        if publish:
+            self.voltage_pub.publish(Float64(data=0.0))
 
     def close(self) -> None:
         self.node.destroy_node()
@@ -171,6 +181,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, help="override: run length (s)")
     parser.add_argument("--output-dir", type=Path, help="override: where runs are written")
     parser.add_argument("--no-record", action="store_true", help="do not start the logger")
+    parser.add_argument("--video", action="store_true", help="also write run.mp4 of the recorded run (report --video)")
     args = parser.parse_args(argv)
     try:
         config = load_run_config(args.config, {"duration": args.duration})
@@ -214,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
         (run_dir / "summary.txt").write_text(text + "\n")
         (run_dir / "summary.json").write_text(json.dumps(summary_record(summary, monitor.loop), indent=1) + "\n")
         if bag_dir is not None:
-            print(write_bag_report(bag_dir, run_dir), flush=True)
+            print(write_bag_report(bag_dir, run_dir, video=args.video), flush=True)
         if isinstance(summary, str):
             code = 1
     return code

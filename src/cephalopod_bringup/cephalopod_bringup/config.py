@@ -82,6 +82,9 @@ class VoltageSection(Parameters):
     constant: float = param(0.0, (-48.0, 48.0), "V", "constant motor voltage")
     schedule: str = param("", None, "", "CSV time_s,voltage_V (relative to the run file); replaces constant")
     publish_rate: float = param(20.0, (1.0, 1000.0), "Hz", "motor/voltage_cmd publication rate, wall time")
+    source: str = param("bringup", ("bringup", "node"), "", "who commands motor/voltage_cmd: the bring-up "
+                        "(constant or schedule) or a node of nodes: (speed_controller); the bring-up then "
+                        "only records")
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,8 @@
 
     python -m cephalopod_bringup.foxglove_layout [--namespace /cephalopod] [-o FILE]
 
-A 3D panel with ``mantle/marker`` in ``odom`` (following the vehicle), plots of
+A 3D panel with ``mantle/marker`` in its frame ``base_link`` (it moves with the
+vehicle; with /tf, ``odom`` -> ``base_link``, the display frame can also be ``odom``), plots of
 velocity, volume, cable tension and motor current, and the diagnostics. The
 same layout serves a bag (MCAP, ros2msg schemas) and the live view of
 ``foxglove_live``. A test checks that the shipped file is this module's output.
@@ -40,7 +41,7 @@ def _plot(title: str, ylabel: str, path: str, namespace: str) -> fl.PlotPanel:
 def layout(namespace: str = DEFAULT_NAMESPACE) -> fl.Layout:
     """The layout for the topics under ``namespace``."""
     three_d = fl.ThreeDeePanel(title="mantle", config=fl.ThreeDeeConfig(
-        follow_tf="odom", fixed_frame="odom", follow_mode="follow-position",
+        follow_tf="base_link", fixed_frame="base_link", follow_mode="follow-position",
         topics={resolve("mantle/marker", namespace): fl.BaseRendererRosMarkerTopicSettings(visible=True)}))
     plots = fl.SplitContainer(direction="column", items=[
         fl.SplitItem(content=_plot(*plot, namespace)) for plot in PLOTS])

@@ -1,6 +1,6 @@
 """The run report: ``report.html`` (interactive Plotly figures, self-contained), ``report.png`` (matplotlib).
 
-    report BAG_DIR [-o OUT_DIR] [--settle-time S] [--vehicle-mass KG] [--duration S]
+    report BAG_DIR [-o OUT_DIR] [--settle-time S] [--vehicle-mass KG] [--duration S] [--video]
 
 Both files show the same figures, built once as :class:`Panel` data and drawn
 by the two renderers: velocity, position, mantle volume, cable tension, motor
@@ -34,6 +34,7 @@ from typing import Any
 import matplotlib
 import numpy as np
 
+from cephalopod_bringup.pulse_rates import pulse_rate_series
 from cephalopod_bringup.run_data import (
     PROFILE_INSTANTS,
     RUN_CONFIG_FILE,
@@ -117,6 +118,10 @@ def panels(data: RunData) -> list[Panel]:
         series = [Series(f"pulse {i + 1} (t = {run.t[i0]:.2f} s)", run.t[i0:i1 + 1] - run.t[i0],
                          getattr(run, name)[i0:i1 + 1] * k) for i, (i0, i1) in enumerate(pulses)]
         out.append(Panel(key, title, "time in the pulse (s)", ylabel, series))
+    rates = pulse_rate_series(data)
+    if rates:
+        out.append(Panel("pulse_rate", "pulse rate: the controller's target and the run's", "run time (s)",
+                         "f (1/s)", [Series(*series) for series in rates], shade))
     profiles = [Series(f"{name} (t = {snap.t:.2f} s, {snap.volume * 1e6:.1f} mL)",
                        (snap.z - snap.z.mean()) * 1e3, snap.r * 1e3) for name, snap in data.snapshots.items()]
     out.append(Panel("profile", "mantle profile r(z)", "z - mean z, forward (mm)", "r (mm)", profiles,
@@ -315,13 +320,23 @@ def write_report(data: RunData, out_dir: Path) -> tuple[Path, Path]:
     return html_path, png_path
 
 
-def write_bag_report(bag: Path, out_dir: Path, settings: ReportSettings | None = None) -> str:
-    """Read the run of ``bag``, write its report into ``out_dir``; the lines that say where (or why not)."""
+def write_bag_report(bag: Path, out_dir: Path, settings: ReportSettings | None = None, video: bool = False) -> str:
+    """Read the run of ``bag``, write its report (and with ``video`` its MP4) into ``out_dir``; the lines that
+    say where (or why not)."""
     try:
-        html_path, png_path = write_report(read_run(bag, settings), out_dir)
+        data = read_run(bag, settings)
+        html_path, png_path = write_report(data, out_dir)
     except BagError as error:
         return f"report: none: {error}"
-    return f"report: {html_path}\nreport: {png_path}"
+    lines = f"report: {html_path}\nreport: {png_path}"
+    if video:
+        from cephalopod_bringup.video import VIDEO_FILE, write_video
+
+        try:
+            lines += f"\nvideo: {write_video(data, out_dir / VIDEO_FILE).path}"
+        except ValueError as error:
+            lines += f"\nvideo: none: {error}"
+    return lines
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -332,6 +347,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--vehicle-mass", type=float, help="kg, for the cost of transport")
     parser.add_argument("--duration", type=float, help="s of run time summarised (default: the whole bag)")
     parser.add_argument("--namespace", help="the topics' namespace (default /cephalopod)")
+    parser.add_argument("--video", action="store_true", help="also write run.mp4: the mantle and the traces, "
+                        "at real-time speed")
     args = parser.parse_args(argv)
     given = {"settle_time": args.settle_time, "vehicle_mass": args.vehicle_mass, "duration": args.duration,
              "namespace": args.namespace}
@@ -348,7 +365,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"report: {args.bag.parent / RUN_CONFIG_FILE} is not the bring-up's config: {error}",
               file=sys.stderr)
         return 2
-    lines = write_bag_report(args.bag, args.output_dir or args.bag.resolve().parent, settings)
+    lines = write_bag_report(args.bag, args.output_dir or args.bag.resolve().parent, settings, args.video)
     print(lines, file=sys.stderr if lines.startswith("report: none") else sys.stdout)
     return 1 if lines.startswith("report: none") else 0
 

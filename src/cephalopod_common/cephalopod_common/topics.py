@@ -10,6 +10,7 @@ CONTRACT_TYPES = {
     "motor/state": "cephalopod_msgs/msg/MotorState",
     "mantle/state": "cephalopod_msgs/msg/MantleState",
     "pose": "geometry_msgs/msg/PoseStamped",
+    "odom": "nav_msgs/msg/Odometry",
     "velocity": "geometry_msgs/msg/TwistStamped",
     "mantle/marker": "visualization_msgs/msg/Marker",
     "joint_states": "sensor_msgs/msg/JointState",
@@ -17,6 +18,7 @@ CONTRACT_TYPES = {
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
     "mantle/attachment": "cephalopod_msgs/msg/AttachmentState",
     "cable/tension": "cephalopod_msgs/msg/CableTension",
+    "controller/state": "cephalopod_msgs/msg/SpeedControllerState",
 }
 # The lockstep exchange, one message each per coupling step (1 kHz): recorded
 # only when named with --topics. mantle/state carries the same band state and

@@ -17,7 +17,8 @@ revolution (an event-based discrete PI) and holds it in between:
 with f* the target, f_k = 1 / T_k the measured rate and kf the feedforward gain (the calibrated
 vehicle needs 8.67 V for 1.12 pps, 6.78 V for 0.87 pps: about 7.74 V s). Anti-windup by
 conditional integration: a step of the integral that would push a saturated command further into
-its limit is not taken. A crank that has not completed a revolution for ``stall_periods`` target
+its limit is not taken. A new target moves the feedforward at once; the revolution under way
+then is measured but not integrated (it ran partly under the old command). A crank that has not completed a revolution for ``stall_periods`` target
 periods is measured at its bound, rate < 1 / elapsed, and the controller updates on that bound
 (and again after each further such interval), so a command too low to turn the crank is raised.
 A target of 0 commands 0 V. The same object runs in the ``speed_controller`` node and in process
@@ -39,8 +40,8 @@ class SpeedControllerParams(Parameters):
 
     target_pulse_rate: float = param(1.12, (0.0, 5.0), "1/s", "target pulse rate (crank revolutions per "
                                      "second); 0 commands 0 V")
-    kp: float = param(2.0, (0.0, 100.0), "V s", "proportional gain on the pulse-rate error")
-    ki: float = param(3.0, (0.0, 100.0), "V", "integral gain: volts per revolution gained or lost")
+    kp: float = param(0.5, (0.0, 100.0), "V s", "proportional gain on the pulse-rate error")
+    ki: float = param(5.0, (0.0, 100.0), "V", "integral gain: volts per revolution gained or lost")
     feedforward: float = param(7.74, (0.0, 100.0), "V s", "feedforward gain: volts per unit target rate "
                                "(calibrated vehicle: 8.67 V at 1.12 pps)")
     voltage_min: float = param(0.0, (-100.0, 100.0), "V", "lower output limit")
@@ -119,10 +120,17 @@ class SpeedController:
         self._measured = math.nan
         self._reference: float | None = None   # s: the last update (a revolution's end or a stall bound)
         self._last_t: float | None = None
+        self._target_changed = False
         self.output = self._command(False)
 
     def set_params(self, params: SpeedControllerParams) -> None:
-        """New parameters from the next sample on; the integral is kept (a new target starts from it)."""
+        """New parameters from the next sample on; the integral is kept (a new target starts from it).
+
+        A new target moves the feedforward at once; the revolution under way when it came ran
+        partly under the old command, so it is measured but not integrated.
+        """
+        if params.target_pulse_rate != self.params.target_pulse_rate:
+            self._target_changed = True
         self.params = params
 
     def _command(self, updated: bool) -> ControllerOutput:
@@ -161,7 +169,9 @@ class SpeedController:
         if self._reference is None or self.params.target_pulse_rate == 0.0:
             self._reference = t   # no control running: nothing to integrate
         elif completed:
-            if self.meter.period is not None:   # the first revolution's end only starts the count
+            if self._target_changed:
+                self._measured, self._target_changed = self.meter.rate, False
+            elif self.meter.period is not None:   # the first revolution's end only starts the count
                 self._update(self.meter.rate, self.meter.period)
                 updated = True
             self._reference = self.meter.last_end

@@ -1,8 +1,11 @@
 """Conversion of the shell model's outputs to the published ROS messages.
 
 The vehicle's symmetry axis e3 (forward, apex first) maps to the body x
-axis, and the travelled distance to x in the world frame ``odom``
-(REP-103, REP-105). The profile coordinate z of the model is measured along
+axis of ``base_link``, and the travelled distance to x in the world frame
+``odom`` (REP-103 axes: x forward, y left, z up; REP-105 frames: ``odom``
+continuous, ``base_link`` on the vehicle). The model is axisymmetric and
+swims along its axis: the orientation is the identity and the pose and
+twist have x components only. The profile coordinate z of the model is measured along
 e3, so a profile point (r, z) at revolution angle phi is drawn at
 (z, r cos phi, r sin phi).
 """
@@ -11,7 +14,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from geometry_msgs.msg import Point, PoseStamped, TwistStamped
+from geometry_msgs.msg import Point, PoseStamped, TransformStamped, TwistStamped
+from nav_msgs.msg import Odometry
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker
 
@@ -64,6 +68,26 @@ def velocity(out, header: Header) -> TwistStamped:
     return msg
 
 
+def odometry(out, header: Header, child_frame_id: str) -> Odometry:
+    """nav_msgs/Odometry: the pose of ``child_frame_id`` in ``header.frame_id`` and its twist in the child frame.
+
+    The covariances are zero: the simulator's pose is its exact state, not an estimate.
+    """
+    msg = Odometry(header=header, child_frame_id=child_frame_id)
+    msg.pose.pose.position.x = float(out.position)
+    msg.pose.pose.orientation.w = 1.0
+    msg.twist.twist.linear.x = float(out.velocity)   # the body axis is odom's x: the same in both frames
+    return msg
+
+
+def odom_transform(out, header: Header, child_frame_id: str) -> TransformStamped:
+    """The transform ``header.frame_id`` -> ``child_frame_id`` (for /tf) of the same pose."""
+    msg = TransformStamped(header=header, child_frame_id=child_frame_id)
+    msg.transform.translation.x = float(out.position)
+    msg.transform.rotation.w = 1.0
+    return msg
+
+
 def hoop_strain_colour(strain: np.ndarray) -> np.ndarray:
     """RGB in [0, 1] per hoop strain: blue in compression, white at rest, red in stretch, clipped at
     +/- HOOP_STRAIN_RANGE."""
@@ -102,13 +126,13 @@ def surface_rings(n: int) -> np.ndarray:
 
 def mantle_marker(out, header: Header, namespace: str, rest_r: np.ndarray | None = None,
                   style: str = "surface") -> Marker:
-    """The mantle as a marker placed at the vehicle's pose, in the body frame.
+    """The mantle as a marker in the body frame ``header.frame_id`` (``base_link``), which moves with the vehicle.
 
     ``surface``: a TRIANGLE_LIST surface of revolution (``surface_grid``, ``grid_triangles``) through
     SURFACE_RINGS profile nodes, each vertex coloured by its node's hoop strain
     r / r_rest - 1 (``hoop_strain_colour``; ``rest_r``: the radii at rest, white where it is
     None). ``wireframe``: a LINE_LIST of meridians and hoops. Points are relative to the
-    profile's mean axial coordinate; the marker's pose carries the travelled distance.
+    profile's mean axial coordinate, the origin of the body frame; the marker's pose is the identity.
     """
     if style not in MARKER_STYLES:
         raise ValueError(f"marker style {style!r}: must be one of {', '.join(MARKER_STYLES)}")
@@ -116,7 +140,6 @@ def mantle_marker(out, header: Header, namespace: str, rest_r: np.ndarray | None
     z = np.asarray(out.z, dtype=float)
     z = z - z.mean()
     marker = Marker(header=header, ns=namespace, id=0, action=Marker.ADD)
-    marker.pose.position.x = float(out.position)
     marker.pose.orientation.w = 1.0
     if style == "wireframe":
         marker.type = Marker.LINE_LIST

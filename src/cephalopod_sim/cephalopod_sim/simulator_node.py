@@ -17,8 +17,10 @@ answer that arrives again restores the lockstep.
 
 Pacing (``mode``): ``realtime`` is simulated time paced at 1x the wall clock,
 ``scaled`` at ``rate_factor``, ``fast`` as fast as the loop goes. The node
-also publishes ``mantle/state``, ``pose``, ``velocity``, ``mantle/marker``
-and ``/diagnostics``. One thread does everything: it serves the executor
+also publishes ``mantle/state``, ``pose``, ``velocity``, ``odom``
+(nav_msgs/Odometry, ``frame_id`` -> ``child_frame_id``), the same transform
+on ``/tf`` where tf2_msgs is installed, ``mantle/marker`` (in the body frame
+``child_frame_id``) and ``/diagnostics``. One thread does everything: it serves the executor
 (parameters, services) between steps, every ``SERVICE_PERIOD`` of wall time.
 """
 from __future__ import annotations
@@ -30,6 +32,7 @@ import time
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
+from nav_msgs.msg import Odometry
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor
 from rclpy.node import Node
@@ -53,6 +56,11 @@ from cephalopod_sim.shell import ShellDivergenceError, ShellModel, ShellParams
 from cephalopod_sim.shell.model import compile_kernels
 from cephalopod_sim.simulator_params import READ_ONLY, SimulatorParams
 from cephalopod_sim.vehicle import require_tension_drive
+
+try:   # tf2_msgs has no wheel: /tf where it is installed (a full ROS 2 install), odom everywhere
+    from tf2_msgs.msg import TFMessage
+except ImportError:
+    TFMessage = None
 
 SHELL_PREFIX = "shell"
 RESEND_PERIOD = 0.02    # s of wall time: an unanswered coupling request is sent again this often
@@ -90,6 +98,8 @@ class Simulator(Node):
         self.pub_state = self.create_publisher(MantleState, "mantle/state", reliable)
         self.pub_pose = self.create_publisher(PoseStamped, "pose", reliable)
         self.pub_velocity = self.create_publisher(TwistStamped, "velocity", reliable)
+        self.pub_odom = self.create_publisher(Odometry, "odom", reliable)
+        self.pub_tf = self.create_publisher(TFMessage, "/tf", reliable) if TFMessage is not None else None
         self.pub_marker = self.create_publisher(Marker, "mantle/marker", reliable)
         self.pub_diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
         self.pub_clock = self.create_publisher(Clock, "/clock", reliable)
@@ -234,10 +244,15 @@ class Simulator(Node):
         if due["state"]:
             self.pub_state.publish(ros_messages.mantle_state(self._out, header))
         if due["pose"]:
+            child = self.params.child_frame_id
             self.pub_pose.publish(ros_messages.pose(self._out, header))
             self.pub_velocity.publish(ros_messages.velocity(self._out, header))
+            self.pub_odom.publish(ros_messages.odometry(self._out, header, child))
+            if self.pub_tf is not None:
+                self.pub_tf.publish(TFMessage(transforms=[ros_messages.odom_transform(self._out, header, child)]))
         if due["marker"]:
-            self.pub_marker.publish(ros_messages.mantle_marker(self._out, header, self.get_namespace(),
+            body = Header(stamp=stamp, frame_id=self.params.child_frame_id)
+            self.pub_marker.publish(ros_messages.mantle_marker(self._out, body, self.get_namespace(),
                                                                self._rest_r, self.params.marker_style))
         if due["clock"]:
             self.pub_clock.publish(Clock(clock=stamp))

@@ -34,4 +34,6 @@ class SimulatorParams(Parameters):
     driver_timeout: float = param(0.5, (0.01, 60.0), "s", "wall time to wait for the drive's answer before "
                                   "holding the last tension")
     max_tension: float = param(500.0, (0.0, 1e5), "N", "cable tensions above this are refused")
-    frame_id: str = param("odom", None, "", "world frame of pose, velocity and marker")
+    frame_id: str = param("odom", None, "", "world frame of pose, velocity and odom (REP-105)")
+    child_frame_id: str = param("base_link", None, "", "the vehicle's body frame: odom's child frame, the "
+                                "odom -> base_link transform and the frame of mantle/marker")

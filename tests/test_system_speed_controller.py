@@ -1,0 +1,238 @@
+"""System test: the speed_controller closes the loop over ROS; its run reproduces the in-process model.
+
+One run with real processes (logger, speed_controller, simulator, motor_driver; simulator and
+driver in lockstep, real-time pacing): the controller holds 1.12 pps, the test sets its
+``target_pulse_rate`` to 0.87 pps mid-run through the parameter service, and the run goes on
+until several revolutions at the new target are complete. Checked:
+
+- the pulse rate, measured by the test from ``motor/state``'s crank angle, settles within
+  SETTLE_TOLERANCE of each target from the SETTLE_PULSES-th revolution completed under it;
+- the run reproduces the in-process CoupledVehicle with the same controller: the controller's
+  commands cross DDS outside the lockstep, so they take effect a few coupling steps after the
+  motor state they answer, a delay that the machine's load sets. The in-process replay applies
+  each command at the coupling step where the ROS drive applied it (motor/state shows it) and
+  feeds the same controller the drive's state at the stamps the ROS controller took; then the
+  controller's every command and the mantle's every state are the ROS run's;
+- the bag (read with rosbags) holds nav_msgs/Odometry on ``odom`` in the ROS conventions, the
+  mantle marker in ``base_link``, and ``controller/state``; ``report BAG --video`` shows the
+  target beside the measured rate and writes a video that decodes, has one frame per 1/fps of
+  run time, and whose frames change.
+
+No wall-clock time, rate or ratio is asserted; every wait is on a condition with a generous timeout.
+"""
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from cephalopod_common.nodes import stamp_s
+from cephalopod_common.processes import ProcessGroup
+from cephalopod_common.testing import reserve_domain, spin_until
+from cephalopod_msgs.msg import MantleState, MotorState, SpeedControllerState
+
+pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
+
+NS = "/cephalopod"
+STEP = 1e-3              # s, the simulator's coupling step
+FIRST, SECOND = 1.12, 0.87   # 1/s, the targets
+CHANGE_AT = 6.0          # s of simulated time: the target changes once a controller state this late came
+PULSES_AFTER = 5         # revolutions completed under the second target before the run stops
+SETTLE_PULSES = 2        # the rate is within tolerance from this revolution under a target on
+SETTLE_TOLERANCE = 0.01  # relative
+QOS = QoSProfile(depth=100_000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def _args(**parameters) -> list[str]:
+    args = ["--ros-args", "-r", f"__ns:={NS}"]
+    for name, value in parameters.items():
+        args += ["-p", f"{name}:={value}"]
+    return args
+
+
+def revolution_ends(t: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Instants where the wrapped crank angle passes 2 pi -> 0, interpolated on the unwrapped angle."""
+    turns = np.unwrap(angle) / (2 * math.pi)
+    whole = np.arange(math.floor(turns[0]) + 1, math.floor(turns[-1]) + 1)
+    return np.interp(whole, turns, t)
+
+
+@pytest.fixture(scope="module")
+def controlled_run(tmp_path_factory):
+    """The run: the messages the test took, the bag, the instant of the target change (simulated s)."""
+    import rclpy
+    from rclpy.context import Context
+
+    tmp = tmp_path_factory.mktemp("speed_controller")
+    domain, lock = reserve_domain()
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    group = ProcessGroup(log_dir=tmp / "logs", env=env)
+    context = Context()
+    rclpy.init(context=context, domain_id=domain)
+    node = rclpy.create_node("pytest_probe", context=context)
+    try:
+        received: dict[str, list] = {"motor": [], "mantle": [], "control": []}
+        for key, msg_type, topic in (("motor", MotorState, "motor/state"), ("mantle", MantleState, "mantle/state"),
+                                     ("control", SpeedControllerState, "controller/state")):
+            node.create_subscription(msg_type, f"{NS}/{topic}", received[key].append, QOS)
+        bag = tmp / "bag"
+        group.start("logger", ["logger", "-o", str(bag), "--namespace", NS, *_args()])
+        # A generous input watchdog and driver timeout: however loaded the machine, nothing trips.
+        group.start("speed_controller", ["speed_controller", *_args(target_pulse_rate=FIRST, input_timeout=60.0)])
+        group.start("simulator", ["simulator", *_args(driver_timeout=20.0)])
+        group.start("motor_driver", ["motor_driver", *_args(**{"node.watchdog_timeout": 60.0})])
+
+        def sim_time() -> float:
+            return stamp_s(received["control"][-1].header.stamp) if received["control"] else 0.0
+
+        assert spin_until(node, lambda: sim_time() >= CHANGE_AT, 300.0), "the controlled loop did not run"
+        client = node.create_client(SetParameters, f"{NS}/speed_controller/set_parameters")
+        assert client.wait_for_service(timeout_sec=30.0)
+        future = client.call_async(SetParameters.Request(parameters=[ParameterMsg(
+            name="target_pulse_rate", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                           double_value=SECOND))]))
+        assert spin_until(node, future.done, 30.0) and future.result().results[0].successful
+
+        def changed_at() -> float | None:
+            return next((stamp_s(m.header.stamp) for m in received["control"] if m.target_pulse_rate == SECOND),
+                        None)
+
+        def enough() -> bool:
+            change = changed_at()
+            if change is None:
+                return False
+            motor = [m for m in received["motor"] if stamp_s(m.header.stamp) >= change]
+            return len(motor) > 2 and len(revolution_ends(np.array([stamp_s(m.header.stamp) for m in motor]),
+                                                          np.array([m.crank_angle for m in motor]))) > PULSES_AFTER
+
+        assert spin_until(node, enough, 300.0), "too few revolutions under the second target"
+        codes = group.stop_all(grace_s=20.0)
+        spin_until(node, lambda: False, 0.5)   # the last messages in flight
+        assert codes["logger"] == 0, (tmp / "logs" / "logger.log").read_text()
+        yield {**received, "bag": bag, "change": changed_at(), "tmp": tmp}
+    finally:
+        group.stop_all()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        lock.close()
+
+
+def _series(messages: list, *fields: str) -> tuple[np.ndarray, ...]:
+    order = np.argsort([stamp_s(m.header.stamp) for m in messages], kind="stable")
+    ordered = [messages[i] for i in order]
+    return (np.array([stamp_s(m.header.stamp) for m in ordered]),
+            *(np.array([getattr(m, f) for m in ordered]) for f in fields))
+
+
+def test_the_rate_settles_at_each_target_within_the_tolerance(controlled_run):
+    t, angle = _series(controlled_run["motor"], "crank_angle")
+    ends = revolution_ends(t, angle)
+    rates = 1.0 / np.diff(ends)
+    change = controlled_run["change"]
+    for target, window in ((FIRST, ends[1:] < change), (SECOND, ends[:-1] >= change)):
+        under = rates[window]
+        assert len(under) > SETTLE_PULSES, (target, rates)
+        # the first revolution from rest, and the one under way at the change, are transients
+        settled = under[SETTLE_PULSES - 1 + (target == FIRST):]
+        assert np.all(np.abs(settled / target - 1.0) < SETTLE_TOLERANCE), (target, under)
+
+
+def test_the_ros_run_reproduces_the_in_process_model_with_the_same_controller(controlled_run):
+    from cephalopod_common.nodes import shipped_file
+    from cephalopod_control.controller import SpeedController, SpeedControllerParams
+    from cephalopod_driver.model import DriveParams
+    from cephalopod_sim.morphologies import config_path
+    from cephalopod_sim.shell import ShellParams
+    from cephalopod_sim.vehicle import CoupledVehicle
+
+    control = sorted(controlled_run["control"], key=lambda m: stamp_s(m.header.stamp))
+    motor_t, command = _series(controlled_run["motor"], "voltage_command")
+    # The voltage in force at each coupling step of the ROS run: a motor state is stamped at the end of its step.
+    changes = np.flatnonzero(np.diff(command, prepend=0.0) != 0.0)
+    applied = {round(motor_t[i] / STEP) - 1: command[i] for i in changes}
+    samples = {round(stamp_s(m.header.stamp) / STEP): m for m in control}
+    change_step = round(controlled_run["change"] / STEP)
+    mantle = {round(stamp_s(m.header.stamp) / STEP): m for m in controlled_run["mantle"]}
+
+    vehicle = CoupledVehicle(ShellParams.from_yaml(config_path("prototype")),
+                             DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")),
+                             coupling_step=STEP)
+    controller = SpeedController(SpeedControllerParams(target_pulse_rate=FIRST))
+    voltage, compared_commands, compared_states = 0.0, 0, 0
+    for k in range(max(max(samples), max(mantle))):
+        voltage = applied.get(k, voltage)
+        _, out = vehicle.step(voltage)
+        end = k + 1   # the state at the end of step k
+        if end in samples:
+            if end == change_step:
+                controller.set_params(replace(controller.params, target_pulse_rate=SECOND))
+            expected = samples[end]
+            assert controller.update(end * STEP, vehicle.drive.crank_angle) == pytest.approx(
+                expected.voltage_command, rel=1e-9, abs=1e-12), f"command at t = {end * STEP:.3f} s"
+            assert controller.params.target_pulse_rate == expected.target_pulse_rate
+            compared_commands += 1
+        if end in mantle:
+            assert out.volume == pytest.approx(mantle[end].volume, rel=1e-9), f"state at t = {end * STEP:.3f} s"
+            compared_states += 1
+    assert compared_commands > 500 and compared_states > 1000
+    assert len({round(v, 6) for v in applied.values()}) > 5, "the controller hardly commanded"
+
+
+def test_the_bag_holds_odometry_in_the_ros_conventions(controlled_run):
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([controlled_run["bag"]]) as reader:
+        def read(topic: str) -> list:
+            connections = [c for c in reader.connections if c.topic == f"{NS}/{topic}"]
+            assert connections, f"no {topic} in the bag"
+            return [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=connections)]
+
+        assert {c.msgtype for c in reader.connections if c.topic == f"{NS}/odom"} == {"nav_msgs/msg/Odometry"}
+        odom, states, markers = read("odom"), read("mantle/state"), read("mantle/marker")
+        assert len(read("controller/state")) > 500
+    position = {(m.header.stamp.sec, m.header.stamp.nanosec): (m.position, m.velocity) for m in states}
+    compared = 0
+    for msg in odom:
+        assert msg.header.frame_id == "odom" and msg.child_frame_id == "base_link"
+        q = msg.pose.pose.orientation
+        assert (q.x, q.y, q.z, q.w) == (0.0, 0.0, 0.0, 1.0)
+        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if key in position:
+            assert msg.pose.pose.position.x == position[key][0] and msg.twist.twist.linear.x == position[key][1]
+            compared += 1
+    assert compared > 100 and odom[-1].pose.pose.position.x > 0.3   # it swam forward along x
+    assert {m.header.frame_id for m in markers} == {"base_link"}
+    assert all(m.pose.position.x == 0.0 for m in markers)
+
+
+def test_the_report_shows_the_target_beside_the_rate_and_the_video_shows_the_run(controlled_run):
+    import imageio_ffmpeg
+
+    out = controlled_run["tmp"] / "report"
+    run = subprocess.run(["report", str(controlled_run["bag"]), "-o", str(out), "--settle-time", "3", "--video"],
+                         capture_output=True, text=True, timeout=1200)
+    assert run.returncode == 0, run.stdout + run.stderr
+    page = (out / "report.html").read_text()
+    assert 'id="plot-pulse_rate"' in page and "target (controller/state)" in page
+    video = out / "run.mp4"
+    assert f"video: {video}" in run.stdout
+    reader = imageio_ffmpeg.read_frames(str(video))
+    meta = next(reader)
+    frames = [np.frombuffer(f, np.uint8).reshape(meta["size"][1], meta["size"][0], 3) for f in reader]
+    # one frame per 1/fps of run time, from the run's origin (the first command's step) to the last state
+    motor_t, command = _series(controlled_run["motor"], "voltage_command")
+    origin = motor_t[np.flatnonzero(command != 0.0)[0]] - STEP
+    span = max(stamp_s(m.header.stamp) for m in controlled_run["mantle"]) - origin
+    assert abs(len(frames) - (math.floor(span * meta["fps"]) + 1)) <= 2, (len(frames), span, meta["fps"])
+    assert meta["fps"] == 20
+    changes = [np.abs(frames[i].astype(int) - frames[i + 10].astype(int)).mean() for i in range(0, len(frames) - 10, 10)]
+    assert min(changes) > 0.05, "frames a half second apart are the same"
