@@ -26,7 +26,6 @@ import math
 import os
 import subprocess
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -35,6 +34,7 @@ from rcl_interfaces.msg import ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.nodes import stamp_s
 from cephalopod_common.processes import ProcessGroup
 from cephalopod_common.testing import reserve_domain, spin_until
@@ -80,10 +80,15 @@ def controlled_run(tmp_path_factory):
     rclpy.init(context=context, domain_id=domain)
     node = rclpy.create_node("pytest_probe", context=context)
     try:
+        # Taken in batches, not by the executor: 400 messages a second would starve the service client.
         received: dict[str, list] = {"motor": [], "mantle": [], "control": []}
-        for key, msg_type, topic in (("motor", MotorState, "motor/state"), ("mantle", MantleState, "mantle/state"),
-                                     ("control", SpeedControllerState, "controller/state")):
-            node.create_subscription(msg_type, f"{NS}/{topic}", received[key].append, QOS)
+        subscriptions = {key: DirectSubscription(node, msg_type, f"{NS}/{topic}", QOS) for key, msg_type, topic in (
+            ("motor", MotorState, "motor/state"), ("mantle", MantleState, "mantle/state"),
+            ("control", SpeedControllerState, "controller/state"))}
+
+        def take() -> None:
+            for key, subscription in subscriptions.items():
+                received[key].extend(subscription.take_all())
         bag = tmp / "bag"
         group.start("logger", ["logger", "-o", str(bag), "--namespace", NS, *_args()])
         # A generous input watchdog and driver timeout: however loaded the machine, nothing trips.
@@ -92,6 +97,7 @@ def controlled_run(tmp_path_factory):
         group.start("motor_driver", ["motor_driver", *_args(**{"node.watchdog_timeout": 60.0})])
 
         def sim_time() -> float:
+            take()
             return stamp_s(received["control"][-1].header.stamp) if received["control"] else 0.0
 
         assert spin_until(node, lambda: sim_time() >= CHANGE_AT, 300.0), "the controlled loop did not run"
@@ -107,6 +113,7 @@ def controlled_run(tmp_path_factory):
                         None)
 
         def enough() -> bool:
+            take()
             change = changed_at()
             if change is None:
                 return False
@@ -117,6 +124,7 @@ def controlled_run(tmp_path_factory):
         assert spin_until(node, enough, 300.0), "too few revolutions under the second target"
         codes = group.stop_all(grace_s=20.0)
         spin_until(node, lambda: False, 0.5)   # the last messages in flight
+        take()
         assert codes["logger"] == 0, (tmp / "logs" / "logger.log").read_text()
         yield {**received, "bag": bag, "change": changed_at(), "tmp": tmp}
     finally:
@@ -234,5 +242,6 @@ def test_the_report_shows_the_target_beside_the_rate_and_the_video_shows_the_run
     span = max(stamp_s(m.header.stamp) for m in controlled_run["mantle"]) - origin
     assert abs(len(frames) - (math.floor(span * meta["fps"]) + 1)) <= 2, (len(frames), span, meta["fps"])
     assert meta["fps"] == 20
-    changes = [np.abs(frames[i].astype(int) - frames[i + 10].astype(int)).mean() for i in range(0, len(frames) - 10, 10)]
+    changes = [np.abs(frames[i].astype(int) - frames[i + 10].astype(int)).mean()
+               for i in range(0, len(frames) - 10, 10)]
     assert min(changes) > 0.05, "frames a half second apart are the same"

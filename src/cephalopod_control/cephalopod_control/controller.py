@@ -18,8 +18,9 @@ with f* the target, f_k = 1 / T_k the measured rate and kf the feedforward gain 
 vehicle needs 8.67 V for 1.12 pps, 6.78 V for 0.87 pps: about 7.74 V s). Anti-windup by
 conditional integration: a step of the integral that would push a saturated command further into
 its limit is not taken. A new target moves the feedforward at once; the revolution under way
-then is measured but not integrated (it ran partly under the old command). A crank that has not completed a revolution for ``stall_periods`` target
-periods is measured at its bound, rate < 1 / elapsed, and the controller updates on that bound
+then is measured but not integrated (it ran partly under the old command). A crank that has not
+completed a revolution for ``stall_periods`` target periods is measured at its bound,
+rate < 1 / elapsed, and the controller updates on that bound
 (and again after each further such interval), so a command too low to turn the crank is raised.
 A target of 0 commands 0 V. The same object runs in the ``speed_controller`` node and in process
 (:mod:`cephalopod_control.closed_loop`, the Gymnasium environment's pulse-rate action).

@@ -167,10 +167,10 @@ class SwimEnv(gym.Env):
         self.speed_window, self.vehicle_mass = float(speed_window), float(vehicle_mass)
         self.controller = SpeedController(controller) if action_type == "pulse_rate" else None
         supply = self.drive_params.amplifier.supply_voltage
-        self.action_space = gym.spaces.Box(*((-supply, supply) if action_type == "voltage" else (0.0, MAX_PULSE_RATE)),
-                                           shape=(1,), dtype=np.float64)
-        self.observation_space = gym.spaces.Box(np.array([c.low for c in self.channels]),
-                                                np.array([c.high for c in self.channels]), dtype=np.float64)
+        self._action_range = (-supply, supply) if action_type == "voltage" else (0.0, MAX_PULSE_RATE)
+        self._observation_range = (np.array([c.low for c in self.channels]), np.array([c.high for c in self.channels]))
+        self.action_space = gym.spaces.Box(*self._action_range, shape=(1,), dtype=np.float64)
+        self.observation_space = gym.spaces.Box(*self._observation_range, dtype=np.float64)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.control_period)}
         self._frame: ProfileFrame | None = None
@@ -210,8 +210,7 @@ class SwimEnv(gym.Env):
             self.controller.reset()
 
     def step(self, action):
-        command = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], self.action_space.low[0],
-                                self.action_space.high[0]))
+        command = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], *self._action_range))
         if self.controller is not None:
             self.controller.set_params(_with_target(self.controller.params, command))
         start_t, start_x = self.vehicle.t, self._shell.position
@@ -255,7 +254,7 @@ class SwimEnv(gym.Env):
         values = np.array([c.value(self._drive, self._shell) for c in self.channels])
         if self._noise is not None:
             values = values + self.np_random.normal(0.0, self._noise)
-        return np.clip(values, self.observation_space.low, self.observation_space.high)
+        return np.clip(values, *self._observation_range)
 
     def _info(self) -> dict[str, Any]:
         info: dict[str, Any] = {"t": self.vehicle.t, "position": self._shell.position,
@@ -323,4 +322,4 @@ def _target_speed(target_speed: float, **_) -> RewardFunction:
 _REWARDS: dict[str, Callable[..., RewardFunction]] = {
     "speed_minus_cost": _speed_minus_cost, "forward_speed": _forward_speed, "target_speed": _target_speed}
 
-gym.register("Swim-v0", entry_point=SwimEnv)
+gym.register("Swim-v0", entry_point="cephalopod_control.env:SwimEnv")

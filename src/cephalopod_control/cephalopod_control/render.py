@@ -6,8 +6,9 @@
 
 The profile is drawn as the model has it (docs/MODEL.md): the meridian r(z) and its mirror image
 -r(z), the apex forward (+z to the right, about the profile's mean axial coordinate), filled, with
-the profile at rest dashed behind it. Each line keeps its artist: a frame moves the lines' data
-and redraws, so a frame costs a few milliseconds.
+the profile at rest dashed behind it. Each line keeps its artist, and a :class:`Blitter` draws
+the figure's still parts (axes, ticks, labels: most of the cost) once and then only the artists
+that move, so a frame costs a few milliseconds.
 """
 from __future__ import annotations
 
@@ -37,6 +38,11 @@ class ProfileCanvas:
         ax.legend(loc="upper right", fontsize=7)
         self._title = ax.set_title("", fontsize=9)
 
+    @property
+    def moving(self) -> list:
+        """The artists a frame changes (for a Blitter)."""
+        return [self._fill, self._line, self._title]
+
     def draw(self, r: np.ndarray, z: np.ndarray, label: str) -> None:
         """Move the mantle's outline to the profile (r, z) (m), about its mean z; title ``label``."""
         r_mm, z_mm = np.asarray(r, float) * 1e3, np.asarray(z, float) * 1e3
@@ -51,23 +57,36 @@ class ProfileFrame:
 
     def __init__(self, rest_r: np.ndarray, rest_z: np.ndarray, size_px: tuple[int, int] = (480, 480)) -> None:
         dpi = 96
-        self.figure = Figure(figsize=(size_px[0] / dpi, size_px[1] / dpi), dpi=dpi)
-        self.canvas = ProfileCanvas(self.figure.add_subplot(), rest_r, rest_z)
-        self.figure.tight_layout()
+        figure = Figure(figsize=(size_px[0] / dpi, size_px[1] / dpi), dpi=dpi)
+        self.canvas = ProfileCanvas(figure.add_subplot(), rest_r, rest_z)
+        figure.tight_layout()
+        self.blitter = Blitter(figure, self.canvas.moving)
 
     def render(self, r: np.ndarray, z: np.ndarray, label: str) -> np.ndarray:
         """The frame of profile (r, z) (m), an array (height, width, 3) of uint8."""
         self.canvas.draw(r, z, label)
-        return figure_pixels(self.figure)
+        return self.blitter.frame()
 
 
-def figure_pixels(figure: Figure) -> np.ndarray:
-    """A figure drawn by Agg, as an array (height, width, 3) of uint8."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+class Blitter:
+    """Frames of a figure whose ``moving`` artists change: the rest is drawn once (Agg), then restored."""
 
-    canvas = figure.canvas if isinstance(figure.canvas, FigureCanvasAgg) else FigureCanvasAgg(figure)
-    canvas.draw()
-    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+    def __init__(self, figure: Figure, moving: list) -> None:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        self.figure, self.moving = figure, moving
+        for artist in moving:
+            artist.set_animated(True)   # left out of the full draw
+        self.canvas = FigureCanvasAgg(figure)
+        self.canvas.draw()
+        self.background = self.canvas.copy_from_bbox(figure.bbox)
+
+    def frame(self) -> np.ndarray:
+        """The figure as it is now, an array (height, width, 3) of uint8."""
+        self.canvas.restore_region(self.background)
+        for artist in self.moving:
+            self.figure.draw_artist(artist)
+        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
 
 
 def _outline(r: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

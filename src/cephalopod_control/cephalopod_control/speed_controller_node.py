@@ -44,8 +44,8 @@ class SpeedControllerNode(Node):
 
     def __init__(self) -> None:
         super().__init__("speed_controller")
-        self._parameters = ParameterBridge(self, SpeedControllerParams(), on_change=self._on_change)
-        self.controller = SpeedController(self._parameters.params)
+        self._bridge = ParameterBridge(self, SpeedControllerParams(), on_change=self._on_change)
+        self.controller = SpeedController(self._bridge.params)
         reliable = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.states = DirectSubscription(self, MotorState, "motor/state", reliable)
         self.command_pub = self.create_publisher(Float64, "motor/voltage_cmd", reliable)
@@ -62,7 +62,7 @@ class SpeedControllerNode(Node):
 
     @property
     def params(self) -> SpeedControllerParams:
-        return self._parameters.params
+        return self._bridge.params
 
     def _on_change(self, params: SpeedControllerParams, names: list[str]) -> None:
         self.controller.set_params(params)
