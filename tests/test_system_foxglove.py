@@ -89,7 +89,7 @@ def test_a_websocket_client_receives_the_mantle_live(node_processes):
     assert max(s.cable_tension for s in states) > 1.0                 # N: the crank pulls
 
     for marker in markers:
-        assert marker.type == TRIANGLE_LIST and marker.header.frame_id == "odom"
+        assert marker.type == TRIANGLE_LIST and marker.header.frame_id == "base_link"
         assert len(marker.points) % 3 == 0 and len(marker.colors) == len(marker.points) > 0
         points = np.array([(p.x, p.y, p.z) for p in marker.points])
         assert np.all(np.isfinite(points)) and np.abs(points).max() < 0.5   # m, in the body frame

@@ -27,7 +27,7 @@ def test_the_layout_shows_the_mantle_the_plots_and_the_diagnostics():
         by_type.setdefault(panel["panelType"], []).append(panel["config"])
     (three_d,) = by_type["ThreeDee"]
     assert three_d["topics"]["/cephalopod/mantle/marker"]["visible"] is True
-    assert three_d["followTf"] == "odom"
+    assert three_d["followTf"] == three_d["fixedFrame"] == "base_link"   # the marker's frame: no /tf needed
     paths = [p["value"] for plot in by_type["Plot"] for p in plot["paths"]]
     assert paths == ["/cephalopod/velocity.twist.linear.x", "/cephalopod/mantle/state.volume",
                      "/cephalopod/mantle/state.cable_tension", "/cephalopod/motor/state.current"]

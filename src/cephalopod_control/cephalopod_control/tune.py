@@ -1,16 +1,18 @@
 """Example: tune a crank-phase voltage policy by CMA-ES to swim at the constant voltage's speed for less energy.
 
-    tune_policy [--generations 8] [--population 8] [--duration 12] [--settle 6] [--n-nodes 21] [--workers 2]
+    tune_policy [--generations 6] [--population 8] [--duration 12] [--settle 6] [--n-nodes 21] [--workers 2]
 
-The policy reads the crank angle from the environment's observation (``crank_sin``, ``crank_cos``)
-and commands V(theta) = v0 + sum_h a_h cos(h theta) + b_h sin(h theta), clipped to [0, supply]:
-a voltage that may push harder in the pull half turn and ease off in the release. A candidate is
-scored by its cost of transport (electrical energy / (m g distance)) over the whole revolutions
-after ``settle`` seconds, with a penalty where its mean speed leaves the constant voltage's by more
-than SPEED_MATCH; CMA-ES (the ``cma`` package) searches the 1 + 2 H coefficients. The result is
-checked at equal mean speed: the constant voltage is root-found (secant) to the tuned policy's mean
-speed and both costs of transport are printed, with each run's speed and pulse rate. No deep
-learning: a search over a handful of numbers on the Gymnasium environment.
+The policy is the project's speed controller (:mod:`cephalopod_control.controller`) holding the
+constant voltage's pulse rate, plus a crank-phase term read from the environment's observation
+(``crank_sin``, ``crank_cos``): V = PI(t, theta) + sum_h a_h cos(h theta) + b_h sin(h theta),
+clipped to [0, supply]. It may push harder in the pull half turn and ease off in the release while
+the controller keeps the pulse rate, and so roughly the speed. A candidate is scored by its cost of
+transport (electrical energy / (m g distance)) over the whole revolutions after ``settle`` seconds,
+with a penalty where its mean speed leaves the constant voltage's by more than SPEED_MATCH; CMA-ES
+(the ``cma`` package) searches the 2 H coefficients. The result is checked at equal mean speed: the
+constant voltage is root-found (secant) to the tuned policy's mean speed, and both costs of transport
+are printed with each run's speed and pulse rate. No deep learning: a search over a handful of
+numbers on the Gymnasium environment.
 """
 from __future__ import annotations
 
@@ -26,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .controller import SpeedController, SpeedControllerParams
 from .env import SwimEnv
 
 DEMO_VOLTAGE = 8.67   # V: the demo's 1.12 pps
@@ -43,25 +46,40 @@ class Score:
     revolutions: int
 
 
-def policy_voltage(coefficients: np.ndarray, crank_sin: float, crank_cos: float, supply: float) -> float:
-    """V(theta) of the module's doc for the observed crank angle."""
-    theta = math.atan2(crank_sin, crank_cos)
-    harmonics = (len(coefficients) - 1) // 2
-    value = coefficients[0] + sum(coefficients[2 * h - 1] * math.cos(h * theta) + coefficients[2 * h] *
-                                  math.sin(h * theta) for h in range(1, harmonics + 1))
-    return min(max(value, 0.0), supply)
+@dataclass(frozen=True)
+class Policy:
+    """A constant voltage, or the speed controller at ``pulse_rate`` plus crank-phase harmonics (V)."""
+
+    constant: float | None = None
+    pulse_rate: float = 0.0
+    harmonics: tuple[float, ...] = ()   # a_1, b_1, a_2, b_2, ...
+
+    def controller(self) -> SpeedController | None:
+        return None if self.constant is not None else SpeedController(SpeedControllerParams(
+            target_pulse_rate=self.pulse_rate))
+
+    def voltage(self, controller: SpeedController | None, t: float, crank_sin: float, crank_cos: float,
+                supply: float) -> float:
+        if controller is None:
+            return float(self.constant or 0.0)
+        theta = math.atan2(crank_sin, crank_cos) % (2 * math.pi)
+        value = controller.update(t, theta) + sum(
+            a * math.cos((i + 1) * theta) + b * math.sin((i + 1) * theta)
+            for i, (a, b) in enumerate(zip(self.harmonics[::2], self.harmonics[1::2], strict=True)))
+        return min(max(value, 0.0), supply)
 
 
-def evaluate(coefficients: Sequence[float], duration: float, settle: float, n_nodes: int | None) -> Score:
+def evaluate(policy: Policy, duration: float, settle: float, n_nodes: int | None) -> Score:
     """Run one episode under the policy; its figures over the whole revolutions after ``settle``."""
     env = SwimEnv(n_nodes=n_nodes, episode_duration=duration, observations=("crank_sin", "crank_cos"))
     obs, info = env.reset(seed=0)
     supply = float(env.action_space.high[0])
+    controller = policy.controller()
     rows = [(info["t"], info["position"], info["electrical_energy"], info["crank_angle"])]
-    c = np.asarray(coefficients, dtype=float)
     truncated = terminated = False
     while not (truncated or terminated):
-        obs, _, terminated, truncated, info = env.step(np.array([policy_voltage(c, obs[0], obs[1], supply)]))
+        action = policy.voltage(controller, info["t"], obs[0], obs[1], supply)
+        obs, _, terminated, truncated, info = env.step(np.array([action]))
         rows.append((info["t"], info["position"], info["electrical_energy"], info["crank_angle"]))
     if terminated:
         return Score(math.nan, math.inf, math.nan, 0)
@@ -84,21 +102,23 @@ def objective(score: Score, target_speed: float) -> float:
 def matched_constant_voltage(speed: float, first: tuple[float, Score], run) -> tuple[float, Score]:
     """The constant voltage whose mean speed is ``speed`` (secant from the demo voltage), with its score."""
     v0, s0 = first
+    if abs(s0.mean_speed / speed - 1.0) < 2e-3:
+        return v0, s0
     v1 = v0 * (speed / s0.mean_speed) if s0.mean_speed > 0 else v0 + 0.5
-    s1 = run([v1])
+    s1 = run(Policy(constant=v1))
     for _ in range(4):
         if abs(s1.mean_speed / speed - 1.0) < 2e-3 or s1.mean_speed == s0.mean_speed:
             break
         v0, s0, v1 = v1, s1, v1 + (speed - s1.mean_speed) * (v1 - v0) / (s1.mean_speed - s0.mean_speed)
-        s1 = run([v1])
+        s1 = run(Policy(constant=v1))
     return v1, s1
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="tune_policy", description=__doc__.splitlines()[0])
-    parser.add_argument("--generations", type=int, default=8)
+    parser.add_argument("--generations", type=int, default=6)
     parser.add_argument("--population", type=int, default=8)
-    parser.add_argument("--harmonics", type=int, default=2, help="H: the policy has 1 + 2 H coefficients")
+    parser.add_argument("--harmonics", type=int, default=2, help="H: the policy has 2 H coefficients")
     parser.add_argument("--duration", type=float, default=12.0, help="s of simulated time per episode")
     parser.add_argument("--settle", type=float, default=6.0, help="s left out before the figures")
     parser.add_argument("--n-nodes", type=int, default=21, help="shell grid nodes (63: the calibrated default)")
@@ -108,25 +128,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     import cma
 
-    def runner(pool: ProcessPoolExecutor):
-        def run_many(candidates: list[Sequence[float]]) -> list[Score]:
-            return list(pool.map(evaluate, candidates, *zip(*[(args.duration, args.settle, args.n_nodes)]
-                                                            * len(candidates), strict=True)))
-        return run_many
-
     start = time.monotonic()
     with ProcessPoolExecutor(args.workers) as pool:
-        run_many = runner(pool)
-        baseline = run_many([[DEMO_VOLTAGE]])[0]
+        def run_many(policies: list[Policy]) -> list[Score]:
+            n = len(policies)
+            return list(pool.map(evaluate, policies, [args.duration] * n, [args.settle] * n, [args.n_nodes] * n))
+
+        baseline = run_many([Policy(constant=DEMO_VOLTAGE)])[0]
         print(f"constant {DEMO_VOLTAGE:.3f} V: {baseline.mean_speed * 100:.3f} cm/s, {baseline.pulse_rate:.3f} pps, "
               f"cost of transport {baseline.cost_of_transport:.4f}", flush=True)
-        x0 = [DEMO_VOLTAGE] + [0.0] * (2 * args.harmonics)
-        search = cma.CMAEvolutionStrategy(x0, 1.0, {"popsize": args.population, "seed": args.seed,
+        rate = round(baseline.pulse_rate, 4)
+        x0 = [0.0] * (2 * args.harmonics)
+        search = cma.CMAEvolutionStrategy(x0, 0.5, {"popsize": args.population, "seed": args.seed,
                                                     "maxiter": args.generations, "verbose": -9})
         best: tuple[float, list[float], Score] = (math.inf, x0, baseline)
         while not search.stop():
             candidates = search.ask()
-            scores = run_many([list(c) for c in candidates])
+            scores = run_many([Policy(pulse_rate=rate, harmonics=tuple(c)) for c in candidates])
             values = [objective(s, baseline.mean_speed) for s in scores]
             search.tell(candidates, values)
             i = int(np.argmin(values))
@@ -136,9 +154,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                   f"({best[2].mean_speed * 100:.3f} cm/s)", flush=True)
         _, coefficients, tuned = best
         voltage, constant = matched_constant_voltage(tuned.mean_speed, (DEMO_VOLTAGE, baseline),
-                                                     lambda c: run_many([c])[0])
+                                                     lambda p: run_many([p])[0])
     gain = 1.0 - tuned.cost_of_transport / constant.cost_of_transport
-    print(f"tuned policy {np.round(coefficients, 3).tolist()} V: {tuned.mean_speed * 100:.3f} cm/s, "
+    print(f"tuned policy: PI at {rate} pps + harmonics {np.round(coefficients, 3).tolist()} V: "
+          f"{tuned.mean_speed * 100:.3f} cm/s, "
           f"{tuned.pulse_rate:.3f} pps, cost of transport {tuned.cost_of_transport:.4f}")
     print(f"constant {voltage:.3f} V at that speed: {constant.mean_speed * 100:.3f} cm/s, "
           f"{constant.pulse_rate:.3f} pps, "
@@ -146,7 +165,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"the tuned policy needs {gain * 100:.1f} % less energy per metre ({time.monotonic() - start:.0f} s)")
     if args.output:
         args.output.write_text(json.dumps({
-            "settings": vars(args) | {"output": str(args.output)}, "coefficients_V": coefficients,
+            "settings": vars(args) | {"output": str(args.output)}, "pulse_rate": rate, "harmonics_V": coefficients,
             "tuned": asdict(tuned), "constant_voltage_V": voltage, "constant": asdict(constant),
             "baseline_voltage_V": DEMO_VOLTAGE, "baseline": asdict(baseline), "energy_saving": gain}, indent=1))
     return 0 if gain > 0 else 1

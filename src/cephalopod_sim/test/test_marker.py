@@ -30,12 +30,26 @@ def _normals(triangles: np.ndarray) -> np.ndarray:
 
 def test_the_surface_is_a_triangle_list_with_one_colour_per_vertex(shells):
     rest, pulled = shells
-    marker = ros_messages.mantle_marker(pulled, Header(frame_id="odom"), "/cephalopod", rest.r)
+    marker = ros_messages.mantle_marker(pulled, Header(frame_id="base_link"), "/cephalopod", rest.r)
     rings = len(ros_messages.surface_rings(len(rest.r)))
     assert marker.type == Marker.TRIANGLE_LIST
     assert len(marker.points) == 6 * (rings - 1) * ros_messages.SURFACE_SEGMENTS
     assert len(marker.colors) == len(marker.points)
-    assert marker.pose.position.x == pytest.approx(pulled.position)
+    assert marker.header.frame_id == "base_link" and marker.pose.position.x == 0.0   # it moves with the body
+
+
+def test_odometry_follows_rep_103_and_rep_105(shells):
+    _, pulled = shells
+    odom = ros_messages.odometry(pulled, Header(frame_id="odom"), "base_link")
+    assert (odom.header.frame_id, odom.child_frame_id) == ("odom", "base_link")
+    assert odom.pose.pose.position.x == pulled.position and odom.twist.twist.linear.x == pulled.velocity
+    q = odom.pose.pose.orientation
+    assert (q.x, q.y, q.z, q.w) == (0.0, 0.0, 0.0, 1.0)
+    assert odom.pose.pose.position.y == odom.pose.pose.position.z == odom.twist.twist.linear.y == 0.0
+    assert not any(odom.pose.covariance) and not any(odom.twist.covariance)   # ground truth, not an estimate
+    tf = ros_messages.odom_transform(pulled, Header(frame_id="odom"), "base_link")
+    assert (tf.header.frame_id, tf.child_frame_id) == ("odom", "base_link")
+    assert tf.transform.translation.x == pulled.position and tf.transform.rotation.w == 1.0
 
 
 def test_the_winding_is_consistent_and_the_normals_point_outward(shells):
