@@ -230,7 +230,7 @@ def test_the_report_shows_the_target_beside_the_rate_and_the_video_shows_the_run
                          capture_output=True, text=True, timeout=1200)
     assert run.returncode == 0, run.stdout + run.stderr
     page = (out / "report.html").read_text()
-    assert 'id="plot-pulse_rate"' in page and "target (controller/state)" in page
+    assert 'id="plot-pulse_rate"' in page and "target (controller" in page   # plotly escapes the /
     video = out / "run.mp4"
     assert f"video: {video}" in run.stdout
     reader = imageio_ffmpeg.read_frames(str(video))

@@ -2,14 +2,15 @@
 
     tune_policy [--generations 6] [--population 8] [--duration 12] [--settle 6] [--n-nodes 21] [--workers 2]
 
-The policy is the project's speed controller (:mod:`cephalopod_control.controller`) holding the
-constant voltage's pulse rate, plus a crank-phase term read from the environment's observation
-(``crank_sin``, ``crank_cos``): V = PI(t, theta) + sum_h a_h cos(h theta) + b_h sin(h theta),
-clipped to [0, supply]. It may push harder in the pull half turn and ease off in the release while
-the controller keeps the pulse rate, and so roughly the speed. A candidate is scored by its cost of
-transport (electrical energy / (m g distance)) over the whole revolutions after ``settle`` seconds,
-with a penalty where its mean speed leaves the constant voltage's by more than SPEED_MATCH; CMA-ES
-(the ``cma`` package) searches the 2 H coefficients. The result is checked at equal mean speed: the
+The policy is the project's speed controller (:mod:`cephalopod_control.controller`) holding a
+pulse rate f, plus a crank-phase term read from the environment's observation (``crank_sin``,
+``crank_cos``): V = PI_f(t, theta) + sum_h a_h cos(h theta) + b_h sin(h theta), clipped to
+[0, supply]. It may push harder in the pull half turn and ease off in the release, which changes
+the speed a pulse gives, and trade that against the pulse rate. A candidate is scored by its cost
+of transport (electrical energy / (m g distance)) over the whole revolutions after ``settle``
+seconds, with a penalty where its mean speed leaves the constant voltage's by more than
+SPEED_MATCH; CMA-ES (the ``cma`` package) searches f and the 2 H coefficients, from the constant
+voltage's pulse rate and no harmonics. The result is checked at equal mean speed: the
 constant voltage is root-found (secant) to the tuned policy's mean speed, and both costs of transport
 are printed with each run's speed and pulse rate. No deep learning: a search over a handful of
 numbers on the Gymnasium environment.
@@ -137,14 +138,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         baseline = run_many([Policy(constant=DEMO_VOLTAGE)])[0]
         print(f"constant {DEMO_VOLTAGE:.3f} V: {baseline.mean_speed * 100:.3f} cm/s, {baseline.pulse_rate:.3f} pps, "
               f"cost of transport {baseline.cost_of_transport:.4f}", flush=True)
-        rate = round(baseline.pulse_rate, 4)
-        x0 = [0.0] * (2 * args.harmonics)
+        x0 = [round(baseline.pulse_rate, 4)] + [0.0] * (2 * args.harmonics)
         search = cma.CMAEvolutionStrategy(x0, 0.5, {"popsize": args.population, "seed": args.seed,
-                                                    "maxiter": args.generations, "verbose": -9})
+                                                    "maxiter": args.generations, "verbose": -9,
+                                                    "CMA_stds": [0.1] + [1.0] * (2 * args.harmonics)})
         best: tuple[float, list[float], Score] = (math.inf, x0, baseline)
         while not search.stop():
             candidates = search.ask()
-            scores = run_many([Policy(pulse_rate=rate, harmonics=tuple(c)) for c in candidates])
+            scores = run_many([Policy(pulse_rate=min(max(c[0], 0.2), 3.0), harmonics=tuple(c[1:]))
+                               for c in candidates])
             values = [objective(s, baseline.mean_speed) for s in scores]
             search.tell(candidates, values)
             i = int(np.argmin(values))
@@ -152,11 +154,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                 best = (values[i], list(candidates[i]), scores[i])
             print(f"generation {search.countiter}: best cost {best[0]:.4f} "
                   f"({best[2].mean_speed * 100:.3f} cm/s)", flush=True)
-        _, coefficients, tuned = best
+        _, (rate, *coefficients), tuned = best
         voltage, constant = matched_constant_voltage(tuned.mean_speed, (DEMO_VOLTAGE, baseline),
                                                      lambda p: run_many([p])[0])
     gain = 1.0 - tuned.cost_of_transport / constant.cost_of_transport
-    print(f"tuned policy: PI at {rate} pps + harmonics {np.round(coefficients, 3).tolist()} V: "
+    print(f"tuned policy: PI at {rate:.4f} pps + harmonics {np.round(coefficients, 3).tolist()} V: "
           f"{tuned.mean_speed * 100:.3f} cm/s, "
           f"{tuned.pulse_rate:.3f} pps, cost of transport {tuned.cost_of_transport:.4f}")
     print(f"constant {voltage:.3f} V at that speed: {constant.mean_speed * 100:.3f} cm/s, "
