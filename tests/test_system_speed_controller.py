@@ -14,9 +14,9 @@ until several revolutions at the new target are complete. Checked:
   feeds the same controller the drive's state at the stamps the ROS controller took; then the
   controller's every command and the mantle's every state are the ROS run's;
 - the bag (read with rosbags) holds nav_msgs/Odometry on ``odom`` in the ROS conventions, the
-  mantle marker in ``base_link``, and ``controller/state``; ``report BAG --video`` shows the
-  target beside the measured rate and writes a video that decodes, has one frame per 1/fps of
-  run time, and whose frames change.
+  mantle marker in ``base_link``, and ``controller/state``; ``report BAG`` shows the target
+  beside the measured rate; the run's video (``cephalopod_bringup.video``, two seconds of it)
+  decodes, has one frame per 1/20 s of run time from the run's origin, and its frames change.
 
 No wall-clock time, rate or ratio is asserted; every wait is on a condition with a generous timeout.
 """
@@ -222,26 +222,33 @@ def test_the_bag_holds_odometry_in_the_ros_conventions(controlled_run):
     assert all(m.pose.position.x == 0.0 for m in markers)
 
 
-def test_the_report_shows_the_target_beside_the_rate_and_the_video_shows_the_run(controlled_run):
-    import imageio_ffmpeg
-
+@pytest.mark.timeout(1200)   # a report of the whole bag: minutes on a loaded machine
+def test_the_report_shows_the_target_beside_the_rate(controlled_run):
     out = controlled_run["tmp"] / "report"
-    run = subprocess.run(["report", str(controlled_run["bag"]), "-o", str(out), "--settle-time", "3", "--video"],
-                         capture_output=True, text=True, timeout=1200)
+    run = subprocess.run(["report", str(controlled_run["bag"]), "-o", str(out), "--settle-time", "3"],
+                         capture_output=True, text=True, timeout=1100)
     assert run.returncode == 0, run.stdout + run.stderr
     page = (out / "report.html").read_text()
     assert 'id="plot-pulse_rate"' in page and "target (controller" in page   # plotly escapes the /
-    video = out / "run.mp4"
-    assert f"video: {video}" in run.stdout
-    reader = imageio_ffmpeg.read_frames(str(video))
+
+
+@pytest.mark.timeout(1200)
+def test_the_video_decodes_has_a_frame_per_twentieth_of_a_second_and_its_frames_change(controlled_run):
+    import imageio_ffmpeg
+
+    from cephalopod_bringup.run_data import ReportSettings, read_run
+    from cephalopod_bringup.video import write_video
+
+    seconds = 2.0   # of the run: the frames' cost, not the bag's length, sets this test's time
+    data = read_run(controlled_run["bag"], ReportSettings(settle_time=0.5, duration=seconds))
+    info = write_video(data, controlled_run["tmp"] / "run.mp4")
+    reader = imageio_ffmpeg.read_frames(str(info.path))
     meta = next(reader)
     frames = [np.frombuffer(f, np.uint8).reshape(meta["size"][1], meta["size"][0], 3) for f in reader]
-    # one frame per 1/fps of run time, from the run's origin (the first command's step) to the last state
+    assert meta["fps"] == 20 and meta["size"] == (1280, 720)
+    assert len(frames) == info.frames == math.floor(seconds * 20) + 1   # 0, 1/20, ..., 2 s of run time
+    # from the run's origin, which the test finds itself: the first command's coupling step
     motor_t, command = _series(controlled_run["motor"], "voltage_command")
-    origin = motor_t[np.flatnonzero(command != 0.0)[0]] - STEP
-    span = max(stamp_s(m.header.stamp) for m in controlled_run["mantle"]) - origin
-    assert abs(len(frames) - (math.floor(span * meta["fps"]) + 1)) <= 2, (len(frames), span, meta["fps"])
-    assert meta["fps"] == 20
-    changes = [np.abs(frames[i].astype(int) - frames[i + 10].astype(int)).mean()
-               for i in range(0, len(frames) - 10, 10)]
-    assert min(changes) > 0.05, "frames a half second apart are the same"
+    assert data.start_time == pytest.approx(motor_t[np.flatnonzero(command != 0.0)[0]] - STEP, abs=1e-9)
+    changes = [np.abs(frames[i].astype(int) - frames[i + 5].astype(int)).mean() for i in range(0, len(frames) - 5, 5)]
+    assert min(changes) > 0.05, "frames a quarter second apart are the same"
