@@ -39,7 +39,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import gymnasium as gym
@@ -302,8 +302,6 @@ def _noise_levels(noise: bool | Mapping[str, float], channels: tuple[Channel, ..
 
 
 def _with_target(params: SpeedControllerParams, target: float) -> SpeedControllerParams:
-    from dataclasses import replace
-
     return params if params.target_pulse_rate == target else replace(params, target_pulse_rate=target)
 
 

@@ -8,8 +8,8 @@ pulse rate f, plus a crank-phase term read from the environment's observation (`
 [0, supply]. It may push harder in the pull half turn and ease off in the release, which changes
 the speed a pulse gives, and trade that against the pulse rate. A candidate is scored by its cost
 of transport (electrical energy / (m g distance)) over the whole revolutions after ``settle``
-seconds, with a penalty where its mean speed leaves the constant voltage's by more than
-SPEED_MATCH; CMA-ES (the ``cma`` package) searches f and the 2 H coefficients, from the constant
+seconds, with a quadratic penalty where its mean speed leaves the constant voltage's (SPEED_SCALE);
+CMA-ES (the ``cma`` package) searches f and the 2 H coefficients, from the constant
 voltage's pulse rate and no harmonics. The result is checked at equal mean speed: the
 constant voltage is root-found (secant) to the tuned policy's mean speed, and both costs of transport
 are printed with each run's speed and pulse rate. No deep learning: a search over a handful of
@@ -33,8 +33,8 @@ from .controller import SpeedController, SpeedControllerParams
 from .env import SwimEnv
 
 DEMO_VOLTAGE = 8.67   # V: the demo's 1.12 pps
-SPEED_MATCH = 0.005   # relative mean-speed mismatch beyond which a candidate is penalised
-PENALTY = 100.0       # cost factor per unit of relative mismatch beyond SPEED_MATCH
+SPEED_SCALE = 0.1     # relative mean-speed mismatch that doubles a candidate's cost (quadratic penalty)
+SIGMA = 0.15          # V: CMA-ES's initial step on the harmonics (0.8 V of sin theta doubles the speed)
 
 
 @dataclass(frozen=True)
@@ -96,8 +96,9 @@ def evaluate(policy: Policy, duration: float, settle: float, n_nodes: int | None
 
 
 def objective(score: Score, target_speed: float) -> float:
-    mismatch = abs(score.mean_speed / target_speed - 1.0) if math.isfinite(score.mean_speed) else math.inf
-    return score.cost_of_transport * (1.0 + PENALTY * max(0.0, mismatch - SPEED_MATCH))
+    """The cost of transport, times 1 + (relative speed mismatch / SPEED_SCALE)^2."""
+    mismatch = score.mean_speed / target_speed - 1.0 if math.isfinite(score.mean_speed) else math.inf
+    return score.cost_of_transport * (1.0 + (mismatch / SPEED_SCALE) ** 2)
 
 
 def matched_constant_voltage(speed: float, first: tuple[float, Score], run) -> tuple[float, Score]:
@@ -125,6 +126,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--n-nodes", type=int, default=21, help="shell grid nodes (63: the calibrated default)")
     parser.add_argument("--workers", type=int, default=2, help="episodes run in parallel")
     parser.add_argument("--seed", type=int, default=1, help="CMA-ES's seed")
+    parser.add_argument("--start", help="start point f,a1,b1,... (pps, V); default: the constant voltage's pulse "
+                        "rate and no harmonics")
     parser.add_argument("-o", "--output", type=Path, help="write the result as JSON")
     args = parser.parse_args(argv)
     import cma
@@ -138,10 +141,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         baseline = run_many([Policy(constant=DEMO_VOLTAGE)])[0]
         print(f"constant {DEMO_VOLTAGE:.3f} V: {baseline.mean_speed * 100:.3f} cm/s, {baseline.pulse_rate:.3f} pps, "
               f"cost of transport {baseline.cost_of_transport:.4f}", flush=True)
-        x0 = [round(baseline.pulse_rate, 4)] + [0.0] * (2 * args.harmonics)
-        search = cma.CMAEvolutionStrategy(x0, 0.5, {"popsize": args.population, "seed": args.seed,
+        x0 = [float(v) for v in args.start.split(",")] if args.start else \
+            [round(baseline.pulse_rate, 4)] + [0.0] * (2 * args.harmonics)
+        if len(x0) != 1 + 2 * args.harmonics:
+            parser.error(f"--start: {len(x0)} numbers for 1 + 2 x {args.harmonics} harmonics")
+        search = cma.CMAEvolutionStrategy(x0, SIGMA, {"popsize": args.population, "seed": args.seed,
                                                     "maxiter": args.generations, "verbose": -9,
-                                                    "CMA_stds": [0.1] + [1.0] * (2 * args.harmonics)})
+                                                    "CMA_stds": [0.3] + [1.0] * (2 * args.harmonics)})
         best: tuple[float, list[float], Score] = (math.inf, x0, baseline)
         while not search.stop():
             candidates = search.ask()
