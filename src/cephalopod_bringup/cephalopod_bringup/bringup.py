@@ -26,8 +26,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 
 from cephalopod_bringup.config import RunConfig, load_run_config
-from cephalopod_bringup.report import write_report
-from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record, read_run
+from cephalopod_bringup.report import write_outputs
+from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record, read_run, run_origin
 from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize, summary_record
 from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.matching import unmatched
@@ -115,9 +115,11 @@ class RunMonitor:
         return self.latest_t
 
     def _find_origin(self, msg: MotorState) -> None:
-        """The run's origin: the start of the first coupling step under the first command.
+        """The run's origin: the start of the first coupling step under the bring-up's first command.
 
-        The drive's first state under it is stamped at the end of that step.
+        The drive's first state under it is stamped at the end of that step. Where a node commands
+        (``voltage.source: node``) there is no such command: the origin is found in the states at the end
+        (``run_data.run_origin``: the first non-zero command).
         """
         t = stamp_s(msg.header.stamp)
         if self.started_at is None and t >= self._commanded_at and msg.voltage_command == self._first_command:
@@ -158,14 +160,16 @@ class RunMonitor:
             self.trace.clear()
         self.loop.clear()
         period = 1.0 / self.config.voltage.publish_rate
-        self._first_command = self.schedule.at(0.0)
+        publish = self.config.voltage.source == "bringup"
+        self._first_command = self.schedule.at(0.0) if publish else None
         wall_start = time.monotonic()
         self.loop.start(wall_start, commanded_at)
         next_report = wall_start
         elapsed = 0.0
         while elapsed < self.config.duration:
             self._check_alive(group)
-            self.voltage_pub.publish(Float64(data=self.schedule.at(elapsed)))
+            if publish:
+                self.voltage_pub.publish(Float64(data=self.schedule.at(elapsed)))
             time.sleep(period)
             self.take()
             origin = commanded_at if self.started_at is None else self.started_at
@@ -176,7 +180,8 @@ class RunMonitor:
                       f"V = {self.last_velocity * 100:+.2f} cm/s", flush=True)
                 next_report += 5.0
         self.loop.stop(time.monotonic(), self.sim_time())
-        self.voltage_pub.publish(Float64(data=0.0))
+        if publish:
+            self.voltage_pub.publish(Float64(data=0.0))
 
     def close(self) -> None:
         self.node.destroy_node()
@@ -188,6 +193,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, help="override: run length (s)")
     parser.add_argument("--output-dir", type=Path, help="override: where runs are written")
     parser.add_argument("--no-record", action="store_true", help="do not start the logger")
+    parser.add_argument("--video", action="store_true", help="also write run.mp4 of the recorded run (report --video)")
     args = parser.parse_args(argv)
     try:
         config = load_run_config(args.config, {"duration": args.duration})
@@ -224,7 +230,7 @@ def main(argv: list[str] | None = None) -> int:
             monitor.close()
     print("[bringup] stopped: " + ", ".join(f"{n} ({c})" for n, c in exit_codes.items()), flush=True)
     if code == 0:
-        summary, report = _summary(monitor, config, bag_dir, run_dir)
+        summary, report = _summary(monitor, config, bag_dir, run_dir, args.video)
         text = format_summary(summary, monitor.loop, config, bag_dir)
         print(text, flush=True)
         (run_dir / "summary.txt").write_text(text + "\n")
@@ -236,19 +242,21 @@ def main(argv: list[str] | None = None) -> int:
     return code
 
 
-def _summary(monitor: RunMonitor, config: RunConfig, bag_dir: Path | None, run_dir: Path) -> tuple[Metrics | str, str]:
-    """The run's summary and the lines of its report: from the bag (read once for both), else from the
-    states the monitor kept."""
+def _summary(monitor: RunMonitor, config: RunConfig, bag_dir: Path | None, run_dir: Path,
+             video: bool) -> tuple[Metrics | str, str]:
+    """The run's summary and the lines of its report (and video): from the bag (read once for both), else
+    from the states the monitor kept."""
     if bag_dir is None:
-        assert monitor.trace is not None
-        return summarize(monitor.trace, config.settle_time, monitor.started_at, config.vehicle_mass,
+        trace = monitor.trace
+        assert trace is not None
+        start = monitor.started_at if monitor.started_at is not None else run_origin(trace, config.simulator.step)
+        return summarize(trace, config.settle_time, start, config.vehicle_mass,
                          config.duration if config.duration_clock == "sim" else math.inf), ""
     try:
         data = read_run(bag_dir, start_time=monitor.started_at)
     except BagError as error:
         return f"no data: the bag cannot be read: {error}", f"report: none: {error}"
-    html_path, png_path = write_report(data, run_dir)
-    return data.summary, f"report: {html_path}\nreport: {png_path}"
+    return data.summary, write_outputs(data, run_dir, video)
 
 
 if __name__ == "__main__":
