@@ -199,6 +199,7 @@ def run_case(name: str, config_file: Path, config: RunConfig, out_dir: Path, bus
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
     watch = ProcessWatch(psutil.Process(bringup.pid))
     output: list[str] = []
+    assert bringup.stdout is not None
     os.set_blocking(bringup.stdout.fileno(), False)
     running = False
     try:
@@ -222,7 +223,10 @@ def run_case(name: str, config_file: Path, config: RunConfig, out_dir: Path, bus
         load.stop_all()
         probe.close()
     text = "".join(output)
-    run_dir = Path(re.search(r"run directory (\S+);", text).group(1))
+    found = re.search(r"run directory (\S+);", text)
+    if found is None:
+        raise RuntimeError(f"the bring-up printed no run directory:\n{text[-2000:]}")
+    run_dir = Path(found.group(1))
     summary_file = run_dir / "summary.json"
     if not summary_file.exists():
         raise RuntimeError(f"case {name}: the bring-up failed:\n{text[-3000:]}")

@@ -50,7 +50,7 @@ def ros2msg_schema(type_name: str) -> foxglove.Schema:
     return foxglove.Schema(name=type_name, encoding="ros2msg", data=schema_text(type_name).encode())
 
 
-class Watchers:
+class Watchers(foxglove.ServerListener):
     """The server's listener: how many client subscriptions each topic has (called on the server's thread)."""
 
     def __init__(self) -> None:

@@ -27,6 +27,7 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
 from .controller import SpeedController, SpeedControllerParams
@@ -74,6 +75,7 @@ def evaluate(policy: Policy, duration: float, settle: float, n_nodes: int | None
     """Run one episode under the policy; its figures over the whole revolutions after ``settle``."""
     env = SwimEnv(n_nodes=n_nodes, episode_duration=duration, observations=("crank_sin", "crank_cos"))
     obs, info = env.reset(seed=0)
+    assert isinstance(env.action_space, gym.spaces.Box)
     supply = float(env.action_space.high[0])
     controller = policy.controller()
     rows = [(info["t"], info["position"], info["electrical_energy"], info["crank_angle"])]

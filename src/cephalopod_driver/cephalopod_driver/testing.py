@@ -11,6 +11,7 @@ tests of ``motor_driver`` and ``tension_player``.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
@@ -149,7 +150,8 @@ class LockstepSim:
             time.sleep(0.05)
         msg = self.message()
         self.sent.append(msg)
-        answers, sends = [], 0
+        answers: list[Any] = []
+        sends = 0
         while not answers:
             assert time.monotonic() < deadline, "no answer on cable/tension"
             self.attachment.publish(msg)

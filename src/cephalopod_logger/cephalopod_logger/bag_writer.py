@@ -20,7 +20,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import IO, Any, cast
 
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType
@@ -163,7 +163,7 @@ class BagWriter:
             self._out = _ChunkFile(self.bag_dir / rel, self._on_chunk_written)
             self._files.append(FileInfo(rel, now, now))
             self._durable.files.append(FileInfo(rel, now, now))
-            self._mcap = McapWriter(self._out, chunk_size=self.options.chunk_size,
+            self._mcap = McapWriter(cast(IO[Any], self._out), chunk_size=self.options.chunk_size,
                                     compression=COMPRESSIONS[self.options.compression])
             self._mcap.start(profile="ros2", library=LIBRARY)
             self._channels = {}

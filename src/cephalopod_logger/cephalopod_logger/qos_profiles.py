@@ -47,7 +47,7 @@ def qos_to_dict(qos: QoSProfile) -> dict[str, Any]:
     return out
 
 
-def _policy(enum: type, value: Any) -> Any:
+def _policy(enum: Any, value: Any) -> Any:
     """The policy named or numbered ``value``; None for unknown / system default."""
     policy = enum(value) if isinstance(value, int) else enum[str(value).upper()]
     return None if policy.name in ("UNKNOWN", "SYSTEM_DEFAULT") else policy

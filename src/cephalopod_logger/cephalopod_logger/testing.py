@@ -151,7 +151,7 @@ def main() -> int:
     t0 = time.monotonic()
     next_due = {t: t0 for t in rates}
     while True:
-        topic = min(next_due, key=next_due.get)
+        topic = min(next_due, key=lambda name: next_due[name])
         due = next_due[topic]
         if due - t0 > args.duration:
             break

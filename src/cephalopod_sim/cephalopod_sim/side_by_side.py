@@ -76,7 +76,7 @@ def load_revision(rev: str) -> ModuleType:
     module = importlib.util.module_from_spec(spec)
     sys.modules["base_shell"] = module
     spec.loader.exec_module(module)
-    module.revision = commit
+    module.revision = commit  # type: ignore[attr-defined]
     return module
 
 

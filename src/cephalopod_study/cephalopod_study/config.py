@@ -105,7 +105,7 @@ def parse_protocols(value: Any, where: str) -> tuple[str, ...]:
     return tuple(names)
 
 
-def _typed_overrides(where: str, data: Any, specs: dict[str, Spec]) -> dict[str, Value]:
+def typed_overrides(where: str, data: Any, specs: dict[str, Spec]) -> dict[str, Value]:
     """A mapping of dotted names to values, typed like the parameters (YAML reads 60e3 as a string)."""
     if not isinstance(data, dict):
         raise ConfigError(f"{where}: must be a mapping of dotted parameter names to values")
@@ -156,13 +156,13 @@ def load_config(path: str | Path) -> StudyConfig:
     protocols = parse_protocols(data.get("protocol", "vehicle"), f"{path}: protocol")
     config = StudyConfig(path, drive, morphologies, axis, run, output=output, protocols=protocols)
     specs = config.specs(PROTOCOLS)
-    config.overrides = _typed_overrides(f"{path}: overrides", data.get("overrides") or {}, specs)
+    config.overrides = typed_overrides(f"{path}: overrides", data.get("overrides") or {}, specs)
     for protocol in PROTOCOLS:
         section = data.get(protocol) or {}
         allowed = TENSION_KEYS if protocol == "tension" else ("overrides",)
         if not isinstance(section, dict) or set(section) - set(allowed):
             raise ConfigError(f"{path}: {protocol}: a mapping with the keys {', '.join(allowed)}")
-        config.protocol_overrides[protocol] = _typed_overrides(f"{path}: {protocol}.overrides",
+        config.protocol_overrides[protocol] = typed_overrides(f"{path}: {protocol}.overrides",
                                                                section.get("overrides") or {}, specs)
     tension = dict(data.get("tension") or {})
     try:

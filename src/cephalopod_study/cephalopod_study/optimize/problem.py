@@ -40,8 +40,8 @@ from cephalopod_common.parameters import ParameterError, build, load_sections
 from cephalopod_driver.model import DriveParams
 from cephalopod_sim.shell import ShellParams
 
-from ..config import ConfigError, _typed_overrides
-from ..overrides import RUN_NAMES, OverrideError, Value, apply_overrides, check_name, parameter_names
+from ..config import ConfigError, typed_overrides
+from ..overrides import RUN_NAMES, OverrideError, Value, apply_overrides, check_name, parameter_names, parameter_specs
 from .evaluate import Settings
 from .search import Search
 
@@ -196,9 +196,9 @@ def load_problem(path: str | Path, trials: int | None = None, seed: int | None =
             ShellParams.from_yaml(file)
         except (OSError, ValueError) as exc:
             raise ProblemError(f"{path}: compare.{name}: {exc}") from exc
-    known = parameter_names(shell, drive)
+    known = parameter_specs(shell, drive)
     try:
-        overrides = _typed_overrides(f"{path}: overrides", data.get("overrides") or {}, known)
+        overrides = typed_overrides(f"{path}: overrides", data.get("overrides") or {}, known)
     except ConfigError as exc:
         raise ProblemError(str(exc)) from exc
     profile = _profile(f"{path}: profile", data.get("profile"))
