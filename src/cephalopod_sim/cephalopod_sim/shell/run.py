@@ -11,17 +11,15 @@ from .model import ShellModel
 from .outputs import SCALAR_NAMES, ShellOutputs
 from .params import ShellParams
 
-TRACE_FIELDS = SCALAR_NAMES   # every scalar output (outputs.py)
-
 
 @dataclass
 class Recorder:
-    """Collects the scalar fields of ShellOutputs (and the contraction flag) step by step."""
+    """Collects every scalar field of ShellOutputs (outputs.py) and the contraction flag, step by step."""
 
-    rows: dict[str, list[float]] = field(default_factory=lambda: {k: [] for k in TRACE_FIELDS + ("contraction",)})
+    rows: dict[str, list[float]] = field(default_factory=lambda: {k: [] for k in SCALAR_NAMES + ("contraction",)})
 
     def record(self, out: ShellOutputs, contraction: bool) -> None:
-        for name in TRACE_FIELDS:
+        for name in SCALAR_NAMES:
             self.rows[name].append(getattr(out, name))
         self.rows["contraction"].append(bool(contraction))
 
