@@ -8,14 +8,14 @@ from builtin_interfaces.msg import Time
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 
+from cephalopod_common.nodes import to_stamp
 from cephalopod_logger.sim_clock import CLOCK_TOPIC, MAX_HELD, SimClock, clock_ns
-from cephalopod_logger.testing import stamp
 
 LOG = logging.getLogger("test_sim_clock")
 
 
 def _clock(t: float) -> bytes:
-    return serialize_message(Clock(clock=stamp(t)))
+    return serialize_message(Clock(clock=to_stamp(t)))
 
 
 def test_clock_ns_reads_rclpys_serialised_clock():
