@@ -3,7 +3,7 @@
 <package format="3">
   <name>cephalopod_logger</name>
   <version>0.1.0</version>
-  <description>Records runs to rosbag2 MCAP bags, replays them, exports them and compares them with tank data.</description>
+  <description>Records runs to rosbag2 MCAP bags, replays them, and exports them.</description>
   <maintainer email="maintainers@cephalopod-twin.invalid">Cephalopod twin maintainers</maintainer>
   <license>Apache-2.0</license>
 

@@ -19,7 +19,7 @@ setup(
     zip_safe=True,
     maintainer="Cephalopod twin maintainers",
     maintainer_email="maintainers@cephalopod-twin.invalid",
-    description="Records runs to rosbag2 MCAP bags, replays them, exports them and compares them with tank data.",
+    description="Records runs to rosbag2 MCAP bags, replays them, and exports them.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
@@ -28,8 +28,6 @@ setup(
             "bag_export = cephalopod_logger.export:main",
             "bag_info = cephalopod_logger.bag_info:main",
             "bag_recover = cephalopod_logger.bag_recover:main",
-            "tank_compare = cephalopod_logger.tank_compare:main",
-            "tank_example = cephalopod_logger.synthetic_tank:main",
         ],
     },
 )

@@ -25,6 +25,8 @@ setup(
         "console_scripts": [
             "study = cephalopod_study.study:main",
             "identify = cephalopod_study.identify.cli:main",
+            "tank_compare = cephalopod_study.tank.cli:main",
+            "tank_example = cephalopod_study.realism:main",
         ],
     },
 )

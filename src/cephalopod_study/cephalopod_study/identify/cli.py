@@ -54,6 +54,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--starts", type=int, help="searches: 1 from the start values, more add random starts"
     )
     parser.add_argument("--max-evaluations", type=int, help="trial points per start (solver.max_evaluations)")
+    parser.add_argument(
+        "--holdout", metavar="NAME", help="fit on the other recordings and predict this one (settings.holdout)"
+    )
     parser.add_argument("--fresh", action="store_true", help="discard the output folder's checkpoint")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser.parse_args(argv)
@@ -68,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         if v is not None
     }
     try:
-        problem = load_problem(args.config, args.fit, solver)
+        problem = load_problem(args.config, args.fit, solver, args.holdout)
         executor = make_executor(args.executor, args.workers, args.dask_address)
     except (ProblemError, ValueError, RuntimeError) as exc:
         print(f"identify: error: {exc}", file=sys.stderr)
@@ -101,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     values, comments = written_values(outcome)
     header = (
         f"Identified by `identify {' '.join(argv)}` ({stamp}, fingerprint {problem.fingerprint()}),\n"
-        f"from {', '.join(str(r.csv) for r in problem.recordings)}; report: {out.resolve() / 'report.md'}"
+        f"from {', '.join(str(r.path) for r in problem.fitted_recordings)}; report: {out.resolve() / 'report.md'}"
     )
     files = write_configs(
         out / "identified", problem.shell_path, problem.drive_path, values, comments, header

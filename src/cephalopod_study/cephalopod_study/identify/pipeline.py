@@ -11,7 +11,7 @@ from ..executors import Executor
 from .objective import RecordingFit, evaluate
 from .problem import FitParameter, Problem
 from .solver import Evaluation, Evaluator, Start, jacobian, search, starting_points
-from .uncertainty import Identifiability, analyse
+from .uncertainty import Identifiability, Verdict, analyse, judge
 
 
 @dataclass
@@ -23,8 +23,9 @@ class Outcome:
     best: Start
     fitted: Identifiability  # the fitted parameters alone
     extended: Identifiability | None  # fitted + checked parameters, at the optimum
-    before: list[RecordingFit]  # per recording, at the start (with series)
-    after: list[RecordingFit]  # per recording, at the optimum (with series)
+    before: list[RecordingFit]  # per recording (the held-out one too), at the start (with series)
+    after: list[RecordingFit]  # per recording (the held-out one too), at the optimum (with series)
+    verdict: Verdict
     history: list[Evaluation]  # every trial point of every start, in order
     resumed: int  # evaluations taken from the checkpoint
     evaluated: int  # evaluations run now
@@ -50,6 +51,13 @@ def _analyse(
     )
 
 
+def _bounds(problem: Problem, ident: Identifiability) -> tuple[np.ndarray, np.ndarray]:
+    """The bounds of ``ident``'s parameters (a checked parameter has none)."""
+    bounds = {q.name: (q.low, q.high) for q in problem.parameters}
+    pairs = [bounds.get(name, (-np.inf, np.inf)) for name in ident.names]
+    return np.array([a for a, _ in pairs]), np.array([b for _, b in pairs])
+
+
 def identify(problem: Problem, executor: Executor, checkpoint: Path, progress: bool = True) -> Outcome:
     """Run every start, then the uncertainty and the before/after comparison, on ``executor``."""
     evaluator = Evaluator(problem, executor, checkpoint, progress)
@@ -70,8 +78,8 @@ def identify(problem: Problem, executor: Executor, checkpoint: Path, progress: b
         n = len(problem.parameters)
         fitted = _analyse(problem, problem.parameters, best.p, jac[:, :n], residuals)
         extended = _analyse(problem, parameters, p, jac, residuals) if problem.check else None
-        tasks = evaluator.tasks(problem.values(problem.start_vector()), keep_series=True) + evaluator.tasks(
-            problem.values(best.p), keep_series=True
+        tasks = evaluator.tasks(problem.values(problem.start_vector()), True, True) + evaluator.tasks(
+            problem.values(best.p), True, True
         )
         detail: list[RecordingFit | None] = [None] * len(tasks)
         for i, fit in executor.map_unordered(evaluate, tasks):
@@ -79,6 +87,14 @@ def identify(problem: Problem, executor: Executor, checkpoint: Path, progress: b
     finally:
         evaluator.close()
     r = len(problem.recordings)
+    after: list[RecordingFit] = detail[r:]  # type: ignore[assignment]
+    fitted_fits = [(rec.name, fit.noise_ratio, fit.failure) for rec, fit in zip(problem.recordings, after, strict=True)
+                   if rec.name != problem.settings.holdout]
+    verdicts = [
+        judge(ident, *_bounds(problem, ident), fitted_fits, problem.settings.explained_ratio,
+              problem.settings.near_bound)
+        for ident in ([fitted, extended] if extended is not None else [fitted])
+    ]
     return Outcome(
         problem,
         starts,
@@ -86,7 +102,8 @@ def identify(problem: Problem, executor: Executor, checkpoint: Path, progress: b
         fitted,
         extended,
         detail[:r],  # type: ignore[arg-type]
-        detail[r:],  # type: ignore[arg-type]
+        after,
+        verdicts[0],
         [e for s in starts for e in s.history],
         evaluator.resumed,
         evaluator.evaluated,

@@ -4,15 +4,21 @@ Read from a YAML file (paths relative to it; SI units)::
 
     shell: ../../cephalopod_sim/config/prototype.yaml    # the start: the shipped calibration
     drive: ../../cephalopod_driver/config/driver.yaml
-    recordings:                                          # tank CSVs (time_s,displacement_m[,current_A])
-      - {csv: tank_112.csv, voltage: 8.67, contraction_volume: 131e-6}   # V; m^3 per pulse (optional)
+    recordings:                                          # tracker exports (docs/TANK_DATA.md)
+      - {file: tank_112.csv, voltage: 8.67, contraction_volume: 131e-6}   # V; m^3 per pulse (optional)
+      - file: take3_xypts.csv                            # DLTdv, pixels, a DAQ log and a voltage schedule
+        format: {format: dltdv, scale: 2480.0, sign: -1, fps: 25}
+        current_log: {file: take3_daq.csv}
+        schedule: take3_voltage.csv
     parameters:                                          # dotted names as `study --sweep`: [low, high]
       shell.material.young_modulus: [40e3, 90e3]
     check: [shell.fluid.refill_thrust_share]             # not fitted: identifiability at the optimum only
     weights: {mean_speed: 1.0, waveform: 1.0, contraction: 1.0, current: 0.5}
+    settings: {holdout: "", tank: {offset_range: 1.0}}
     reference: {shell.material.young_modulus: 69e3}      # known values (synthetic data), report only
 
-The command line's ``--fit NAME=LOW:HIGH`` adds or replaces a parameter.
+The command line's ``--fit NAME=LOW:HIGH`` adds or replaces a parameter,
+``--holdout NAME`` sets ``settings.holdout``.
 """
 
 from __future__ import annotations
@@ -20,21 +26,22 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from cephalopod_common.parameters import ParameterError, load_sections
+from cephalopod_common.parameters import ParameterError, Parameters, build, load_sections, param
 from cephalopod_driver.model import DriveParams
-from cephalopod_logger.tank_data import TankData, TankDataError, read_tank_csv
 from cephalopod_sim.shell import ShellParams
 
 from ..overrides import OverrideError, apply_overrides, check_name, parameter_names
+from ..tank.formats import TankDataError, TimeSeries, TrackFormat, read_series
+from ..tank.prepare import CurrentLog, TankRecording, TankSettings, read_recording
 
 KEYS = ("shell", "drive", "recordings", "parameters", "check", "weights", "settings", "solver", "reference")
-RECORDING_KEYS = ("csv", "name", "voltage", "contraction_volume")
+RECORDING_KEYS = ("file", "csv", "name", "voltage", "schedule", "contraction_volume", "format", "current_log")
 
 
 class ProblemError(ValueError):
@@ -42,91 +49,46 @@ class ProblemError(ValueError):
 
 
 @dataclass(frozen=True)
-class Weights:
-    """Weights of the objective's terms (docs/IDENTIFY.md, eq. I1)."""
+class Weights(Parameters):
+    """Weights of the objective's terms (docs/IDENTIFY.md, eq. I3)."""
 
-    mean_speed: float = 1.0  # the paper's error e on the mean speed, per recording
-    waveform: float = 1.0  # RMS of the smoothed, aligned velocity, relative to |mean V*|
-    contraction: float = 1.0  # contraction volume per pulse, relative, where measured
-    current: float = 0.5  # RMS of the motor current, relative to |mean I*|, where recorded
-
-    def __post_init__(self) -> None:
-        for name, value in asdict(self).items():
-            if not (isinstance(value, (int, float)) and 0.0 <= value <= 1e3):
-                raise ProblemError(f"weights.{name}: {value!r} is outside [0, 1000]")
+    mean_speed: float = param(1.0, (0.0, 1e3), "", "the paper's error e on the mean speed, per recording")
+    waveform: float = param(1.0, (0.0, 1e3), "", "RMS of the smoothed, aligned velocity, relative to |mean V*|")
+    contraction: float = param(1.0, (0.0, 1e3), "", "contraction volume per pulse, relative, where measured")
+    current: float = param(0.5, (0.0, 1e3), "", "RMS of the motor current, relative to |mean I*|, where recorded")
 
 
 @dataclass(frozen=True)
-class Settings:
-    """How a recording is simulated and compared."""
+class Settings(Parameters):
+    """How a recording is simulated and compared, and what the verdict asks of a fit."""
 
-    n_nodes: int | None = None  # shell nodes (None: the shell YAML's)
-    coupling_step: float = 1e-3  # s
-    savgol_window: int = 11  # frames, as tank_compare --window
-    savgol_order: int = 3  # as tank_compare --order
-    align: str = "start"  # tank_compare's alignment: "start" or "xcorr"
-    start_threshold: float = 0.002  # m, start of motion (tank_compare --start-threshold)
-    max_lag: float = 5.0  # s, xcorr search (tank_compare --max-lag)
-    refine_frames: float = 2.0  # frames: the alignment is refined to sub-frame within +- this
-    lead_time: float = 3.0  # s simulated beyond the recording (the model's own start of motion)
-    contraction_after: float = 2.0  # s of model time: contraction = mean over the complete pulses after it
-    vehicle_mass: float = 0.3335  # kg, for the study's steady metrics
-
-    def __post_init__(self) -> None:
-        if self.align not in ("start", "xcorr"):
-            raise ProblemError(f"settings.align: {self.align!r}; one of start, xcorr")
-        checks = (
-            ("savgol_window", 3, 101),
-            ("savgol_order", 1, 10),
-            ("start_threshold", 1e-5, 0.1),
-            ("max_lag", 1e-3, 100.0),
-            ("refine_frames", 0.0, 10.0),
-            ("lead_time", 0.5, 60.0),
-            ("contraction_after", 0.0, 1e3),
-            ("coupling_step", 1e-5, 0.01),
-            ("vehicle_mass", 1e-3, 1e3),
-        )
-        for name, lo, hi in checks:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
-                raise ProblemError(f"settings.{name}: {value!r} is outside [{lo:g}, {hi:g}]")
-        if self.savgol_window % 2 == 0 or self.savgol_order >= self.savgol_window:
-            raise ProblemError(
-                f"settings.savgol_window {self.savgol_window} must be odd and above "
-                f"savgol_order {self.savgol_order}"
-            )
+    n_nodes: int = param(0, (0, 2001), "", "shell nodes (0: the shell YAML's)")
+    coupling_step: float = param(1e-3, (1e-5, 0.01), "s", "coupling step of the model")
+    lead_time: float = param(3.0, (0.5, 60.0), "s", "simulated beyond the recording (the model's own start)")
+    contraction_after: float = param(2.0, (0.0, 1e3), "s", "contraction = mean over the complete pulses after it")
+    vehicle_mass: float = param(0.3335, (1e-3, 1e3), "kg", "for the study's steady metrics")
+    holdout: str = param("", None, "", "a recording left out of the fit and predicted (its name; '' none)")
+    explained_ratio: float = param(3.0, (1.0, 1e3), "", "residual RMS over the recording's own noise in V* "
+                                   "above which the model does not explain the recording")
+    near_bound: float = param(0.01, (0.0, 0.5), "", "share of the bounds' span within which a parameter is "
+                              "at its bound (not identified)")
+    tank: TankSettings = field(default_factory=TankSettings)
 
 
 @dataclass(frozen=True)
-class Solver:
+class Solver(Parameters):
     """Settings of the least-squares search (docs/IDENTIFY.md, "Optimiser")."""
 
-    max_evaluations: int = 30  # trial points per start (Jacobian points not counted)
-    diff_step: float = 0.01  # forward-difference step, relative to the start value
-    xtol: float = 1e-3  # relative change of the scaled parameters that stops the search
-    ftol: float = 1e-4  # relative change of the cost that stops the search
-    starts: int = 1  # 1: from the shipped calibration; more: also seeded random starts in the bounds
-    seed: int = 0
-    rcond: float = 1e-3  # singular values below rcond * the largest are flat directions
-    max_relative_sd: float = 0.1  # a parameter whose 1-sd uncertainty exceeds this share is not identified
-    strong_correlation: float = 0.9  # |rho| above this is reported as a trade-off
-
-    def __post_init__(self) -> None:
-        checks = (
-            ("max_evaluations", 1, 1000),
-            ("diff_step", 1e-5, 0.2),
-            ("xtol", 1e-8, 0.1),
-            ("ftol", 1e-10, 0.1),
-            ("starts", 1, 100),
-            ("seed", 0, 2**32 - 1),
-            ("rcond", 1e-12, 0.5),
-            ("max_relative_sd", 1e-4, 10.0),
-            ("strong_correlation", 0.0, 1.0),
-        )
-        for name, lo, hi in checks:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
-                raise ProblemError(f"solver.{name}: {value!r} is outside [{lo:g}, {hi:g}]")
+    max_evaluations: int = param(30, (1, 1000), "", "trial points per start (Jacobian points not counted)")
+    diff_step: float = param(0.01, (1e-5, 0.2), "", "forward-difference step, relative to the start value")
+    xtol: float = param(1e-3, (1e-8, 0.1), "", "relative change of the scaled parameters that stops the search")
+    ftol: float = param(1e-4, (1e-10, 0.1), "", "relative change of the cost that stops the search")
+    starts: int = param(1, (1, 100), "", "1: from the shipped calibration; more: also seeded random starts")
+    seed: int = param(0, (0, 2**32 - 1), "", "seed of the random starts")
+    rcond: float = param(1e-3, (1e-12, 0.5), "", "singular values below rcond * the largest are flat directions")
+    max_relative_sd: float = param(0.1, (1e-4, 10.0), "", "a parameter whose 1-sd uncertainty exceeds this share "
+                                   "is not identified")
+    strong_correlation: float = param(0.9, (0.0, 1.0), "", "|rho| above this is reported as a trade-off")
 
 
 @dataclass(frozen=True)
@@ -134,10 +96,24 @@ class Recording:
     """One tank recording and what was known about the run."""
 
     name: str
-    csv: Path
-    data: TankData
-    voltage: float  # V, constant motor voltage of the run
+    path: Path
+    data: TankRecording
+    voltage: float  # V, constant motor voltage of the run (the schedule's last value where one is given)
     contraction_volume: float | None  # m^3 per pulse, measured, else None
+    schedule: TimeSeries | None = None  # V against model time (0: the schedule's start)
+
+    def voltage_at(self, t: float) -> float:
+        if self.schedule is None:
+            return self.voltage
+        return float(np.interp(t, self.schedule.time, self.schedule.value))
+
+    @property
+    def motor_start(self) -> float:
+        """Model time at which the motor current starts: the first non-zero voltage."""
+        if self.schedule is None:
+            return 0.0
+        on = np.flatnonzero(self.schedule.value != 0.0)
+        return float(self.schedule.time[on[0]]) if on.size else 0.0
 
 
 @dataclass(frozen=True)
@@ -178,6 +154,15 @@ class Problem:
     def names(self) -> list[str]:
         return [p.name for p in self.parameters]
 
+    @property
+    def fitted_recordings(self) -> list[Recording]:
+        """The recordings the fit uses: all but the held-out one."""
+        return [r for r in self.recordings if r.name != self.settings.holdout]
+
+    @property
+    def holdout(self) -> Recording | None:
+        return next((r for r in self.recordings if r.name == self.settings.holdout), None)
+
     def values(self, p: np.ndarray, parameters: list[FitParameter] | None = None) -> dict[str, float]:
         """Scaled vector -> {dotted name: SI value}."""
         return {q.name: float(x * q.scale) for q, x in zip(parameters or self.parameters, p, strict=True)}
@@ -209,7 +194,9 @@ class Problem:
             ).encode()
         )
         for r in self.recordings:
-            for array in (r.data.time, r.data.displacement, r.data.current):
+            log, schedule = r.data.current_log, r.schedule
+            for array in (r.data.time, r.data.displacement, r.data.current, log and log.time, log and log.value,
+                          schedule and schedule.time, schedule and schedule.value):
                 if array is not None:
                     digest.update(np.ascontiguousarray(array).tobytes())
         return digest.hexdigest()[:16]
@@ -229,7 +216,23 @@ def parse_fit(text: str) -> tuple[str, float, float]:
         ) from None
 
 
-def load_problem(path: str | Path, fits: Sequence[str] = (), solver: dict[str, Any] | None = None) -> Problem:
+def _section(path: Path, cls: type, data: Any, name: str, changes: dict[str, Any] | None = None) -> Any:
+    """A settings section built by the parameter kit; its error names ``name.key`` and the file."""
+    try:
+        built = build(cls, data, name)
+        return replace(built, **changes) if changes else built
+    except ParameterError as exc:
+        raise ProblemError(f"{path}: {exc}") from exc
+    except TypeError as exc:
+        raise ProblemError(f"{path}: {name}: {exc}") from exc
+
+
+def load_problem(
+    path: str | Path,
+    fits: Sequence[str] = (),
+    solver: dict[str, Any] | None = None,
+    holdout: str | None = None,
+) -> Problem:
     """Read and check an identification YAML; ``fits`` (``NAME=LOW:HIGH``) add or replace parameters."""
     path = Path(path)
     try:
@@ -245,12 +248,10 @@ def load_problem(path: str | Path, fits: Sequence[str] = (), solver: dict[str, A
         shell, drive = ShellParams.from_yaml(shell_path), DriveParams.from_yaml(drive_path)
     except ValueError as exc:
         raise ProblemError(f"{path}: {exc}") from exc
-    try:
-        weights = Weights(**dict(data.get("weights") or {}))
-        settings = Settings(**dict(data.get("settings") or {}))
-        solver_settings = Solver(**{**dict(data.get("solver") or {}), **(solver or {})})
-    except TypeError as exc:
-        raise ProblemError(f"{path}: {exc}") from exc
+    weights = _section(path, Weights, data.get("weights"), "weights")
+    settings = _section(path, Settings, data.get("settings"), "settings",
+                        {"holdout": holdout} if holdout is not None else None)
+    solver_settings = _section(path, Solver, data.get("solver"), "solver", solver)
     known = parameter_names(shell, drive)
     bounds = {str(k): v for k, v in dict(data.get("parameters") or {}).items()}
     for text in fits:
@@ -260,9 +261,13 @@ def load_problem(path: str | Path, fits: Sequence[str] = (), solver: dict[str, A
         raise ProblemError(f"{path}: no parameters to fit (give 'parameters' or --fit NAME=LOW:HIGH)")
     parameters = [_parameter(path, name, value, known, shell, drive) for name, value in bounds.items()]
     check = [_parameter(path, str(name), None, known, shell, drive) for name in data.get("check") or []]
-    recordings = [_recording(path, base, i, item) for i, item in enumerate(data["recordings"])]
-    if len({r.name for r in recordings}) != len(recordings):
-        raise ProblemError(f"{path}: recordings: names must be unique, got {[r.name for r in recordings]}")
+    recordings = [_recording(path, base, i, item, settings.tank) for i, item in enumerate(data["recordings"])]
+    names = [r.name for r in recordings]
+    if len(set(names)) != len(recordings):
+        raise ProblemError(f"{path}: recordings: names must be unique, got {names}")
+    if settings.holdout and (settings.holdout not in names or len(names) < 2):
+        raise ProblemError(f"{path}: settings.holdout {settings.holdout!r}: must name one of the recordings "
+                           f"({', '.join(names)}) and leave at least one to fit")
     reference = {str(k): float(v) for k, v in dict(data.get("reference") or {}).items()}
     return Problem(
         path,
@@ -310,23 +315,30 @@ def _parameter(
     return FitParameter(name, start, low, high)
 
 
-def _recording(path: Path, base: Path, i: int, item: Any) -> Recording:
+def _recording(path: Path, base: Path, i: int, item: Any, settings: TankSettings) -> Recording:
     where = f"{path}: recordings[{i}]"
-    if not isinstance(item, dict) or "csv" not in item or "voltage" not in item:
-        raise ProblemError(f"{where}: needs 'csv' (tank CSV) and 'voltage' (V), got {item!r}")
+    if not isinstance(item, dict) or not ({"file", "csv"} & set(item)) or not ({"voltage", "schedule"} & set(item)):
+        raise ProblemError(f"{where}: needs 'file' (the tracker export) and 'voltage' (V) or 'schedule', "
+                           f"got {item!r}")
     unknown = sorted(set(item) - set(RECORDING_KEYS))
     if unknown:
         raise ProblemError(f"{where}: unknown keys {unknown}; known: {', '.join(RECORDING_KEYS)}")
-    csv = (base / str(item["csv"])).resolve()
+    file = (base / str(item.get("file", item.get("csv")))).resolve()
+    fmt = _section(path, TrackFormat, item.get("format"), f"recordings[{i}].format")
+    log = _section(path, CurrentLog, item.get("current_log"), f"recordings[{i}].current_log")
+    if log.file:
+        log = replace(log, file=str((base / log.file).resolve()))
     try:
-        data = read_tank_csv(csv)
+        data = read_recording(file, fmt, settings, log)
+        schedule = read_series((base / str(item["schedule"])).resolve(), "time_s", "voltage_V") \
+            if item.get("schedule") else None
     except TankDataError as exc:
         raise ProblemError(f"{where}: {exc}") from exc
-    voltage = float(item["voltage"])
+    voltage = float(item["voltage"]) if "voltage" in item else float(np.max(np.abs(schedule.value)))  # type: ignore[union-attr]
     if not 0.0 < voltage <= 100.0:
         raise ProblemError(f"{where}: voltage {voltage!r} V is outside (0, 100]")
     volume = item.get("contraction_volume")
     if volume is not None and not 1e-7 <= float(volume) <= 1e-2:
         raise ProblemError(f"{where}: contraction_volume {volume!r} m^3 is outside [1e-07, 0.01]")
-    name = str(item.get("name") or csv.stem)
-    return Recording(name, csv, data, voltage, None if volume is None else float(volume))
+    name = str(item.get("name") or file.stem)
+    return Recording(name, file, data, voltage, None if volume is None else float(volume), schedule)

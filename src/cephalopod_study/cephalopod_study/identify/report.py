@@ -21,7 +21,7 @@ def written_values(outcome: Outcome) -> tuple[dict[str, float], dict[str, str]]:
     """The values for the YAML files and a provenance comment each: identified, or kept at the start."""
     values, comments = {}, {}
     fit = outcome.fitted
-    names = ", ".join(r.name for r in outcome.problem.recordings)
+    names = ", ".join(r.name for r in outcome.problem.fitted_recordings)
     for j, q in enumerate(outcome.problem.parameters):
         value, sd = float(fit.values[j]), float(fit.sd[j])
         if fit.identified[j]:
@@ -62,6 +62,10 @@ def _fit_json(fit) -> dict:
     return {
         "error": _number(fit.error),
         "rms": _number(fit.rms),
+        "noise": _number(fit.noise),
+        "noise_ratio": _number(fit.noise_ratio),
+        "offset_at_bound": fit.offset_at_bound,
+        "current_offset": _number(fit.current_offset),
         "contraction": _number(fit.contraction),
         "current_rms": _number(fit.current_rms),
         "mean_model": _number(fit.mean_model),
@@ -83,6 +87,13 @@ def write_json(outcome: Outcome, path: Path, wall: float) -> None:
         "evaluated": outcome.evaluated,
         "start": {q.name: q.start for q in p.parameters},
         "values": outcome.values(),
+        "verdict": {
+            "explained": outcome.verdict.explained,
+            "summary": outcome.verdict.summary,
+            "reasons": outcome.verdict.reasons,
+            "at_bound": outcome.verdict.at_bound,
+        },
+        "holdout": p.settings.holdout or None,
         "fitted": _identifiability_json(outcome.fitted),
         "extended": _identifiability_json(outcome.extended) if outcome.extended else None,
         "recordings": [
@@ -90,6 +101,8 @@ def write_json(outcome: Outcome, path: Path, wall: float) -> None:
                 "name": r.name,
                 "voltage": r.voltage,
                 "contraction_volume": r.contraction_volume,
+                "held_out": r.name == p.settings.holdout,
+                "notes": r.data.notes,
                 "before": _fit_json(b),
                 "after": _fit_json(a),
             }
@@ -102,7 +115,7 @@ def write_json(outcome: Outcome, path: Path, wall: float) -> None:
 def write_history(outcome: Outcome, path: Path) -> None:
     """Every trial point: its number, cost, parameter values and per-recording e (CSV)."""
     p = outcome.problem
-    head = ["evaluation", "cost", *p.names, *[f"e_{r.name}" for r in p.recordings]]
+    head = ["evaluation", "cost", *p.names, *[f"e_{r.name}" for r in p.fitted_recordings]]
     rows = [",".join(head)]
     for k, e in enumerate(outcome.history):
         values = p.values(e.p)
@@ -165,9 +178,11 @@ def markdown(outcome: Outcome, provenance: str, figures: list[Path]) -> str:
     few = ""
     if outcome.fitted.dof < 10:
         few = " (**too few for the uncertainties: read the correlations only**)"
+    held = f", {p.settings.holdout} held out" if p.settings.holdout else ""
     parts = [
-        f"# Identification from {len(p.recordings)} tank recording(s)\n",
+        f"# Identification from {len(p.fitted_recordings)} tank recording(s){held}\n",
         provenance,
+        f"**Verdict: {outcome.verdict.summary}.**\n",
         (
             f"Result: cost {outcome.history[0].cost:.4g} -> {outcome.best.cost:.4g} in "
             f"{len(outcome.history)} "
@@ -178,26 +193,37 @@ def markdown(outcome: Outcome, provenance: str, figures: list[Path]) -> str:
         "## Parameters\n",
         _identifiability_table(outcome.fitted, start, p.reference) + "\n",
         (
-            "Uncertainties: 1 sd from the Jacobian at the optimum (docs/IDENTIFY.md, eq. I6-I8), given the "
-            "parameters not fitted; the waveform's frames are not independent after smoothing, so read "
-            "them as "
-            "optimistic.\n"
+            "What 1 sd means: the linearised standard error of the least-squares estimate, from the Jacobian "
+            "at the optimum, scaled by the fit's own residual scatter s^2 = |r|^2 / (m - n) (the reduced "
+            "chi-square; docs/IDENTIFY.md, eq. I6-I8). It holds only where the model explains the data (the "
+            "verdict: every recording's residual RMS within "
+            f"{p.settings.explained_ratio:g} x its own noise), given the parameters not fitted, and treats "
+            "the smoothed frames as independent. Where the model does not explain the data no uncertainty is "
+            "given.\n"
         ),
         "## Before and after\n",
         (
-            "| recording | voltage (V) | e before | e after | RMS before (m/s) | RMS after (m/s) | "
-            "contraction "
-            "measured / before / after (mL) | current RMS before / after (A) |"
+            "| recording | voltage (V) | e before | e after | RMS before (m/s) | RMS after (m/s) | noise in V* "
+            "(m/s) | RMS / noise after | offset after (s) | contraction measured / before / after (mL) | "
+            "current RMS before / after (A) |"
         ),
-        "|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r, b, a in zip(p.recordings, outcome.before, outcome.after, strict=True):
         currents = f"{b.current_rms:.3f} / {a.current_rms:.3f}" if math.isfinite(a.current_rms) else "-"
+        label = f"{r.name} (**held out**)" if r.name == p.settings.holdout else r.name
+        bound = " (**at the edge of its range**)" if a.offset_at_bound else ""
         parts.append(
-            f"| {r.name} | {r.voltage:.4g} | {_pct(b.error)} | {_pct(a.error)} | {b.rms:.4f} | "
-            f"{a.rms:.4f} | {_ml(r.contraction_volume)} / {_ml(b.contraction)} / {_ml(a.contraction)} "
-            f"| {currents} |"
+            f"| {label} | {r.voltage:.4g} | {_pct(b.error)} | {_pct(a.error)} | {b.rms:.4f} | "
+            f"{a.rms:.4f} | {a.noise:.4f} | {a.noise_ratio:.2f} | {a.offset:.3f}{bound} | "
+            f"{_ml(r.contraction_volume)} / {_ml(b.contraction)} / {_ml(a.contraction)} | {currents} |"
         )
+    failures = [f"- {r.name}: {f.failure}" for r, f in zip(p.recordings, outcome.after, strict=True) if f.failure]
+    notes = [f"- {r.name}: {'; '.join(r.data.notes)}" for r in p.recordings if r.data.notes]
+    if failures:
+        parts += ["", "Model failures at the optimum:", *failures]
+    if notes:
+        parts += ["", "Repaired in the recordings:", *notes]
     parts += ["", "## Correlation of the fitted parameters\n", _correlation_table(outcome.fitted) + "\n"]
     if outcome.extended is not None:
         parts += [
@@ -254,7 +280,7 @@ def figures(outcome: Outcome, out: Path) -> list[Path]:
         series = a.series or b.series
         if series is not None:
             ax.plot(series[0], series[1], "o", ms=2.2, color="k", label="tank V* (Savitzky-Golay)")
-        ax.set_xlabel("time since start of motion (s)")
+        ax.set_xlabel("time of the recording (s)")
         ax.set_ylabel("velocity (m/s)")
         ax.set_title(f"{r.name}: {r.voltage:.4g} V")
         ax.legend(fontsize=8)

@@ -112,12 +112,12 @@ class Evaluator:
             file=sys.stderr,
         )
 
-    def tasks(self, values: dict[str, float], keep_series: bool = False) -> list[Task]:
-        """One Task per recording at the SI ``values``."""
+    def tasks(self, values: dict[str, float], keep_series: bool = False, everyone: bool = False) -> list[Task]:
+        """One Task per fitted recording (``everyone``: every recording) at the SI ``values``."""
         p = self.problem
         return [
             Task(p.shell, p.drive, tuple(values.items()), r, p.settings, p.weights, keep_series)
-            for r in p.recordings
+            for r in (p.recordings if everyone else p.fitted_recordings)
         ]
 
     def batch(
@@ -131,13 +131,14 @@ class Evaluator:
         tasks = [
             (k, task) for k in todo for task in self.tasks(self.problem.values(points[index[k]], parameters))
         ]
-        fits: dict[str, list[RecordingFit | None]] = {k: [None] * len(self.problem.recordings) for k in todo}
+        count = len(self.problem.fitted_recordings)
+        fits: dict[str, list[RecordingFit | None]] = {k: [None] * count for k in todo}
         self.bar.total += len(tasks)
         self.bar.refresh()
         for i, fit in self.executor.map_unordered(evaluate, [t for _, t in tasks]):
             key = tasks[i][0]
             slot = fits[key]
-            slot[i % len(self.problem.recordings)] = fit
+            slot[i % count] = fit
             self.bar.update()
             if all(f is not None for f in slot):
                 self._store(key, points[index[key]], slot)  # type: ignore[arg-type]
@@ -177,6 +178,7 @@ def summary(fit: RecordingFit) -> dict:
     return {
         "error": number(fit.error),
         "rms": number(fit.rms),
+        "noise_ratio": number(fit.noise_ratio),
         "contraction": number(fit.contraction),
         "current_rms": number(fit.current_rms),
         "offset": number(fit.offset),

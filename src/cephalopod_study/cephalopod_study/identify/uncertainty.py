@@ -87,3 +87,60 @@ def analyse(
     return Identifiability(
         names, np.asarray(values, float), sd, correlation, s, flat, identified, flags, sigma, m - n
     )
+
+
+@dataclass
+class Verdict:
+    """Does the model explain the recordings at the fit, and which parameters sit on a bound."""
+
+    explained: bool
+    reasons: list[str]  # per recording the model does not explain: why
+    at_bound: list[str]  # per parameter at a bound: which
+
+    @property
+    def summary(self) -> str:
+        if not self.explained:
+            return "the model does not explain the data: " + "; ".join(self.reasons)
+        if self.at_bound:
+            return "explained, but " + "; ".join(self.at_bound)
+        return "the model explains every recording to its noise"
+
+
+def judge(
+    ident: Identifiability,
+    lows: np.ndarray,
+    highs: np.ndarray,
+    recordings: list[tuple[str, float, str]],
+    explained_ratio: float,
+    near_bound: float,
+) -> Verdict:
+    """Apply the verdict to ``ident`` in place: no confident uncertainty where the model fails, bounds flagged.
+
+    ``recordings``: (name, RMS over its noise, failure) per fitted recording.
+    Where a recording's RMS exceeds ``explained_ratio`` times its noise, or
+    the model fails on it, no parameter is identified and none gets a finite
+    uncertainty. A parameter within ``near_bound`` of its bounds' span from
+    a bound is not identified.
+    """
+    reasons = []
+    for name, ratio, failure in recordings:
+        if failure:
+            reasons.append(f"recording {name}: the model fails ({failure})")
+        elif not ratio <= explained_ratio:
+            reasons.append(f"recording {name}: residual RMS {ratio:.1f} x its noise (> {explained_ratio:g})")
+    at_bound = []
+    for j, name in enumerate(ident.names):
+        span = highs[j] - lows[j]
+        for bound, label in ((lows[j], "lower"), (highs[j], "upper")):
+            if np.isfinite(span) and abs(ident.values[j] - bound) <= near_bound * span:
+                note = f"at its {label} bound {bound:g}"
+                at_bound.append(f"{name} {note}")
+                ident.identified[j] = False
+                ident.flags[j] = "; ".join(x for x in (note, ident.flags[j]) if x)
+    if reasons:
+        ident.sd[:] = np.inf
+        ident.correlation[:] = np.nan
+        for j in range(len(ident.names)):
+            ident.identified[j] = False
+            ident.flags[j] = "; ".join(x for x in ("the model does not explain the data", ident.flags[j]) if x)
+    return Verdict(not reasons, reasons, at_bound)
