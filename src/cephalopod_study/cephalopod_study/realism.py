@@ -19,9 +19,10 @@ import argparse
 import dataclasses
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -207,9 +208,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--mean-velocity", type=float, default=0.05, help="m/s (default 0.05)")
     parser.add_argument("--amplitude", type=float, default=0.03, help="m/s (default 0.03)")
     parser.add_argument("--frequency", type=float, default=1.0, help="Hz (default 1)")
+    kinds: dict[type, Callable[[str], Any]] = {bool: lambda s: s.lower() in ("1", "true", "yes"), int: int,
+                                               float: float, str: str}
     for f in dataclasses.fields(Camera):
         spec = f.metadata["cephalopod_spec"]
-        kind = {bool: lambda s: s.lower() in ("1", "true", "yes"), int: int, float: float, str: str}[type(f.default)]
+        kind = kinds[type(f.default)]
         parser.add_argument(f"--{f.name.replace('_', '-')}", type=kind, default=f.default,
                             help=f"{spec.description} ({spec.valid_text() or 'any'}; default {f.default})")
     args = parser.parse_args(argv)

@@ -7,12 +7,13 @@ whose displacement is known exactly.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from cephalopod_study.realism import Camera, sine_motion, write_recording
-from cephalopod_study.tank.formats import TankDataError, TrackFormat, read_track
+from cephalopod_study.tank.formats import TankDataError, TrackFormat, read_series, read_track
 from cephalopod_study.tank.prepare import CurrentLog, TankSettings, read_recording
 
 V_MEAN, AMPLITUDE, FREQ = 0.05, 0.03, 1.0
@@ -127,3 +128,20 @@ def test_the_tracker_and_dltdv_columns_are_taken_by_name(tmp_path):
     (tmp_path / "d.csv").write_text("pt1_cam1_X,pt1_cam1_Y,pt2_cam1_X\n10,1,7\nNaN,1,8\n30,1,9\n")
     track = read_track(tmp_path / "d.csv", TrackFormat(format="dltdv", position="pt2_cam1_X", fps=50.0, scale=10.0))
     assert track.time.tolist() == [0.0, 0.02, 0.04] and track.position.tolist() == [0.7, 0.8, 0.9]
+
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "docs" / "tank_examples"
+
+
+@pytest.mark.parametrize("name, fmt, rest_position", [
+    ("plain.csv", {}, 0.0),
+    ("tracker.csv", {"format": "tracker", "scale": 100.0, "sign": -1}, 0.42),
+    ("take_xypts.csv", {"format": "dltdv", "scale": 2480.0, "fps": 25.0}, 0.3),
+])
+def test_the_documented_examples_read(name, fmt, rest_position):
+    track = read_track(EXAMPLES / name, TrackFormat(**fmt))
+    assert np.nanmedian(track.position[:10]) == pytest.approx(rest_position, abs=2e-3)
+    recording = read_recording(EXAMPLES / name, TrackFormat(**fmt), SETTINGS)
+    assert recording.start == pytest.approx(recording.time[0] + 0.5, abs=0.2)
+    log = read_series(EXAMPLES / "daq_current.csv", "time_s", "current_A")
+    assert log.time.size == 201 and read_series(EXAMPLES / "voltage_schedule.csv", "time_s", "voltage_V").value[-1] == 0

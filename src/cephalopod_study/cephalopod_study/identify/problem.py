@@ -219,7 +219,7 @@ def parse_fit(text: str) -> tuple[str, float, float]:
 def _section(path: Path, cls: type, data: Any, name: str, changes: dict[str, Any] | None = None) -> Any:
     """A settings section built by the parameter kit; its error names ``name.key`` and the file."""
     try:
-        built = build(cls, data, name)
+        built: Any = build(cls, data, name)
         return replace(built, **changes) if changes else built
     except ParameterError as exc:
         raise ProblemError(f"{path}: {exc}") from exc

@@ -133,7 +133,7 @@ def _check_writable(path: Path | None, option: str) -> None:
         raise OSError(f"{option} {path}: directory {directory} does not exist or is not writable")
 
 
-def add_options(parser: argparse.ArgumentParser, cls: type[Parameters], skip: tuple[str, ...] = ()) -> None:
+def add_options(parser: argparse._ActionsContainer, cls: type[Parameters], skip: tuple[str, ...] = ()) -> None:
     """One ``--name`` per field of ``cls``, typed, with its description, range and default."""
     for f in dataclasses.fields(cls):  # type: ignore[arg-type]
         if f.name in skip:

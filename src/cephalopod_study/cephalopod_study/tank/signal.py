@@ -2,9 +2,8 @@
 
 The velocity is the derivative of a Savitzky-Golay fit of the displacement
 (``scipy.signal.savgol_filter``, the paper's tracking pipeline). The noise
-of a signal at rest is estimated from its first differences (robust: 1.4826
-times their median absolute deviation, over sqrt 2), which a slow drift
-and a single outlier do not move. The start of motion is the first frame
+of a signal at rest is the scatter about its straight-line fit (a slow
+drift left out; outliers are taken out before, tank.prepare). The start of motion is the first frame
 where the *smoothed* displacement leaves the rest baseline by more than a
 threshold scaled to the noise of the smoothed signal, and stays away, so
 that no single noisy frame decides it.
@@ -16,9 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.signal import savgol_coeffs, savgol_filter
-
-MAD_TO_SD = 1.4826  # sd of a normal distribution per median absolute deviation
-
 
 def check_smoothing(window: int, order: int, frames: int) -> None:
     if window < 3 or window % 2 == 0:
@@ -48,12 +44,12 @@ def noise_gain(window: int, order: int, deriv: int = 0, interval: float = 1.0) -
 
 
 def noise_sd(x: np.ndarray) -> float:
-    """Robust sd of white noise on ``x`` from its first differences (NaN frames left out)."""
-    d = np.diff(x)
-    d = d[np.isfinite(d)]
-    if d.size < 3:
+    """sd of white noise on a stretch at rest: the scatter about its straight-line fit (NaN frames left out)."""
+    k = np.flatnonzero(np.isfinite(x))
+    if k.size < 4:
         return math.nan
-    return float(MAD_TO_SD * np.median(np.abs(d - np.median(d))) / math.sqrt(2.0))
+    fit = np.polyval(np.polyfit(k, x[k], 1), k)
+    return float(np.sqrt(np.sum((x[k] - fit) ** 2) / (k.size - 2)))
 
 
 @dataclass
