@@ -10,9 +10,6 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>cephalopod_common</exec_depend>
   <exec_depend>cephalopod_msgs</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>cephalopod_common</test_depend>
 

@@ -73,7 +73,8 @@ def test_the_true_run_gives_the_aligned_error_and_the_offset(recording, tmp_path
     true_offset = MOTOR_AT + written.offset  # run time minus tank time
     assert metrics["offset_s"] == pytest.approx(true_offset, abs=0.01)
     assert not metrics["offset_at_bound"]
-    assert metrics["current_offset_s"] == pytest.approx(MOTOR_AT - (1.0 + DAQ_CLOCK), abs=0.005)
+    # to 10 ms: the bag's motor/state at 200 Hz times the run's start of the current to 5 ms
+    assert metrics["current_offset_s"] == pytest.approx(MOTOR_AT - (1.0 + DAQ_CLOCK), abs=0.01)
     assert metrics["current_rms_error"] < 0.05
     assert "offset found, run time minus tank time (s)" in table
 
