@@ -13,7 +13,7 @@ In this order (docs/TANK_DATA.md, "What is repaired and what is refused"):
 3. Frames: intervals that are whole multiples of the frame interval (within
    ``frame_tolerance``) are a constant frame rate with dropped frames; any
    other spread is a variable frame rate. Either way the positions are put
-   on uniform frames by linear interpolation of the known ones; a stretch
+   on uniform frames by a cubic spline through the known ones; a stretch
    without a known position longer than ``max_gap`` is refused, naming its
    lines. Unknown frames at either end are cut off.
 4. The rest: the first ``rest_min`` s must be at rest; the baseline there is
@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 from scipy.ndimage import median_filter
 
 from cephalopod_common.parameters import ParameterError, Parameters, param
@@ -216,7 +217,7 @@ def _frames(track: Track, rows: np.ndarray, x: np.ndarray, settings: TankSetting
     grid = tk[0] + interval * np.arange(n)
     if regular and n > tk.size:
         notes.append(f"{n - tk.size} frames interpolated")
-    return grid, np.interp(grid, tk, xk)
+    return grid, CubicSpline(tk, xk)(grid)
 
 
 def prepare_track(track: Track, settings: TankSettings) -> TankRecording:
