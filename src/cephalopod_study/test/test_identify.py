@@ -36,6 +36,7 @@ def synthetic(tmp_path_factory):
     return out, setup, truth(TWO)
 
 
+@pytest.mark.timeout(3600)  # identifications: a minute or two of CPU, much longer on a loaded machine
 def test_holdout_fits_one_recording_and_predicts_the_other(synthetic, tmp_path):
     _, setup, true = synthetic
     held = load_problem(setup).recordings[1].name
@@ -90,6 +91,7 @@ def no_effect(synthetic, tmp_path_factory):
     return path, out
 
 
+@pytest.mark.timeout(3600)
 def test_parameter_without_effect_is_not_identified(no_effect):
     _, out = no_effect
     fitted = json.loads((out / "result.json").read_text())["fitted"]
@@ -103,6 +105,7 @@ def test_parameter_without_effect_is_not_identified(no_effect):
     assert "NOT IDENTIFIED" in line and line.split("#")[0].split(":")[1].strip() == "50.0"
 
 
+@pytest.mark.timeout(3600)
 def test_resumes_from_a_checkpoint_with_the_same_result(no_effect, tmp_path):
     path, out = no_effect
     lines = (out / "evaluations.jsonl").read_text().splitlines()
@@ -117,6 +120,7 @@ def test_resumes_from_a_checkpoint_with_the_same_result(no_effect, tmp_path):
     assert second["values"] == first["values"] and second["cost"] == first["cost"]
 
 
+@pytest.mark.timeout(3600)
 def test_a_checkpoint_of_another_problem_is_refused(no_effect, tmp_path, capsys):
     path, out = no_effect
     other = tmp_path / "other"
@@ -198,6 +202,7 @@ def test_set_values_keeps_comments_and_adds_missing_keys():
     assert "# head" in new and "# kept" in new and "young_modulus: 1.5e-05  # new" in new
 
 
+@pytest.mark.timeout(3600)
 def test_dask_executor_on_a_real_scheduler_gives_the_pool_result(no_effect, tmp_path):
     """identify --executor dask against a distributed scheduler with 2 worker processes started here."""
     distributed = pytest.importorskip("distributed")

@@ -3,10 +3,12 @@
 Fast: each case's recording compared with the model at the true and at the
 shipped parameters (the true ones must explain it to its noise with the true
 offset; the shipped ones must not), and the refused ones refused with their
-cause. Slow: each case identified from the shipped calibration (2
-parameters, one 4 s recording, 21 nodes) must recover the parameters within
-5 % with e < 2 %, or be refused naming the cause, and never report a
-parameter as identified more than 3 reported sd from its true value.
+cause. Slow: the issue's case, the combination of defects and a wrong
+stated voltage identified from the shipped calibration (2 parameters, one
+4 s recording, 21 nodes) must recover the parameters within 5 % with
+e < 2 %, or be refused naming the cause, and never report a parameter as
+identified more than 3 reported sd from its true value. Every case
+identified: the suite's own command (docs/IDENTIFY.md, "The realism suite").
 """
 from __future__ import annotations
 
@@ -67,8 +69,12 @@ def test_a_recording_that_cannot_be_repaired_is_refused_naming_the_cause(tmp_pat
     assert "recordings[0]" in str(error.value) and ".csv" in str(error.value)
 
 
+IDENTIFIED = [c for c in CASES if c.name in ("first_paragraph", "combination", "wrong_voltage_stated")]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
+@pytest.mark.timeout(3600)  # an identification: about a minute of CPU, much longer on a loaded machine
+@pytest.mark.parametrize("case", IDENTIFIED, ids=[c.name for c in IDENTIFIED])
 def test_identification_recovers_or_refuses(tmp_path, moving, case):
     outcome = run_case(tmp_path, case, SMALL, moving[case.rest_after], workers=2)
     assert outcome.passed, outcome

@@ -60,7 +60,7 @@ def compare(tmp_path, bag, csv, *extra):
     out = tmp_path / "metrics.json"
     result = subprocess.run(command("tank_compare") + [str(bag), str(csv), "-o", str(tmp_path / "fig6.png"),
                                                        "--json", str(out), *extra],
-                            capture_output=True, text=True, timeout=300)
+                            capture_output=True, text=True, timeout=900)
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "fig6.png").stat().st_size > 10_000
     return json.loads(out.read_text()), result.stdout
@@ -98,5 +98,5 @@ def test_cli_errors_are_clear(recording, tmp_path):
         ([str(run), csv, "--format", "tracker"], "no position column 'x'"),
     ):
         result = subprocess.run(command("tank_compare") + args + (["-o", str(tmp_path / "f.png")] if "-o" not in args
-                                                                  else []), capture_output=True, text=True, timeout=120)
+                                                                  else []), capture_output=True, text=True, timeout=600)
         assert result.returncode == 2 and message in result.stderr, (args, result.stderr)
