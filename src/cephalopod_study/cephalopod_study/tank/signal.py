@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import savgol_coeffs, savgol_filter
 
+
 def check_smoothing(window: int, order: int, frames: int) -> None:
     if window < 3 or window % 2 == 0:
         raise ValueError(f"savgol_window must be an odd number of frames >= 3, got {window}")
