@@ -9,6 +9,7 @@ identified from the shipped calibration.
 from __future__ import annotations
 
 import json
+import re
 import shutil
 from dataclasses import replace
 
@@ -156,7 +157,7 @@ def test_a_checkpoint_of_another_problem_is_refused(no_effect, tmp_path, capsys)
             "must contain the start value 60000",
         ),
         ({"parameters": {"shell.fluid.refill_thrust_share": [0.5, 1.5]}}, "refill_thrust_share"),
-        ({"weights": {"waveform": -1}}, "weights.waveform: -1 is outside its valid range [0, 1000]"),
+        ({"weights": {"waveform": -1}}, "weights.waveform: -1.0 is outside its valid range [0, 1000]"),
         ({"settings": {"tank": {"savgol_window": 10}}}, "settings.tank.savgol_window: 10 must be odd"),
         ({"settings": {"offset_range": 1}}, "settings.offset_range: unknown parameter"),
         ({"settings": {"holdout": "other"}}, "settings.holdout 'other': must name one of the recordings"),
@@ -179,7 +180,7 @@ def test_bad_setup_names_the_field(tmp_path, config_paths, change, message):
     rows = [f"{0.04 * k:.2f},{0.0 if k < 25 else 0.05 * 0.04 * (k - 25):.5f}" for k in range(150)]
     (tmp_path / "tank.csv").write_text("time_s,displacement_m\n" + "\n".join(rows) + "\n")
     (tmp_path / "identify.yaml").write_text(yaml.safe_dump(setup))
-    with pytest.raises(ProblemError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")):
+    with pytest.raises(ProblemError, match=re.escape(message)):
         load_problem(tmp_path / "identify.yaml")
 
 

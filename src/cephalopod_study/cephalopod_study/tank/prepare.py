@@ -5,7 +5,8 @@ In this order (docs/TANK_DATA.md, "What is repaired and what is refused"):
 1. Timestamps that go backwards are refused, naming the line (a restart,
    back to near the first time, is named as such: two takes in one file).
    Rows with the timestamp of the row before are dropped (a duplicated
-   export row); a position equal to the one before is a repeated video
+   export row); in motion (more than a third of ``outlier_floor`` across
+   the frame), a position equal to the one before is a repeated video
    frame, whose position is unknown (NaN).
 2. Outliers: a frame farther from the median of its 5 neighbours than
    ``outlier_sigmas`` times the robust spread of that difference (and than
@@ -144,7 +145,8 @@ def _unknown_positions(track: Track, rows: np.ndarray, settings: TankSettings, n
     lost = int(np.sum(~np.isfinite(x)))
     if lost:
         notes.append(f"{lost} frames without a position (lost marker)")
-    repeated = np.flatnonzero(np.diff(x) == 0) + 1
+    step = np.abs(x[2:] - x[:-2])  # the motion across each frame
+    repeated = np.flatnonzero((x[1:-1] == x[:-2]) & (step > settings.outlier_floor / 3)) + 1
     x[repeated] = math.nan
     if repeated.size:
         notes.append(f"{repeated.size} repeated video frames (the position of the frame before)")
