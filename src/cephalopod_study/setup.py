@@ -26,6 +26,8 @@ setup(
             "study = cephalopod_study.study:main",
             "identify = cephalopod_study.identify.cli:main",
             "optimize = cephalopod_study.optimize.cli:main",
+            "tank_compare = cephalopod_study.tank.cli:main",
+            "tank_example = cephalopod_study.realism:main",
         ],
     },
 )
