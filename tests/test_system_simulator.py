@@ -106,7 +106,7 @@ def _run_under_voltage(node, voltage: float, seconds: float, states: list, motor
 def _in_process_states(idle_steps: int, steps: int, voltage: float):
     """CoupledVehicle: ``idle_steps`` at 0 V (the ROS loop before the command), then ``voltage``."""
     from cephalopod_common.nodes import shipped_file
-    from cephalopod_driver.model import DriveParams
+    from cephalopod_driver.params import DriveParams
     from cephalopod_sim.morphologies import config_path
     from cephalopod_sim.shell import ShellParams
     from cephalopod_sim.vehicle import CoupledVehicle

@@ -157,7 +157,7 @@ def test_the_rate_settles_at_each_target_within_the_tolerance(controlled_run):
 def test_the_ros_run_reproduces_the_in_process_model_with_the_same_controller(controlled_run):
     from cephalopod_common.nodes import shipped_file
     from cephalopod_control.controller import SpeedController, SpeedControllerParams
-    from cephalopod_driver.model import DriveParams
+    from cephalopod_driver.params import DriveParams
     from cephalopod_sim.morphologies import config_path
     from cephalopod_sim.shell import ShellParams
     from cephalopod_sim.vehicle import CoupledVehicle

@@ -59,7 +59,7 @@ WARM_UP = 0.1            # share of the run left out of the memory growth fit
 
 def in_process_reference(config: RunConfig) -> dict:
     """The in-process CoupledVehicle's steady metrics at the run's voltage and duration."""
-    from cephalopod_driver.model import DriveParams
+    from cephalopod_driver.params import DriveParams
     from cephalopod_sim.morphologies import config_path
     from cephalopod_sim.shell import ShellParams
     from cephalopod_sim.vehicle import CoupledVehicle

@@ -46,7 +46,8 @@ import gymnasium as gym
 import numpy as np
 
 from cephalopod_common.nodes import shipped_file
-from cephalopod_driver.model import DriveOutput, DriveParams
+from cephalopod_driver.model import DriveOutput
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.morphologies import config_path
 from cephalopod_sim.shell import ShellDivergenceError, ShellOutputs, ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle

@@ -5,7 +5,7 @@ import pytest
 
 from cephalopod_common.nodes import shipped_file
 from cephalopod_common.testing import node_processes, rclpy_node, ros_domain  # noqa: F401
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.morphologies import config_path
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle

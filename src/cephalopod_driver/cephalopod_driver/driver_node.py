@@ -42,8 +42,8 @@ from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
 from .coupling import BandState, drive_answer
-from .model import DriveOutput, DriveParams, DriveTrain
-from .params import NODE_SECTION, ConfigFileParams, NodeParams
+from .model import DriveOutput, DriveTrain
+from .params import NODE_SECTION, ConfigFileParams, DriveParams, NodeParams
 
 DIAGNOSTIC_PERIOD = 0.5  # s of wall time
 MAX_STEP = 0.1           # s: a longer coupling step in an AttachmentState is refused

@@ -17,7 +17,8 @@ import argparse
 import math
 from pathlib import Path
 
-from .model import DriveParams, DriveTrain
+from .model import DriveTrain
+from .params import DriveParams
 from .standin import BandStandIn
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"

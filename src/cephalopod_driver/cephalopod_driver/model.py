@@ -23,8 +23,6 @@ from .params import DriveParams
 
 TWO_PI = 2.0 * math.pi
 
-__all__ = ["DriveParams", "DriveTrain", "DriveOutput"]
-
 
 @dataclass
 class DriveOutput:

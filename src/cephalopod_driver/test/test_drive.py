@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from cephalopod_common.parameters import ParameterError, flatten
-from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
-from cephalopod_driver.params import NodeParams
+from cephalopod_driver.model import DriveOutput, DriveTrain
+from cephalopod_driver.params import DriveParams, NodeParams
 from cephalopod_driver.standin import BandStandIn
 from cephalopod_driver.tension_trace import pulse_starts
 

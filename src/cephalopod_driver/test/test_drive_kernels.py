@@ -8,7 +8,8 @@ import pytest
 
 from cephalopod_common.parameters import rebuild
 from cephalopod_driver import kernels
-from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
+from cephalopod_driver.model import DriveOutput, DriveTrain
+from cephalopod_driver.params import DriveParams
 from cephalopod_driver.standin import BandStandIn
 
 # a command through every branch: start from rest into the current limit, above the supply (clamped),

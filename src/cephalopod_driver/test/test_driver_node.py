@@ -33,7 +33,8 @@ from std_msgs.msg import Float64
 from cephalopod_common.nodes import shipped_file, stamp_ns
 from cephalopod_common.parameters import rebuild
 from cephalopod_common.testing import spin_until
-from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
+from cephalopod_driver.model import DriveOutput, DriveTrain
+from cephalopod_driver.params import DriveParams
 from cephalopod_driver.standin import BandStandIn
 from cephalopod_driver.testing import DISCOVERY_S, NS, STEP, STEP_NS, T0_NS, LockstepSim, report
 

@@ -71,7 +71,7 @@ def implicit_rtf(params: ShellParams, n: int, duration: float, with_outputs: boo
 
 def vehicle_rtf(params: ShellParams, n: int, duration: float, compiled: bool) -> float:
     """Real-time factor (CPU time) of CoupledVehicle at 8.5 V from rest: run(), or a loop of step()."""
-    from cephalopod_driver.model import DriveParams
+    from cephalopod_driver.params import DriveParams
 
     vehicle = CoupledVehicle(params, DriveParams(), n_nodes=n, coupling_step=COUPLING_STEP)
     cpu = time.process_time()

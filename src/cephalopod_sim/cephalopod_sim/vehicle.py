@@ -32,7 +32,8 @@ from numba import njit
 from cephalopod_common.parameters import ParameterError, Parameters, param
 from cephalopod_driver import kernels as drive_kernels
 from cephalopod_driver.coupling import advance_shell, band_state, drive_answer
-from cephalopod_driver.model import DriveOutput, DriveParams, DriveTrain
+from cephalopod_driver.model import DriveOutput, DriveTrain
+from cephalopod_driver.params import DriveParams
 
 from .shell import ShellModel, ShellOutputs, ShellParams
 from .shell.integrator import OK, integrate

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from cephalopod_sim.shell import ParameterError, ShellModel, ShellParams
+from cephalopod_common.parameters import ParameterError
+from cephalopod_sim.shell import ShellModel, ShellParams
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 

@@ -107,7 +107,7 @@ def test_every_declared_output_reaches_shell_outputs_and_the_traces() -> None:
 
 
 def test_a_negative_laminar_resistance_is_refused_by_name() -> None:
-    from cephalopod_sim.shell import ParameterError
+    from cephalopod_common.parameters import ParameterError
     with pytest.raises(ParameterError, match="fluid.nozzle_laminar_resistance"):
         ShellModel(ShellParams().replace(fluid={"nozzle_laminar_resistance": -1.0}))
 
@@ -115,7 +115,7 @@ def test_a_negative_laminar_resistance_is_refused_by_name() -> None:
 def test_every_declared_output_reaches_mantle_state_and_the_vehicle_trace() -> None:
     from std_msgs.msg import Header
 
-    from cephalopod_driver.model import DriveParams
+    from cephalopod_driver.params import DriveParams
     from cephalopod_sim.ros_messages import mantle_state
     from cephalopod_sim.vehicle import CoupledVehicle
 

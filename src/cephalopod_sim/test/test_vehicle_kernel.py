@@ -7,7 +7,7 @@ from dataclasses import fields
 import numpy as np
 import pytest
 
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import DRIVE_FIELDS, SHELL_TRACE_FIELDS, CoupledVehicle, Trace
 

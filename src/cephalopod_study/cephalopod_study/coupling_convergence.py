@@ -21,7 +21,7 @@ import time
 from dataclasses import fields
 from pathlib import Path
 
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.bench import python_yardstick
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle

@@ -20,7 +20,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from cephalopod_common.parameters import ParameterError, Spec, field_spec, flatten, leaves, rebuild, unknown_message
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 SHELL = "shell"

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from cephalopod_common.parameters import ParameterError, Parameters, param
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle
 

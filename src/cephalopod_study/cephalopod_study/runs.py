@@ -19,7 +19,7 @@ import time
 from dataclasses import dataclass, field
 
 from cephalopod_common.parameters import ParameterError, Parameters, param
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellDivergenceError, ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle, Trace, require_tension_drive
 

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 from cephalopod_study.overrides import apply_overrides
 from cephalopod_study.runs import RunSpec

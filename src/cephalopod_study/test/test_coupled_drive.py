@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_driver.tension_trace import pulse_starts
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle, Trace

@@ -16,7 +16,7 @@ from dataclasses import replace
 import pytest
 import yaml
 
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 from cephalopod_study.config import build_grid, load_config
 from cephalopod_study.identify.cli import main

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle
 from cephalopod_study.metrics import steady_metrics

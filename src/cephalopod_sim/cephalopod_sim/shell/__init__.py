@@ -4,9 +4,9 @@
     model = ShellModel(ShellParams.from_yaml(path))
     model.set_cable_tension(10.0); model.advance(1e-3); out = model.outputs()
 """
-from .errors import ParameterError, ShellDivergenceError
+from .errors import ShellDivergenceError
 from .model import ShellModel
 from .outputs import ShellOutputs
 from .params import ShellParams
 
-__all__ = ["ParameterError", "ShellDivergenceError", "ShellModel", "ShellOutputs", "ShellParams"]
+__all__ = ["ShellDivergenceError", "ShellModel", "ShellOutputs", "ShellParams"]

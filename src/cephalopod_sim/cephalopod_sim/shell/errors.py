@@ -1,9 +1,5 @@
-"""Errors raised by the shell model (ParameterError is the parameter kit's, the one of every package)."""
+"""The shell model's own error (a bad parameter raises the parameter kit's ParameterError, the one of every package)."""
 from __future__ import annotations
-
-from cephalopod_common.parameters import ParameterError
-
-__all__ = ["ParameterError", "ShellDivergenceError"]
 
 
 class ShellDivergenceError(RuntimeError):

@@ -9,9 +9,11 @@ from typing import Any
 import numba
 import numpy as np
 
+from cephalopod_common.parameters import ParameterError
+
 from . import integrator as integ
 from . import kernels as k
-from .errors import ParameterError, ShellDivergenceError
+from .errors import ShellDivergenceError
 from .geometry import Grid, build_grid
 from .outputs import SCALAR_NAMES, ShellOutputs
 from .params import ShellParams

@@ -21,7 +21,7 @@ from pathlib import Path
 import yaml
 
 from cephalopod_common.nodes import shipped_file
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 from ..overrides import DRIVE, SHELL, parameter_names

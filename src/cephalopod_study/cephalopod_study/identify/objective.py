@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellDivergenceError, ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle
 

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from cephalopod_common.parameters import ParameterError, Parameters, build, load_sections, param
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 from ..overrides import OverrideError, apply_overrides, check_name, parameter_names

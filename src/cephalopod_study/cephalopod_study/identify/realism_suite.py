@@ -26,7 +26,7 @@ from typing import Any
 
 import yaml
 
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 from ..realism import Camera, Motion, model_motion, write_recording

@@ -13,7 +13,7 @@ import os
 import time
 
 from cephalopod_common.nodes import shipped_file
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 from ..runs import RunSpec, run

@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 
 from cephalopod_common.parameters import load_yaml
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 from ..overrides import DRIVE, SHELL

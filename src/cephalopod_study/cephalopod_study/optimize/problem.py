@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from cephalopod_common.parameters import ParameterError, build, load_sections
-from cephalopod_driver.model import DriveParams
+from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 from ..config import ConfigError, typed_overrides
