@@ -40,6 +40,7 @@ import yaml
 from cephalopod_bringup.config import RunConfig, load_run_config
 from cephalopod_common.nodes import shipped_file
 from cephalopod_common.processes import ProcessGroup
+from cephalopod_common.yardstick import yardstick
 from cephalopod_study.metrics import declared
 
 CASES = {  # name -> (busy cores, command flood)
@@ -324,7 +325,8 @@ def main(argv: list[str] | None = None) -> None:
     base = args.config or shipped_file("cephalopod_bringup", "config/demo.yaml")
     out_dir = args.output_dir or Path(tempfile.mkdtemp(prefix="bench_system_"))
     out_dir.mkdir(parents=True, exist_ok=True)
-    print(f"{os.cpu_count()} CPU(s); load average {os.getloadavg()[0]:.2f}; runs in {out_dir}")
+    print(f"{os.cpu_count()} CPU(s); load average {os.getloadavg()[0]:.2f}; machine yardstick: a Python loop of "
+          f"10^7 additions takes {yardstick():.2f} s CPU time; runs in {out_dir}")
     if args.soak:
         soak(base, out_dir, args.soak_duration, args.max_bag_size)
         return

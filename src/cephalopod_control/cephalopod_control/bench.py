@@ -18,18 +18,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-
-def yardstick() -> float:
-    """CPU seconds of a Python loop of 1e7 additions in a function (the project's machine yardstick)."""
-    def loop() -> int:
-        total = 0
-        for i in range(10_000_000):
-            total += i
-        return total
-
-    start = time.process_time()
-    loop()
-    return time.process_time() - start
+from cephalopod_common.yardstick import yardstick
 
 
 def single(steps: int, n_nodes: int | None) -> tuple[float, float]:

@@ -39,6 +39,8 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
+from cephalopod_common.yardstick import yardstick  # noqa: E402
+
 from .shell import (  # noqa: E402
     ShellModel,
     ShellParams,
@@ -93,13 +95,6 @@ def pure_python(func):
     return types.FunctionType(py.__code__, env, py.__name__, py.__defaults__, py.__closure__)
 
 
-def python_yardstick() -> float:
-    """CPU seconds of a plain Python loop of 10^7 additions (the machine's speed today)."""
-    cpu = time.process_time()
-    total = 0
-    for i in range(10_000_000):
-        total += i
-    return time.process_time() - cpu
 
 
 def _dense_jacobian(model: ShellModel) -> np.ndarray:
@@ -229,7 +224,7 @@ def main(argv: list[str] | None = None) -> None:
     implicit_rtf(params, 16, 0.01, True)          # compile (cached) before timing
     vehicle_rtf(params, 16, 0.01, True)
     print(f"shell benchmark, single thread (numba/BLAS threads = 1), config {args.config}")
-    print(f"machine yardstick: a Python loop of 10^7 additions takes {python_yardstick():.2f} s CPU time; "
+    print(f"machine yardstick: a Python loop of 10^7 additions takes {yardstick():.2f} s CPU time; "
           f"load average {_load()}")
     print(f"nominal drive: F0 = {params.nominal_drive.tension_amplitude:g} N half-sine at "
           f"{params.nominal_drive.pulse_rate:g} pps, coupling step {COUPLING_STEP * 1e3:g} ms; "

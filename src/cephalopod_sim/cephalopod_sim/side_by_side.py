@@ -37,8 +37,10 @@ from typing import Any
 
 import numpy as np
 
+from cephalopod_common.yardstick import yardstick
+
 from . import shell as current_shell
-from .bench import CONFIG, python_yardstick
+from .bench import CONFIG
 from .shell.drive import half_sine_pulse
 
 SHELL_PATH = "src/cephalopod_sim/cephalopod_sim/shell"
@@ -173,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
     designs, nodes = args.designs.split(","), [int(x) for x in args.nodes.split(",")]
     print(f"side by side: this checkout against {base.revision}, {args.duration:g} s simulated per case, "
           f"coupling step {args.coupling_step * 1e3:g} ms")
-    print(f"machine yardstick: a Python loop of 10^7 additions takes {python_yardstick():.2f} s CPU time; "
+    print(f"machine yardstick: a Python loop of 10^7 additions takes {yardstick():.2f} s CPU time; "
           f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     cpu_times(base, "prototype", 16, 5, args.coupling_step)    # compile or load from the cache before timing
     head = (f"{'design':>16} | {'nodes':>5} | {'largest rel. difference':>36} | {'CPU new':>8} | "

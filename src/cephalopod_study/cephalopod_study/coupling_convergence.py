@@ -21,8 +21,8 @@ import time
 from dataclasses import fields
 from pathlib import Path
 
+from cephalopod_common.yardstick import yardstick
 from cephalopod_driver.params import DriveParams
-from cephalopod_sim.bench import python_yardstick
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import CoupledVehicle
 
@@ -62,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     steps = [float(x) * 1e-3 for x in args.steps.split(",")]
     drive = DriveParams.from_yaml(DRIVE_CONFIG)
-    print(f"machine yardstick: a Python loop of 10^7 additions takes {python_yardstick():.2f} s CPU time; "
+    print(f"machine yardstick: a Python loop of 10^7 additions takes {yardstick():.2f} s CPU time; "
           f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"coupled vehicle at {args.voltage:g} V, {args.duration:g} s per run, steady window after "
           f"{args.settle:g} s; deviations from the {steps[0] * 1e3:g} ms run\n")

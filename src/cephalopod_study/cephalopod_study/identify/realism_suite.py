@@ -26,6 +26,7 @@ from typing import Any
 
 import yaml
 
+from cephalopod_common.yardstick import yardstick
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
@@ -203,13 +204,6 @@ def table(outcomes: list[Outcome]) -> str:
     return "\n".join(rows)
 
 
-def yardstick() -> float:
-    """CPU seconds of a 1e7-addition Python loop: the machine's yardstick."""
-    start = time.process_time()
-    total = 0
-    for i in range(10_000_000):
-        total += i
-    return time.process_time() - start
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -13,21 +13,13 @@ import os
 import time
 
 from cephalopod_common.nodes import shipped_file
+from cephalopod_common.yardstick import yardstick
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 from ..runs import RunSpec, run
 from ..voltage import VoltageSearch
 from .evaluate import PointTask, Settings, make_spec, run_point
-
-
-def yardstick() -> float:
-    """CPU seconds of a 1e7-addition Python loop in a function."""
-    start = time.process_time()
-    total = 0
-    for i in range(10_000_000):
-        total += i
-    return time.process_time() - start
 
 
 def main(argv: list[str] | None = None) -> int:
