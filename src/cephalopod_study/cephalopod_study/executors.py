@@ -7,6 +7,7 @@ imported only when a DaskExecutor is made.
 """
 from __future__ import annotations
 
+import argparse
 import concurrent.futures
 import multiprocessing
 import os
@@ -125,3 +126,10 @@ def make_executor(kind: str, workers: int | None = None, address: str | None = N
     if kind == "dask":
         return DaskExecutor(address, workers)
     raise ValueError(f"executor: {kind!r}; one of serial, pool, dask")
+
+
+def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--executor``, ``--workers`` and ``--dask-address``: the command-line side of :func:`make_executor`."""
+    parser.add_argument("--executor", choices=("pool", "serial", "dask"), default="pool")
+    parser.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
+    parser.add_argument("--dask-address", help="scheduler of a running Dask cluster (default: a local cluster)")

@@ -26,7 +26,7 @@ from cephalopod_common.parameters import ParameterError
 
 from . import plots, report
 from .config import ConfigError, StudyConfig, build_grid, load_config, parse_protocols
-from .executors import Executor, make_executor
+from .executors import Executor, add_executor_arguments, make_executor
 from .overrides import OverrideError, describe, parse_sweep
 from .runs import PROTOCOLS, RunResult, RunSpec, run
 from .tension import TIMINGS, TensionInput
@@ -48,9 +48,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--trace-timing", choices=TIMINGS,
                         help="a trace resampled to each pulse rate, or at its own period")
     parser.add_argument("--output", type=Path, help="output folder (default: the configuration's 'output')")
-    parser.add_argument("--executor", choices=("pool", "serial", "dask"), default="pool")
-    parser.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
-    parser.add_argument("--dask-address", help="scheduler of a running Dask cluster (default: a local cluster)")
+    add_executor_arguments(parser)
     parser.add_argument("--duration", type=float, help="simulated time per run (s), overrides the configuration")
     parser.add_argument("--settle-time", type=float, help="settling time before the steady window (s)")
     parser.add_argument("--n-nodes", type=int, help="shell nodes, overrides the configuration")

@@ -18,7 +18,7 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-from ..executors import make_executor
+from ..executors import add_executor_arguments, make_executor
 from ..study import _git
 from .configs import write_configs
 from .pipeline import identify
@@ -44,11 +44,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         help="fit a parameter (dotted name as study --sweep) within bounds; repeatable",
     )
     parser.add_argument("--output", type=Path, default=Path("identify_output"), help="output folder")
-    parser.add_argument("--executor", choices=("pool", "serial", "dask"), default="pool")
-    parser.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
-    parser.add_argument(
-        "--dask-address", help="scheduler of a running Dask cluster (default: a local cluster)"
-    )
+    add_executor_arguments(parser)
     parser.add_argument("--seed", type=int, help="seed of the random starts (solver.seed)")
     parser.add_argument(
         "--starts", type=int, help="searches: 1 from the start values, more add random starts"

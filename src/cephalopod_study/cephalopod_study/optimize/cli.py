@@ -22,7 +22,7 @@ from pathlib import Path
 
 from cephalopod_sim.shell import ShellParams
 
-from ..executors import make_executor
+from ..executors import add_executor_arguments, make_executor
 from ..study import _git
 from . import report
 from .configs import write_design
@@ -40,9 +40,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--output", type=Path, help="output folder (default: the configuration's 'output')")
     parser.add_argument("--trials", type=int, help="designs to evaluate (search.trials)")
     parser.add_argument("--seed", type=int, help="seed of the sampler (search.seed)")
-    parser.add_argument("--executor", choices=("pool", "serial", "dask"), default="pool")
-    parser.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
-    parser.add_argument("--dask-address", help="scheduler of a running Dask cluster (default: a local cluster)")
+    add_executor_arguments(parser)
     parser.add_argument("--fresh", action="store_true", help="discard the output folder's run cache")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser.parse_args(argv)
