@@ -17,6 +17,8 @@ half-sine) to the ``tension`` protocol only (``protocol_error``).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from cephalopod_common.parameters import ParameterError, Spec, field_spec, flatten, leaves, rebuild, unknown_message
@@ -36,6 +38,17 @@ UNUSED = (f"{SHELL}.nominal_drive.",)
 TENSION_AMPLITUDE = f"{SHELL}.nominal_drive.tension_amplitude"
 
 Value = bool | int | float | str
+
+
+@dataclass
+class StartModel:
+    """A set-up file (identify's, optimize's) and the start model it names, loaded."""
+
+    path: Path         # the set-up file
+    shell_path: Path   # its shell YAML
+    drive_path: Path   # its drive YAML
+    shell: ShellParams
+    drive: DriveParams
 
 
 class OverrideError(ValueError):

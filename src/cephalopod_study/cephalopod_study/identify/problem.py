@@ -36,7 +36,7 @@ from cephalopod_common.parameters import ParameterError, Parameters, build, load
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
-from ..overrides import OverrideError, apply_overrides, check_name, parameter_names
+from ..overrides import OverrideError, StartModel, apply_overrides, check_name, parameter_names
 from ..tank.formats import TankDataError, TimeSeries, TrackFormat, read_series
 from ..tank.prepare import CurrentLog, TankRecording, TankSettings, read_recording
 
@@ -134,14 +134,9 @@ class FitParameter:
 
 
 @dataclass
-class Problem:
+class Problem(StartModel):
     """Everything an identification depends on."""
 
-    path: Path
-    shell_path: Path
-    drive_path: Path
-    shell: ShellParams
-    drive: DriveParams
     recordings: list[Recording]
     parameters: list[FitParameter]
     check: list[FitParameter] = field(default_factory=list)

@@ -41,7 +41,16 @@ from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
 from ..config import ConfigError, typed_overrides
-from ..overrides import RUN_NAMES, OverrideError, Value, apply_overrides, check_name, parameter_names, parameter_specs
+from ..overrides import (
+    RUN_NAMES,
+    OverrideError,
+    StartModel,
+    Value,
+    apply_overrides,
+    check_name,
+    parameter_names,
+    parameter_specs,
+)
 from .evaluate import Settings
 from .search import Search
 
@@ -71,14 +80,9 @@ class Variable:
 
 
 @dataclass
-class Problem:
+class Problem(StartModel):
     """A parsed optimisation problem."""
 
-    path: Path
-    shell_path: Path
-    drive_path: Path
-    shell: ShellParams
-    drive: DriveParams
     compare: dict[str, Path]
     rate_axis: tuple[str, list[float]] | None
     variables: list[Variable]
