@@ -12,6 +12,7 @@ import concurrent.futures
 import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 from typing import Any, Protocol
 
 Function = Callable[[Any], Any]
@@ -133,3 +134,19 @@ def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--executor", choices=("pool", "serial", "dask"), default="pool")
     parser.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
     parser.add_argument("--dask-address", help="scheduler of a running Dask cluster (default: a local cluster)")
+
+
+def add_resume_arguments(parser: argparse.ArgumentParser, store: str) -> None:
+    """``--fresh`` (discard the output folder's ``store``, where a command keeps its evaluations to resume
+    from) and ``--no-progress``."""
+    parser.add_argument("--fresh", action="store_true", help=f"discard the output folder's {store}")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def evaluations_file(out: Path, fresh: bool) -> Path:
+    """The output folder's ``evaluations.jsonl`` (the folder made; the file removed when ``fresh``)."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "evaluations.jsonl"
+    if fresh and path.exists():
+        path.unlink()
+    return path

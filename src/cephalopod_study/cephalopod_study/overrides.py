@@ -21,7 +21,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from cephalopod_common.parameters import ParameterError, Spec, field_spec, flatten, leaves, rebuild, unknown_message
+from cephalopod_common.parameters import (
+    ParameterError,
+    Spec,
+    field_spec,
+    flatten,
+    leaves,
+    load_sections,
+    rebuild,
+    unknown_message,
+)
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
@@ -49,6 +58,20 @@ class StartModel:
     drive_path: Path   # its drive YAML
     shell: ShellParams
     drive: DriveParams
+
+
+def read_setup(path: Path, keys: tuple[str, ...], required: tuple[str, ...],
+               error: type[ValueError]) -> dict[str, Any]:
+    """The sections of a set-up YAML (identify's, optimize's), the ``required`` ones present; else ``error``
+    naming the key."""
+    try:
+        data = load_sections(path, keys)
+    except ParameterError as exc:
+        raise error(str(exc)) from exc
+    for key in required:
+        if not data.get(key):
+            raise error(f"{path}: needs '{key}'")
+    return data
 
 
 class OverrideError(ValueError):

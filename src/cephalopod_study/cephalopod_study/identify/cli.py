@@ -18,7 +18,7 @@ import time
 from datetime import UTC, datetime
 from pathlib import Path
 
-from ..executors import add_executor_arguments, make_executor
+from ..executors import add_executor_arguments, add_resume_arguments, evaluations_file, make_executor
 from ..study import _git
 from .configs import write_configs
 from .pipeline import identify
@@ -53,8 +53,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument(
         "--holdout", metavar="NAME", help="fit on the other recordings and predict this one (settings.holdout)"
     )
-    parser.add_argument("--fresh", action="store_true", help="discard the output folder's checkpoint")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_resume_arguments(parser, "checkpoint")
     return parser.parse_args(argv)
 
 
@@ -73,10 +72,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"identify: error: {exc}", file=sys.stderr)
         return 2
     out = args.output
-    out.mkdir(parents=True, exist_ok=True)
-    checkpoint = out / "evaluations.jsonl"
-    if args.fresh and checkpoint.exists():
-        checkpoint.unlink()
+    checkpoint = evaluations_file(out, args.fresh)
     start = time.perf_counter()
     workers = executor.workers
     try:

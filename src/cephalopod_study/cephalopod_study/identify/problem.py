@@ -32,11 +32,11 @@ from typing import Any
 
 import numpy as np
 
-from cephalopod_common.parameters import ParameterError, Parameters, build, load_sections, param
+from cephalopod_common.parameters import ParameterError, Parameters, build, param
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
-from ..overrides import OverrideError, StartModel, apply_overrides, check_name, parameter_names
+from ..overrides import OverrideError, StartModel, apply_overrides, check_name, parameter_names, read_setup
 from ..tank.formats import TankDataError, TimeSeries, TrackFormat, read_series
 from ..tank.prepare import CurrentLog, TankRecording, TankSettings, read_recording
 
@@ -230,14 +230,8 @@ def load_problem(
 ) -> Problem:
     """Read and check an identification YAML; ``fits`` (``NAME=LOW:HIGH``) add or replace parameters."""
     path = Path(path)
-    try:
-        data = load_sections(path, KEYS)
-    except ParameterError as exc:
-        raise ProblemError(str(exc)) from exc
+    data = read_setup(path, KEYS, ("shell", "drive", "recordings"), ProblemError)
     base = path.parent
-    for key in ("shell", "drive", "recordings"):
-        if not data.get(key):
-            raise ProblemError(f"{path}: needs '{key}'")
     shell_path, drive_path = (base / str(data["shell"])).resolve(), (base / str(data["drive"])).resolve()
     try:
         shell, drive = ShellParams.from_yaml(shell_path), DriveParams.from_yaml(drive_path)

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from cephalopod_sim.shell import ShellParams
 
-from ..executors import add_executor_arguments, make_executor
+from ..executors import add_executor_arguments, add_resume_arguments, evaluations_file, make_executor
 from ..study import _git
 from . import report
 from .configs import write_design
@@ -41,8 +41,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("--trials", type=int, help="designs to evaluate (search.trials)")
     parser.add_argument("--seed", type=int, help="seed of the sampler (search.seed)")
     add_executor_arguments(parser)
-    parser.add_argument("--fresh", action="store_true", help="discard the output folder's run cache")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_resume_arguments(parser, "run cache")
     return parser.parse_args(argv)
 
 
@@ -56,10 +55,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"optimize: error: {exc}", file=sys.stderr)
         return 2
     out = args.output or problem.output or Path("optimize_output")
-    out.mkdir(parents=True, exist_ok=True)
-    cache_path = out / "evaluations.jsonl"
-    if args.fresh and cache_path.exists():
-        cache_path.unlink()
+    cache_path = evaluations_file(out, args.fresh)
     cache = Cache(cache_path)
     references = {problem.shell_path.stem: problem.shell}
     references.update({name: ShellParams.from_yaml(path) for name, path in problem.compare.items()})

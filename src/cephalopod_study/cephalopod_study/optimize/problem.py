@@ -36,7 +36,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from cephalopod_common.parameters import ParameterError, build, load_sections
+from cephalopod_common.parameters import build
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 
@@ -50,6 +50,7 @@ from ..overrides import (
     check_name,
     parameter_names,
     parameter_specs,
+    read_setup,
 )
 from .evaluate import Settings
 from .search import Search
@@ -181,14 +182,8 @@ def _constraints(where: str, data: Any) -> dict[str, Any]:
 def load_problem(path: str | Path, trials: int | None = None, seed: int | None = None) -> Problem:
     """Read and check an optimisation YAML; ``trials`` and ``seed`` override its search section."""
     path = Path(path)
-    try:
-        data = load_sections(path, KEYS)
-    except ParameterError as exc:
-        raise ProblemError(str(exc)) from exc
+    data = read_setup(path, KEYS, ("shell", "drive", "variables", "objectives"), ProblemError)
     base = path.parent
-    for key in ("shell", "drive", "variables", "objectives"):
-        if not data.get(key):
-            raise ProblemError(f"{path}: needs '{key}' (see cephalopod_study.optimize.problem)")
     shell_path, drive_path = (base / str(data["shell"])).resolve(), (base / str(data["drive"])).resolve()
     try:
         shell, drive = ShellParams.from_yaml(shell_path), DriveParams.from_yaml(drive_path)
