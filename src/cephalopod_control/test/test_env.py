@@ -107,7 +107,7 @@ def test_parameters_by_dotted_name_in_the_constructor_and_in_reset():
     assert short[-1, CHANNEL_NAMES.index("volume")] > base[-1, CHANNEL_NAMES.index("volume")] + 5e-6   # less pulled in
     obs, _ = env.reset(seed=0, options={"overrides": {}})
     np.testing.assert_array_equal(rollout(env, 0, actions), base)
-    with pytest.raises(OverrideError, match="did you mean shell.material.young_modulus"):
+    with pytest.raises(OverrideError, match="did you mean 'shell.material.young_modulus'"):
         SwimEnv(**FAST, overrides={"shell.young_modulus": 1e5})
     with pytest.raises(OverrideError, match="action"):
         SwimEnv(**FAST, overrides={"voltage": 5.0})
