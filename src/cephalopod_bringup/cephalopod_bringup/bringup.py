@@ -253,7 +253,9 @@ def _summary(monitor: RunMonitor, config: RunConfig, bag_dir: Path | None, run_d
         return summarize(trace, config.settle_time, start, config.vehicle_mass,
                          config.duration if config.duration_clock == "sim" else math.inf), ""
     try:
-        data = read_run(bag_dir, start_time=monitor.started_at)
+        # The origin as `report BAG` finds it in the bag, so that the two reports of a run agree (the
+        # monitor's may be earlier when the logger's motor/state subscription matched late).
+        data = read_run(bag_dir)
     except BagError as error:
         return f"no data: the bag cannot be read: {error}", f"report: none: {error}"
     return data.summary, write_outputs(data, run_dir, video)

@@ -43,7 +43,11 @@ from cephalopod_common.topics import DEFAULT_NAMESPACE
 
 NOT_MATCHED = 1   # exit code when the subscribers did not match within wait_timeout
 ACK_TIMEOUT_S = 5.0   # s of wall time to wait, before exiting, until the subscribers have every command
-COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)   # the contract's: reliable, volatile
+# The contract's reliable, volatile command topic. The writer keeps its last 100 commands for
+# retransmission: a subscriber whose side of the match comes a second or more after the publisher's
+# (under load) still gets every command sent since the publisher matched it; with the contract's
+# depth 10 the first ones were gone by then (18 of 20 reached one logger in a test at load).
+COMMAND_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
 
 @dataclass(frozen=True)

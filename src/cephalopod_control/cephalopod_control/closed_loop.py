@@ -2,7 +2,7 @@
 
     from cephalopod_control.closed_loop import ControlledVoltage
     loop = ControlledVoltage(vehicle, SpeedController(params))
-    trace = vehicle.run(20.0, loop)          # CoupledVehicle's own run: the controller is the voltage
+    trace = loop.run(20.0)                   # the vehicle under the controller, one Trace
     loop.log                                 # per sample: t, target, measured rate, command
 
 Over ROS the controller takes ``motor/state`` (the drive's state, 100 Hz of simulated time by
@@ -12,11 +12,11 @@ next coupling step on, the shortest delay the ROS loop can have.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from cephalopod_sim.vehicle import CoupledVehicle
+from cephalopod_sim.vehicle import CoupledVehicle, Trace
 
 from .controller import SpeedController
 
@@ -37,7 +37,12 @@ class ControllerLog:
 
 
 class ControlledVoltage:
-    """A voltage callable for ``CoupledVehicle.run``: the controller fed the drive's state every sample period."""
+    """The controller fed the drive's state every sample period, its command held until the next sample.
+
+    The command depends on the vehicle's state, so it is no voltage function of time for
+    ``CoupledVehicle.run`` (which samples such a function ahead): :meth:`run` runs the vehicle one
+    sample period at a time under the command in force, each period in one compiled call.
+    """
 
     def __init__(self, vehicle: CoupledVehicle, controller: SpeedController,
                  sample_period: float = DRIVE_STATE_PERIOD) -> None:
@@ -50,8 +55,22 @@ class ControlledVoltage:
         self._next_sample = -np.inf
         self.log = ControllerLog()
 
-    def __call__(self, t: float) -> float:
-        """The command for the step from ``t``; the controller samples the drive's state at ``t`` when due."""
+    def run(self, duration: float) -> Trace:
+        """Run the vehicle for ``duration`` (s) under the controller; the trace of every coupling step."""
+        step = self.vehicle.coupling_step
+        remaining = int(round(duration / step))
+        if remaining < 1:
+            raise ValueError(f"duration: {duration!r} s must cover at least one coupling step ({step} s)")
+        traces = []
+        while remaining > 0:
+            voltage = self.command(self.vehicle.t)
+            steps = min(remaining, max(1, int(round((self._next_sample - self.vehicle.t) / step))))
+            traces.append(self.vehicle.run(steps * step, voltage))
+            remaining -= steps
+        return Trace(**{f.name: np.concatenate([getattr(t, f.name) for t in traces]) for f in fields(Trace)})
+
+    def command(self, t: float) -> float:
+        """The command for the steps from ``t``; the controller samples the drive's state at ``t`` when due."""
         if t >= self._next_sample - 1e-9:
             self._next_sample = t + self.sample_period
             voltage = self.controller.update(t, self.vehicle.drive.crank_angle)

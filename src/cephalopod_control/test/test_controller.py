@@ -68,9 +68,9 @@ def test_the_closed_loop_in_process_settles_after_a_target_change(coupled_vehicl
     """CoupledVehicle under the controller: 1.12 pps, then 0.87 pps; within 1 % from the second revolution on."""
     controller = SpeedController(SpeedControllerParams(target_pulse_rate=1.12))
     loop = ControlledVoltage(coupled_vehicle, controller)
-    first = coupled_vehicle.run(4.0, loop)
+    first = loop.run(4.0)
     controller.set_params(replace(controller.params, target_pulse_rate=0.87))
-    second = coupled_vehicle.run(4.5, loop)
+    second = loop.run(4.5)
     for trace, target, skip in ((first, 1.12, 1), (second, 0.87, 1)):   # from the second complete revolution
         wraps = trace.t[np.flatnonzero(np.diff(trace.crank_angle) < -math.pi) + 1]
         rates = 1.0 / np.diff(wraps)

@@ -37,8 +37,8 @@ from scipy.integrate import cumulative_trapezoid
 
 from cephalopod_common.nodes import stamp_s
 from cephalopod_common.parameters import ParameterError, Parameters
+from cephalopod_common.topics import DEFAULT_NAMESPACE, resolve
 from cephalopod_logger.bag_reader import Bag, BagError
-from cephalopod_logger.topics import DEFAULT_NAMESPACE, resolve
 
 from .compare import Comparison, Series, compare, compare_current, first_above
 from .formats import TankDataError, TrackFormat
