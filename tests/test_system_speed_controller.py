@@ -247,8 +247,9 @@ def test_the_video_decodes_has_a_frame_per_twentieth_of_a_second_and_its_frames_
     frames = [np.frombuffer(f, np.uint8).reshape(meta["size"][1], meta["size"][0], 3) for f in reader]
     assert meta["fps"] == 20 and meta["size"] == (1280, 720)
     assert len(frames) == info.frames == math.floor(seconds * 20) + 1   # 0, 1/20, ..., 2 s of run time
-    # from the run's origin, which the test finds itself: the first command's coupling step
-    motor_t, command = _series(controlled_run["motor"], "voltage_command")
+    # from the run's origin, which the test finds itself in the bag's motor states: the first command's
+    # coupling step (the bag's, not the test's own subscription's: under load the logger may match late)
+    motor_t, command = np.asarray(data.trace.motor["t"]), np.asarray(data.trace.motor["voltage_command"])
     assert data.start_time == pytest.approx(motor_t[np.flatnonzero(command != 0.0)[0]] - STEP, abs=1e-9)
     changes = [np.abs(frames[i].astype(int) - frames[i + 5].astype(int)).mean() for i in range(0, len(frames) - 5, 5)]
     assert min(changes) > 0.05, "frames a quarter second apart are the same"
