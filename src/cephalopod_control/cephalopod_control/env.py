@@ -54,7 +54,7 @@ from cephalopod_sim.vehicle import CoupledVehicle
 from cephalopod_study.metrics import G
 from cephalopod_study.overrides import RUN_NAMES, OverrideError, apply_overrides, check_name, parameter_names
 
-from .closed_loop import DRIVE_STATE_PERIOD
+from .closed_loop import ControlledVoltage
 from .controller import SpeedController, SpeedControllerParams
 from .render import ProfileFrame
 
@@ -205,10 +205,11 @@ class SwimEnv(gym.Env):
         self._rest = (self._shell.r.copy(), self._shell.z.copy())
         self._history: deque[tuple[float, float]] = deque([(0.0, 0.0)])   # (t, position) per step
         self._energy = 0.0
-        self._next_sample = 0.0
         self.termination: str | None = None
+        self._loop: ControlledVoltage | None = None
         if self.controller is not None:
             self.controller.reset()
+            self._loop = ControlledVoltage(self.vehicle, self.controller)
 
     def step(self, action):
         command = float(np.clip(np.asarray(action, dtype=float).reshape(-1)[0], *self._action_range))
@@ -218,7 +219,7 @@ class SwimEnv(gym.Env):
         energy = volts = 0.0
         terminated = False
         for _ in range(self._steps_per_action):
-            voltage = command if self.controller is None else self._controlled_voltage()
+            voltage = command if self._loop is None else self._loop.command(self.vehicle.t)
             try:
                 self._drive, self._shell = self.vehicle.step(voltage)
             except ShellDivergenceError as error:
@@ -241,15 +242,6 @@ class SwimEnv(gym.Env):
         info = self._info()
         info.update(step_speed=result.speed, step_power=result.power, step_voltage=result.voltage)
         return self._observation(), reward, terminated, truncated, info
-
-    def _controlled_voltage(self) -> float:
-        """The controller's command, sampling the drive's state every DRIVE_STATE_PERIOD of simulated time."""
-        assert self.controller is not None
-        t = self.vehicle.t
-        if t >= self._next_sample - 1e-9:
-            self._next_sample = t + DRIVE_STATE_PERIOD
-            self.controller.update(t, self.vehicle.drive.crank_angle)
-        return self.controller.output.voltage
 
     def _observation(self) -> np.ndarray:
         values = np.array([c.value(self._drive, self._shell) for c in self.channels])
