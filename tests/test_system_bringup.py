@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 from pathlib import Path
 
@@ -42,5 +43,5 @@ def test_the_bringup_summary_is_the_in_process_models(tmp_path):
     assert ros["pulses"] >= 3 and abs(ros["pulses"] - reference["pulses"]) <= 1
     for name in FIGURES:
         assert ros[name] == pytest.approx(reference[name], rel=0.01), name
-    assert "lockstep         held throughout" in run.stdout
+    assert re.search(r"^lockstep +held throughout", run.stdout, re.MULTILINE)
     assert (run_dir / "bag" / "metadata.yaml").exists()

@@ -56,7 +56,14 @@ TEXT_WIDTH = 80      # characters per line of the PNG's text panels
 MAX_POINTS = 20000   # samples per plotted series; longer runs are drawn with a stride (the table uses all)
 PACKAGES = ("numpy", "scipy", "numba", "matplotlib", "plotly", "mcap", "mcap-ros2-support", "foxglove-sdk",
             "ros-jazzy-rclpy", "cephalopod_common", "cephalopod_bringup", "cephalopod_sim", "cephalopod_driver",
-            "cephalopod_logger", "cephalopod_study")
+            "cephalopod_logger", "cephalopod_study", "cephalopod_control")
+
+
+def _seconds(t: float) -> str:
+    """A time label to 10 ms; a time just before the origin reads 0.00, not -0.00."""
+    return f"{round(float(t), 2) + 0.0:.2f}"
+
+
 # (panel key, title, y label, trace field, scale to the plotted unit)
 TIME_PANELS = (
     ("velocity", "swimming velocity", "V (cm/s)", "velocity", 100.0),
@@ -116,14 +123,14 @@ def panels(data: RunData) -> list[Panel]:
         bounds = np.array([], dtype=int)
     pulses = list(pairwise(bounds))
     for key, title, ylabel, name, k in PULSE_PANELS:
-        series = [Series(f"pulse {i + 1} (t = {run.t[i0]:.2f} s)", run.t[i0:i1 + 1] - run.t[i0],
+        series = [Series(f"pulse {i + 1} (t = {_seconds(run.t[i0])} s)", run.t[i0:i1 + 1] - run.t[i0],
                          getattr(run, name)[i0:i1 + 1] * k) for i, (i0, i1) in enumerate(pulses)]
         out.append(Panel(key, title, "time in the pulse (s)", ylabel, series))
     rates = pulse_rate_series(data)
     if rates:
         out.append(Panel("pulse_rate", "pulse rate: the controller's target and the run's", "run time (s)",
                          "f (1/s)", [Series(*series) for series in rates], shade))
-    profiles = [Series(f"{name} (t = {snap.t:.2f} s, {snap.volume * 1e6:.1f} mL)",
+    profiles = [Series(f"{name} (t = {_seconds(snap.t)} s, {snap.volume * 1e6:.1f} mL)",
                        (snap.z - snap.z.mean()) * 1e3, snap.r * 1e3) for name, snap in data.snapshots.items()]
     out.append(Panel("profile", "mantle profile r(z)", "z - mean z, forward (mm)", "r (mm)", profiles,
                      equal_axes=True))
@@ -214,7 +221,7 @@ def surface_png(data: RunData) -> bytes | None:
     fig = plt.figure(figsize=(6.0, 4.5))
     ax = fig.add_subplot(projection="3d")
     draw_surface(ax, snap.triangles, snap.colours)
-    ax.set_title(f"mantle/marker at {name} (t = {snap.t:.2f} s): blue = hoop compression", fontsize=9)
+    ax.set_title(f"mantle/marker at {name} (t = {_seconds(snap.t)} s): blue = hoop compression", fontsize=9)
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110)
     plt.close(fig)

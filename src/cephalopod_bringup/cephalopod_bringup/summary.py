@@ -144,6 +144,14 @@ def summarize(trace: RunTrace, settle_time: float, start_time: float | None,
         return f"no steady pulses to summarise: {error}"
 
 
+LABEL_WIDTH = 17   # characters: the longest label, "cost of transport"
+
+
+def _row(label: str, text: str) -> str:
+    """One line of the summary: its label in a column of LABEL_WIDTH, then the text."""
+    return f"{label:<{LABEL_WIDTH}} {text}"
+
+
 def _loop_lines(loop: LoopReport) -> list[str]:
     losses = loop.losses_during_run
     if losses is None:
@@ -153,8 +161,8 @@ def _loop_lines(loop: LoopReport) -> list[str]:
     else:
         lockstep = (f"LOST {losses} time(s): the simulator ran on without the drive's answer; "
                     "this run does not reproduce the model")
-    return [f"real-time factor {loop.real_time_factor:.3f} achieved (simulated s per wall s)",
-            f"lockstep         {lockstep}"]
+    return [_row("real-time factor", f"{loop.real_time_factor:.3f} achieved (simulated s per wall s)"),
+            _row("lockstep", lockstep)]
 
 
 def summary_record(summary: Metrics | str, loop: LoopReport) -> dict:
@@ -167,16 +175,17 @@ def summary_record(summary: Metrics | str, loop: LoopReport) -> dict:
 def format_summary(summary: Metrics | str, loop: LoopReport, config: RunConfig, bag_dir: Path | None) -> str:
     """The summary as the lines the bring-up prints."""
     lines = ["", "=== run summary ===",
-             f"config           {config.simulator.config}, {config.simulator.mode} mode, {config.duration:g} s "
-             f"({config.duration_clock} time), steady window after {config.settle_time:g} s",
+             _row("config", f"{config.simulator.config}, {config.simulator.mode} mode, {config.duration:g} s "
+                  f"({config.duration_clock} time), steady window after {config.settle_time:g} s"),
              *_loop_lines(loop)]
     if isinstance(summary, str):
         lines.append(summary)
     else:
         if summary.mean_speed != 0.0 and abs(summary.speed_drift) > STEADY_DRIFT * abs(summary.mean_speed):
-            lines.append(f"NOT STEADY       the mean speed drifts by {summary.speed_drift * 100:+.2f} cm/s between "
-                         f"the halves of the window (more than {STEADY_DRIFT:.0%}): run longer or settle longer")
-        lines += [f"{label:<16} {text}" for label, text in shown(summary)]
+            lines.append(_row("NOT STEADY", f"the mean speed drifts by {summary.speed_drift * 100:+.2f} cm/s "
+                              f"between the halves of the window (more than {STEADY_DRIFT:.0%}): run longer or "
+                              "settle longer"))
+        lines += [_row(label, text) for label, text in shown(summary)]
     if bag_dir is not None:
-        lines.append(f"bag              {bag_dir}")
+        lines.append(_row("bag", str(bag_dir)))
     return "\n".join(lines)
