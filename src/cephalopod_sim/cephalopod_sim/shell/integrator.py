@@ -45,8 +45,8 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from .jit import kernel
 from .kernels import Mesh, fill_outputs, global_quantities, rhs
 from .slots import ST, TOL, D, G, R, Z
 
@@ -112,7 +112,7 @@ class Workspace(NamedTuple):
 OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME = 0, 1, 2, 3, 4, 5
 
 
-@njit(cache=True)
+@kernel
 def jacobian(q, v, P, mesh, ws):
     """Banded ws.Kq = da/dq, ws.Kv = da/dv (global couplings frozen), by coloured finite differences.
 
@@ -150,7 +150,7 @@ def jacobian(q, v, P, mesh, ws):
                     K[row, p + col - row] = (a1[row] - a0[row]) * inv
 
 
-@njit(cache=True)
+@kernel
 def _entry(Kq, Kv, gh, i, o, r, c):
     """Entry (r, c) of the 3x3 block (node i, node i + o) of W = I - gh Kv - gh^2 Kq (band storage)."""
     row = 3 * i + r
@@ -161,7 +161,7 @@ def _entry(Kq, Kv, gh, i, o, r, c):
     return w
 
 
-@njit(cache=True)
+@kernel
 def _inverse3(A, out):
     """out (9, row-major) = A^-1 for a 3x3 A by cofactors; False if A is singular or not finite."""
     c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]
@@ -183,7 +183,7 @@ def _inverse3(A, out):
     return True
 
 
-@njit(cache=True)
+@kernel
 def factor(Kq, Kv, gh, S):
     """Block LU (no pivoting) of W = I - gh Kv - gh^2 Kq, block tridiagonal in the nodes' 3x3 blocks.
 
@@ -219,7 +219,7 @@ def factor(Kq, Kv, gh, S):
     return True
 
 
-@njit(cache=True)
+@kernel
 def _stage(Kq, S, gh, rq, rv, kq, kv):
     """k = (I - gh A)^-1 (rq, rv) for A = [[0, I], [Kq, Kv]]: kv = W^-1 (rv + gh Kq rq), kq = rq + gh kv.
 
@@ -260,7 +260,7 @@ def _stage(Kq, S, gh, rq, rv, kq, kv):
             kq[k0 + r] = rq[k0 + r] + gh * kv[k0 + r]
 
 
-@njit(cache=True)
+@kernel
 def integrate(q, v, state, t_end, P, mesh, tol, ws):
     """Advance (q, v) in place from state[ST.t] to t_end with ROS34PW2 and adaptive steps.
 
@@ -393,7 +393,7 @@ def integrate(q, v, state, t_end, P, mesh, tol, ws):
     return OK
 
 
-@njit(cache=True)
+@kernel
 def integrate_and_fill(q, v, state, t_end, P, mesh, tol, ws, qn, vn, an):
     """``integrate``, then on OK ``kernels.fill_outputs`` at the new state (qn, vn, an: the nodal views of
     q, v and the accelerations) into the workspace's Gv, Dv: one call per coupling step."""
@@ -404,7 +404,7 @@ def integrate_and_fill(q, v, state, t_end, P, mesh, tol, ws, qn, vn, an):
     return status
 
 
-@njit(cache=True)
+@kernel
 def _check(q, v, tol):
     """Divergence guards on an accepted state (q, v: (N, 3))."""
     n = q.shape[0]

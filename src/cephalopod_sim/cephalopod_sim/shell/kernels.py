@@ -37,8 +37,8 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from .jit import kernel
 from .slots import ST, D, G, P, R, Z
 from .terms import (
     added_mass_force,
@@ -73,7 +73,7 @@ class Mesh(NamedTuple):
     dX: float           # node spacing (m)
 
 
-@njit(cache=True)
+@kernel
 def global_quantities(q, v, Gv):
     """Inner volume U and its rate (sec. 4.1.3), area-weighted speed V (docs/MODEL.md, D3), A_m, A_ref (eq. 16).
 
@@ -109,7 +109,7 @@ def global_quantities(q, v, Gv):
     Gv[G.AREF] = math.pi * rmax * rmax
 
 
-@njit(cache=True)
+@kernel
 def rhs(q, v, Pv, mesh, Gv, freeze, a, Dv):
     """Accelerations a of the discrete eq. 10/20, the sum of the load terms; q, v, a: (N, 3).
 
@@ -136,7 +136,7 @@ def rhs(q, v, Pv, mesh, Gv, freeze, a, Dv):
         Dv[D.added_mass_force] = added_mass_force(q, a, Gv, Pv)
 
 
-@njit(cache=True)
+@kernel
 def fill_outputs(q, v, Pv, mesh, Gv, a, Dv, state):
     """Every scalar output (outputs.py) into Dv at the state (q, v; (N, 3)) at time state[0].
 

@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from .jit import kernel
 from .slots import TH, D, G, P, R, Z
 
 
-@njit(cache=True)
+@kernel
 def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
     """Elastic and viscous resultants of eq. 11 from the strains of eq. 2 and their rates (eq. 5).
 
@@ -115,7 +114,7 @@ def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
         Dv[D.dissipation] = diss
 
 
-@njit(cache=True)
+@kernel
 def cable_load(q, v, Pv, mesh, a, Dv):
     """Cable actuation over the band (eq. 19): radial, inward, F_i = F band_i (weights summing to 1).
 
@@ -148,7 +147,7 @@ def cable_load(q, v, Pv, mesh, a, Dv):
     Dv[D.cable_power] = pcable
 
 
-@njit(cache=True)
+@kernel
 def jet_thrust(Gv, Pv):
     """Thrust and refill, eq. 18: -rho_w C_f U_dot |U_dot| / A_n (N, +z forward).
 
@@ -162,14 +161,14 @@ def jet_thrust(Gv, Pv):
     return thrust
 
 
-@njit(cache=True)
+@kernel
 def drag_force(Gv, Pv):
     """Drag, eq. 16: -rho_w C_d A_ref V |V| / 2 with A_ref = pi max(r)^2 (N)."""
     V = Gv[G.V]
     return -0.5 * Pv[P.water_density] * Pv[P.drag_coefficient] * Gv[G.AREF] * V * abs(V)
 
 
-@njit(cache=True)
+@kernel
 def nozzle_laminar_force(Gv, Pv):
     """Worked example (docs/MODEL.md, "Adding a load term"): a laminar nozzle loss, -A_n R_lam U_dot (N).
 
@@ -180,7 +179,7 @@ def nozzle_laminar_force(Gv, Pv):
     return -Pv[P.nozzle_area] * Pv[P.nozzle_laminar_resistance] * Gv[G.UDOT]
 
 
-@njit(cache=True)
+@kernel
 def spread_axial_load(q, v, F, Gv, a):
     """An axial force F (N) spread on the mantle by area, eq. 15 rubbed uniformly on A_m; its power (W)."""
     n = q.shape[0]
@@ -194,7 +193,7 @@ def spread_axial_load(q, v, F, Gv, a):
     return power
 
 
-@njit(cache=True)
+@kernel
 def boundary_loads(q, Pv, mesh, a):
     """Boundary resultants of eq. 21 (per unit rim length): the natural boundary conditions of the weak form.
 
@@ -214,7 +213,7 @@ def boundary_loads(q, Pv, mesh, a):
         a[i, TH] -= sign * ring * tq
 
 
-@njit(cache=True)
+@kernel
 def apply_masses(v, mesh, a, Dv):
     """Loads to accelerations by the lumped masses; writes the kinetic energy.
 
@@ -230,7 +229,7 @@ def apply_masses(v, mesh, a, Dv):
     Dv[D.kinetic_energy] = kin
 
 
-@njit(cache=True)
+@kernel
 def added_mass_force(q, a, Gv, Pv):
     """Added-mass force of eq. 17, -B rho U_m V_dot (N), with V_dot the area-weighted mean of z_ddot.
 
