@@ -211,6 +211,100 @@ def rhs_cost(params: ShellParams, n: int, calls: int, python: bool) -> float:
     return (time.process_time() - start) / calls
 
 
+@njit(cache=True)
+def _jacobian_loop(calls, q, v, P, mesh, ws):
+    for _ in range(calls):
+        integ.jacobian(q, v, P, mesh, ws)
+
+
+@njit(cache=True)
+def _factor_loop(calls, Kq, Kv, gh, S):
+    ok = True
+    for _ in range(calls):
+        ok &= integ.factor(Kq, Kv, gh, S)
+    return ok
+
+
+@njit(cache=True)
+def _stage_loop(calls, Kq, S, gh, rq, rv, kq, kv):
+    for _ in range(calls):
+        integ._stage(Kq, S, gh, rq, rv, kq, kv)
+
+
+@njit(cache=True)
+def _step_loop(steps, dt, amp, rate, q, v, state, P, mesh, tol, ws, qn, vn, an):
+    """``steps`` coupling steps of ``integrate_and_fill`` under the half-sine tension, in compiled code."""
+    for _ in range(steps):
+        phase = (state[slots.ST.t] * rate) % 1.0
+        P[slots.P.TENSION] = amp * np.sin(2.0 * np.pi * phase) if phase < 0.5 else 0.0
+        integ.integrate_and_fill(q, v, state, state[slots.ST.t] + dt, P, mesh, tol, ws, qn, vn, an)
+
+
+def _per_call(loop, calls: int, *args) -> float:
+    """CPU microseconds per call of a compiled loop's body (best of three)."""
+    loop(1, *args)
+    best = np.inf
+    for _ in range(3):
+        start = time.process_time()
+        loop(calls, *args)
+        best = min(best, (time.process_time() - start) / calls)
+    return best * 1e6
+
+
+def step_breakdown(params: ShellParams, n: int, steps: int) -> dict[str, float]:
+    """Where one 1 ms coupling step of ShellModel goes, CPU microseconds per step at n nodes, mid-pulse.
+
+    Each part is timed alone in a compiled loop at the model's state and counted per step: the
+    stage right-hand sides (N_STAGES per step), the outputs' one (``fill_outputs``), the Jacobian
+    (its 19 frozen right-hand sides) and the factorisation of W (once per ``jacobian_every`` steps),
+    the stage solves (N_STAGES per step); 'step' is the whole compiled step (``integrate_and_fill``),
+    'rest' what it spends beyond the parts (stage sums, error norm, guards); 'python' what one
+    ``set_cable_tension`` + ``advance`` from Python adds to it.
+    """
+    model = ShellModel(params, n)
+    amp, rate = params.nominal_drive.tension_amplitude, params.nominal_drive.pulse_rate
+    for _ in range(200):                                    # into the contraction
+        model.set_cable_tension(half_sine_pulse(model.t, amp, rate))
+        model.advance(COUPLING_STEP)
+    q, v, state, P, mesh_fields, tol, wsf, qn, vn, an, G, D = model.kernel_arguments()
+    mesh, ws = model._mesh, integ.Workspace(*wsf)
+    every = params.numerics.jacobian_every
+    n3 = 3 * n
+    rq, rv, kq, kv = np.linspace(0.0, 1e-3, n3), np.linspace(1e-3, 0.0, n3), np.zeros(n3), np.zeros(n3)
+    per_step = {
+        "rhs": integ.N_STAGES * _per_call(_rhs_loop, 2000, qn, vn, P, mesh, G, an, D),
+        "outputs": _per_call(_rhs_loop, 2000, qn, vn, P, mesh, G, an, D),
+        "jacobian": _per_call(_jacobian_loop, 100, q.copy(), v.copy(), P, mesh, ws) / every,
+        "factor": _per_call(_factor_loop, 500, ws.Kq, ws.Kv, integ.GAMMA * COUPLING_STEP, ws.S) / every,
+        "solves": integ.N_STAGES * _per_call(_stage_loop, 2000, ws.Kq, ws.S, integ.GAMMA * COUPLING_STEP,
+                                             rq, rv, kq, kv),
+    }
+    model.advance(COUPLING_STEP)                            # W factorised again at this state
+    args = (COUPLING_STEP, amp, rate, q, v, state, P, mesh_fields, tol, wsf, qn, vn, an)
+    per_step["step"] = _per_call(_step_loop, steps, *args)
+    per_step["rest"] = per_step["step"] - sum(per_step[key] for key in ("rhs", "outputs", "jacobian", "factor",
+                                                                         "solves"))
+    start = time.process_time()
+    for _ in range(steps):
+        model.set_cable_tension(half_sine_pulse(model.t, amp, rate))
+        model.advance(COUPLING_STEP)
+    per_step["python"] = (time.process_time() - start) / steps * 1e6 - per_step["step"]
+    return per_step
+
+
+def print_breakdown(params: ShellParams, nodes: list[int], steps: int) -> None:
+    """The table of ``step_breakdown`` for each grid."""
+    parts = ("rhs", "outputs", "jacobian", "factor", "solves", "rest", "step", "python")
+    print(f"where a 1 ms step goes (CPU us per step; {integ.N_STAGES} stage right-hand sides and solves per step, "
+          f"the Jacobian and W's factorisation every {params.numerics.jacobian_every} steps):")
+    head = f"{'nodes':>5} | " + " | ".join(f"{p:>8}" for p in parts)
+    print(head)
+    print("-" * len(head))
+    for n in nodes:
+        b = step_breakdown(params, n, steps)
+        print(f"{n:>5} | " + " | ".join(f"{b[p]:>8.1f}" for p in parts), flush=True)
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description="Shell model benchmark (single thread)")
     ap.add_argument("--config", default=str(CONFIG))
@@ -265,6 +359,7 @@ def main(argv: list[str] | None = None) -> None:
     print("RTF impl.: ShellModel, advance(1 ms) per step; +out: also outputs() every step; "
           "ratio: RTF impl. / RTF explicit (plain Python/numpy reference); RHS: one call; "
           "all by CPU time but (wall).")
+    print_breakdown(params, nodes, 500)
     print(f"load average at the end {_load()}")
 
 

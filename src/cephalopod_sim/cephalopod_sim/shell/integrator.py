@@ -223,41 +223,45 @@ def factor(Kq, Kv, gh, S):
 def _stage(Kq, S, gh, rq, rv, kq, kv):
     """k = (I - gh A)^-1 (rq, rv) for A = [[0, I], [Kq, Kv]]: kv = W^-1 (rv + gh Kq rq), kq = rq + gh kv.
 
-    The product with Kq (band storage; fixed-length loops on the interior rows) and the forward
-    block substitution y_i = b_i - (L_i D'_{i-1}^-1) y_{i-1} share one pass; the backward one,
-    x_i = D'_i^-1 (y_i - U_i x_{i+1}), is the second (factors of ``factor``).
+    Three passes: the right-hand side rv + gh Kq rq (band storage, fixed-length loops on the
+    interior rows: independent rows, vectorised), the forward block substitution
+    y_i = b_i - (L_i D'_{i-1}^-1) y_{i-1} and the backward one x_i = D'_i^-1 (y_i - U_i x_{i+1})
+    (factors of ``factor``). The substitutions carry the neighbour node's three values in
+    registers, so that their sequential chains wait on arithmetic only, not on memory.
     """
     n3 = rq.shape[0]
     n = n3 // 3
     p = HALF_BAND
-    for i in range(n):
-        for r in range(3):
-            row = 3 * i + r
-            acc = 0.0
-            if p <= row < n3 - p:
-                for d in range(2 * p + 1):
-                    acc += Kq[row, d] * rq[row - p + d]
-            else:
-                for j in range(max(0, row - p), min(n3, row + p + 1)):
-                    acc += Kq[row, p + j - row] * rq[j]
-            b = rv[row] + gh * acc
-            if i > 0:
-                b -= S[i, 3 * r] * kv[row - r - 3] + S[i, 3 * r + 1] * kv[row - r - 2] \
-                    + S[i, 3 * r + 2] * kv[row - r - 1]
-            kv[row] = b
+    for row in range(n3):
+        acc = 0.0
+        if p <= row < n3 - p:
+            for d in range(2 * p + 1):
+                acc += Kq[row, d] * rq[row - p + d]
+        else:
+            for j in range(max(0, row - p), min(n3, row + p + 1)):
+                acc += Kq[row, p + j - row] * rq[j]
+        kv[row] = rv[row] + gh * acc
+    y0, y1, y2 = kv[0], kv[1], kv[2]
+    for i in range(1, n):
+        k0 = 3 * i
+        s = S[i]
+        y0, y1, y2 = (kv[k0] - (s[0] * y0 + s[1] * y1 + s[2] * y2),
+                      kv[k0 + 1] - (s[3] * y0 + s[4] * y1 + s[5] * y2),
+                      kv[k0 + 2] - (s[6] * y0 + s[7] * y1 + s[8] * y2))
+        kv[k0], kv[k0 + 1], kv[k0 + 2] = y0, y1, y2
+    x0 = x1 = x2 = 0.0
     for i in range(n - 1, -1, -1):
         k0 = 3 * i
-        y0, y1, y2 = kv[k0], kv[k0 + 1], kv[k0 + 2]
-        if i < n - 1:
-            x0, x1, x2 = kv[k0 + 3], kv[k0 + 4], kv[k0 + 5]
-            y0 -= S[i, 18] * x0 + S[i, 19] * x1 + S[i, 20] * x2
-            y1 -= S[i, 21] * x0 + S[i, 22] * x1 + S[i, 23] * x2
-            y2 -= S[i, 24] * x0 + S[i, 25] * x1 + S[i, 26] * x2
-        kv[k0] = S[i, 9] * y0 + S[i, 10] * y1 + S[i, 11] * y2
-        kv[k0 + 1] = S[i, 12] * y0 + S[i, 13] * y1 + S[i, 14] * y2
-        kv[k0 + 2] = S[i, 15] * y0 + S[i, 16] * y1 + S[i, 17] * y2
-        for r in range(3):
-            kq[k0 + r] = rq[k0 + r] + gh * kv[k0 + r]
+        s = S[i]
+        y0 = kv[k0] - (s[18] * x0 + s[19] * x1 + s[20] * x2)
+        y1 = kv[k0 + 1] - (s[21] * x0 + s[22] * x1 + s[23] * x2)
+        y2 = kv[k0 + 2] - (s[24] * x0 + s[25] * x1 + s[26] * x2)
+        x0 = s[9] * y0 + s[10] * y1 + s[11] * y2
+        x1 = s[12] * y0 + s[13] * y1 + s[14] * y2
+        x2 = s[15] * y0 + s[16] * y1 + s[17] * y2
+        kv[k0], kv[k0 + 1], kv[k0 + 2] = x0, x1, x2
+    for k in range(n3):
+        kq[k] = rq[k] + gh * kv[k]
 
 
 @kernel

@@ -134,7 +134,7 @@ class NumericsParams(Parameters):
     max_step: float = param(2e-3, (1e-8, 1.0), "s", "largest integration step")
     min_step: float = param(1e-10, (1e-16, 1.0), "s", "smallest step (at most max_step); below it the step "
                             "size has underflowed")
-    jacobian_every: int = param(16, (1, 1000), "", "accepted steps between Jacobian refreshes")
+    jacobian_every: int = param(64, (1, 1000), "", "accepted steps between Jacobian refreshes")
     max_speed: float = param(50.0, (1e-3, 1e6), "m/s", "any nodal speed above this is a divergence")
     min_radius_fraction: float = param(0.02, (0.0, 0.5), "", "r below this times max(r0): the shell has "
                                        "reached the axis")
