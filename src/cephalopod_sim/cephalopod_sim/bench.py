@@ -16,7 +16,10 @@ node does (tension set and advance(1 ms) per coupling step):
 - their ratio and the cost of one right-hand-side call of each (the numba
   one timed inside a compiled loop, without Python's call overhead); and,
   to separate the gain of the method from the gain of compilation, the
-  explicit scheme with the compiled right-hand side.
+  explicit scheme with the compiled right-hand side;
+- where one 1 ms step goes (``step_breakdown``): the stage right-hand sides, the
+  outputs' one, the Jacobian and W's factorisation per step, the stage solves, the
+  rest of the compiled step and the call from Python.
 The real-time factors are by process CPU time (what one dedicated core gives;
 the machine may be shared), the wall-clock one beside them. The cost exponent
 is the least-squares slope of log(CPU s per simulated s, with outputs) against
