@@ -79,21 +79,20 @@ def _log_and_stamps(bag_dir: Path, topic: str) -> tuple[np.ndarray, np.ndarray]:
     return np.array(logs), np.array(stamps)
 
 
-def _bag_duration(bag_dir: Path) -> float:
-    """The bag's duration as bag_info prints it (s)."""
+def _bag_info(bag_dir: Path) -> tuple[float, str]:
+    """The bag's duration (s) and the clock of its log times, as bag_info prints them."""
     run = subprocess.run(["bag_info", str(bag_dir)], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
-    return float(re.search(r"Duration:\s+([0-9.]+)s", run.stdout).group(1))
+    return (float(re.search(r"Duration:\s+([0-9.]+)s", run.stdout).group(1)),
+            re.search(r"Log times:\s+(.+)", run.stdout).group(1))
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="open: under load a late voltage_cmd's first commands can still miss one "
-                   "of two loggers (18 of 20 seen) although both matched on the publisher's side; the test runs "
-                   "and reports it, but does not yet gate")
 def test_a_late_voltage_cmd_gets_every_command_into_the_bag_whose_times_are_simulated(
         node_processes, rclpy_node, tmp_path):
     """Three fresh voltage_cmd processes, each started late into a running twin, publish 20 commands
-    at 10 Hz at once and exit: 20 of 20 of each reach the logger's bag, and the driver takes them.
+    at 10 Hz at once and exit: 20 of 20 of each reach both loggers' bags (each logger matched each
+    commander on its own side before the first command), and the driver takes them.
     The same run, recorded with simulated log times and with wall-clock ones (as earlier versions
     did): both bags are read by rosbags and the report's reader; the first's duration is its
     simulated duration, and replay --clock publishes the run's simulated time."""
@@ -134,7 +133,13 @@ def test_a_late_voltage_cmd_gets_every_command_into_the_bag_whose_times_are_simu
     print(f"header stamp - log time: median {np.median(lag) * 1e3:.2f} ms, max {lag.max() * 1e3:.2f} ms "
           f"over {lag.size} states")
     assert 0.0 <= np.median(lag) <= CLOCK_PERIOD + 1e-9
-    duration, simulated = _bag_duration(sim_bag), stamps[-1] - stamps[0]
+    (duration, clock), simulated = _bag_info(sim_bag), stamps[-1] - stamps[0]
+    assert clock == "simulated" and _bag_info(wall_bag)[1] == "wall"   # the MCAP metadata record says which
+    from mcap.reader import make_reader
+    for bag_dir, kind in ((sim_bag, "simulated"), (wall_bag, "wall")):
+        with open(next(bag_dir.glob("*.mcap")), "rb") as f:
+            records = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+        assert records["cephalopod"] == {"log_time_clock": kind} and "rosbag2" in records
     print(f"bag_info duration {duration:.3f} s, simulated duration {simulated:.3f} s")
     assert abs(duration - simulated) <= 2 * CLOCK_PERIOD + 1e-9   # within one /clock period at each end
     # the older bag: wall-clock receive times, still read by both readers and by the report's
@@ -277,6 +282,29 @@ def test_a_bad_start_parameter_is_one_line_naming_it_once_with_its_unit(argv, me
     assert lines == [message], run.stderr
     name = message.split(": ")[1]
     assert run.stderr.count(f"{name}:") == 1
+
+
+def test_the_logger_reports_what_it_has_matched_from_its_side(node_processes, rclpy_node, tmp_path):
+    """The logger's latched report on /recorder/matched follows the publishers its subscriptions have
+    matched; a publisher it cannot match (best effort, to its reliable subscription) is not waited for."""
+    from rclpy.qos import QoSProfile as Qos
+    from std_msgs.msg import Float64
+
+    from cephalopod_common.matching import RecorderMatches
+    topic = f"{NS}/motor/voltage_cmd"
+    node_processes.start("logger", ["logger", "-o", str(tmp_path / "bag"), "--topics", "motor/voltage_cmd"])
+    recorders = RecorderMatches(rclpy_node)
+    assert wait_for(lambda: not recorders.unmatched([topic]) and recorders.matched, START_S), \
+        recorders.unmatched([topic])
+    ((name, counts),) = recorders.matched.values()
+    assert name == "/logger" and counts == {topic: 0}
+    rclpy_node.create_publisher(Float64, topic, QOS)
+    assert recorders.unmatched([topic]) == [f"/logger matched 0 of 1 publishers of {topic} on its side"]
+    assert wait_for(lambda: not recorders.unmatched([topic]), START_S), recorders.unmatched([topic])
+    assert list(recorders.matched.values()) == [("/logger", {topic: 1})]
+    rclpy_node.create_publisher(Float64, topic, Qos(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    assert wait_for(lambda: rclpy_node.count_publishers(topic) == 2, START_S)
+    assert recorders.unmatched([topic]) == [] and list(recorders.matched.values()) == [("/logger", {topic: 1})]
 
 
 def test_voltage_cmd_without_a_driver_sends_nothing_and_says_what_is_missing():

@@ -5,6 +5,7 @@ import json
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -44,3 +45,13 @@ def test_the_bringup_summary_is_the_in_process_models(tmp_path):
         assert ros[name] == pytest.approx(reference[name], rel=0.01), name
     assert "lockstep         held throughout" in run.stdout
     assert (run_dir / "bag" / "metadata.yaml").exists()
+
+    # the run started once the logger had matched the drive from its side: the bag holds the motor
+    # states from before the first command on, with no gap
+    from cephalopod_logger.testing import read_with_rosbags
+    motor = read_with_rosbags(run_dir / "bag")["/cephalopod/motor/state"]
+    commands = [m.voltage_command for m in motor]
+    assert commands[0] == 0.0 and config["voltage"]["constant"] in commands, commands[:5]
+    steps = np.diff([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in motor])
+    # the driver's period (100 Hz), and a state sooner where the command changes: never a gap
+    assert steps.max() < 1.5 * np.median(steps), "a gap in the bag's motor states"

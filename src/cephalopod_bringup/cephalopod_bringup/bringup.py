@@ -30,7 +30,7 @@ from cephalopod_bringup.report import write_outputs
 from cephalopod_bringup.run_data import RUN_CONFIG_FILE, config_record, read_run, run_origin
 from cephalopod_bringup.summary import LoopReport, RunTrace, format_summary, summarize, summary_record
 from cephalopod_common.lockstep import DirectSubscription
-from cephalopod_common.matching import unmatched
+from cephalopod_common.matching import RecorderMatches, unmatched
 from cephalopod_common.nodes import ros_context, stamp_s
 from cephalopod_common.parameters import ParameterError
 from cephalopod_common.processes import ProcessGroup
@@ -87,6 +87,7 @@ class RunMonitor:
         self._mantle = DirectSubscription(self.node, MantleState, "mantle/state", qos)
         self._motor = DirectSubscription(self.node, MotorState, "motor/state", qos)
         self._diagnostics = DirectSubscription(self.node, DiagnosticArray, "/diagnostics", qos)
+        self.recorders = RecorderMatches(self.node)
         self.started_at: float | None = None   # run time origin, simulated time (s)
         self.latest_t = 0.0                    # the stamp of the latest mantle state (s)
         self.last_velocity = 0.0               # m/s, of the latest mantle state
@@ -126,24 +127,37 @@ class RunMonitor:
             self.started_at = t - self._step
 
     def wait_until_up(self, group: ProcessGroup) -> None:
-        """Wait for the first mantle and motor states (the loop runs) and the logger's subscriptions.
+        """Wait for the first mantle states (and motor states, where a motor driver runs: the loop runs),
+        the command's match, and the logger's subscriptions.
 
-        The run starts only once the logger's subscriptions to the states the summary is made of
-        are matched, so that the bag's report is the summary's.
+        The run starts only once the logger's subscriptions to the states the summary is made of have
+        matched their publishers on the logger's own side (its report, :class:`RecorderMatches`), so that
+        the bag holds the run from its first command.
         """
         deadline = time.monotonic() + START_TIMEOUT_S
-        logger = 1 if "logger" in {p.name for p in group.processes} else 0
-        topics = ("motor/voltage_cmd", "mantle/state", "motor/state")
-        want_subscribers = {topic: 1 + logger for topic in topics}
+        logger = "logger" in {p.name for p in group.processes}
+        drive = any((node.command or name) == "motor_driver" for name, node in self.config.nodes.items())
+        recorded = [self.node.resolve_topic_name(t) for t in ("motor/voltage_cmd", "mantle/state", "motor/state")]
+        # the graph's subscriptions on the command: the driver's and the logger's
+        command_subscribers = int(drive) + int(logger)
+        missing: list[str] = []
         while time.monotonic() < deadline:
             self._check_alive(group)
             time.sleep(0.1)
             self.take()
-            if (self.mantle_states and self.motor_states
-                    and all(self.node.count_subscribers(t) >= n for t, n in want_subscribers.items())
-                    and not unmatched(self.node, self.voltage_pub, [])):   # no command lost to discovery
+            missing = [what for what, ok in (("a mantle state", self.mantle_states),
+                                             ("a motor state", self.motor_states or not drive),
+                                             ("the logger's report", not logger or self.recorders.matched),
+                                             (f"{command_subscribers} subscriptions on motor/voltage_cmd",
+                                              self.node.count_subscribers("motor/voltage_cmd")
+                                              >= command_subscribers)) if not ok]
+            missing += unmatched(self.node, self.voltage_pub, [])    # no command lost to discovery
+            if logger:
+                missing += self.recorders.unmatched(recorded)
+            if not missing:
                 return
-        raise RuntimeError(f"the nodes did not come up within {START_TIMEOUT_S:.0f} s")
+        raise RuntimeError(f"the nodes did not come up within {START_TIMEOUT_S:.0f} s: still waiting for "
+                           f"{'; '.join(missing)}")
 
     @staticmethod
     def _check_alive(group: ProcessGroup) -> None:

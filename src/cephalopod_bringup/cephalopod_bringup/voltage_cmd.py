@@ -29,13 +29,13 @@ from pathlib import Path
 from rclpy.duration import Duration
 from rclpy.executors import Executor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64
 
 from cephalopod_bringup.config import VoltageSchedule
 from cephalopod_common.cli import add_options, given, node_arguments
-from cephalopod_common.matching import wait_for_subscribers
+from cephalopod_common.matching import RecorderMatches, wait_for_subscribers
 from cephalopod_common.nodes import run_node
 from cephalopod_common.parameters import Parameters, param
 from cephalopod_common.ros_parameters import ParameterBridge
@@ -43,11 +43,12 @@ from cephalopod_common.topics import DEFAULT_NAMESPACE
 
 NOT_MATCHED = 1   # exit code when the subscribers did not match within wait_timeout
 ACK_TIMEOUT_S = 5.0   # s of wall time to wait, before exiting, until the subscribers have every command
-# The contract's reliable, volatile command topic. The writer keeps its last 100 commands for
-# retransmission: a subscriber whose side of the match comes a second or more after the publisher's
-# (under load) still gets every command sent since the publisher matched it; with the contract's
-# depth 10 the first ones were gone by then (18 of 20 reached one logger in a test at load).
-COMMAND_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+# Reliable, and transient local with the last 100 commands (10 s at 10 Hz): a recorder that discovers
+# this process only after its first commands is sent them on its match (the logger's history
+# subscription takes them; docs/CONTRACTS.md, "Commands"). Volatile subscriptions, the driver's among
+# them, get no history: a driver that starts later is not moved by old commands.
+COMMAND_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 @dataclass(frozen=True)
@@ -75,13 +76,14 @@ class VoltageCommander(Node):
         self.schedule = (VoltageSchedule.from_csv(Path(self.params.schedule)) if self.params.schedule
                          else VoltageSchedule.constant(self.params.volts))
         self.publisher = self.create_publisher(Float64, "motor/voltage_cmd", COMMAND_QOS)
+        self.recorders = RecorderMatches(self)
         self.exit_code = 0
 
     def run(self, executor: Executor) -> None:
         """Wait for the subscribers, then publish until the duration (0: until a signal)."""
         p = self.params
         if p.wait_timeout > 0.0:
-            missing = wait_for_subscribers(self, self.publisher, p.wait_for, p.wait_timeout)
+            missing = wait_for_subscribers(self, self.publisher, p.wait_for, p.wait_timeout, self.recorders)
             if missing:
                 self.get_logger().error(
                     f"no command sent: after wait_timeout = {p.wait_timeout:g} s {self.publisher.topic_name} "

@@ -6,17 +6,37 @@ on a loaded machine. A command publisher therefore waits, before its first
 message, until the nodes it commands (and, for a recording, the logger) have
 a subscription on its topic in the graph and every subscription there whose
 QoS can match is matched (docs/CONTRACTS.md, "Commands").
+
+A match has two sides, and the publisher sees only its own: a subscription
+whose side matches later drops what was sent before (a volatile DDS reader
+takes a writer's samples only from its own match on). So a recorder (the
+logger) reports, from its side, how many publishers each of its subscriptions
+has matched, latched on ``/recorder/matched`` (:func:`matches_status`), and
+whoever must not lose a message to it waits on that report too
+(:class:`RecorderMatches`).
 """
 from __future__ import annotations
 
 import time
 from collections.abc import Sequence
 
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.publisher import Publisher
-from rclpy.qos import QoSCompatibility, qos_check_compatible
+from rclpy.qos import DurabilityPolicy, QoSCompatibility, QoSProfile, ReliabilityPolicy, qos_check_compatible
+from rclpy.topic_endpoint_info import TopicEndpointInfo
+
+from cephalopod_common.lockstep import DirectSubscription
 
 POLL_S = 0.05
+# Each recorder's latest report of its subscriptions' matched publishers: latched, so that a
+# waiter that starts later gets it; the reader keeps one per recorder of up to 100.
+MATCHES_TOPIC = "/recorder/matched"
+MATCHES_PUBLISHER_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
+MATCHES_SUBSCRIBER_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                                    durability=DurabilityPolicy.TRANSIENT_LOCAL)
+RECORDER_NODE = "logger"   # the logger's node name: its subscriptions are a recorder's before its report comes
 
 
 def unmatched(node: Node, publisher: Publisher, node_names: Sequence[str]) -> list[str]:
@@ -33,11 +53,81 @@ def unmatched(node: Node, publisher: Publisher, node_names: Sequence[str]) -> li
     return missing
 
 
-def wait_for_subscribers(node: Node, publisher: Publisher, node_names: Sequence[str], timeout_s: float) -> list[str]:
-    """Wait up to ``timeout_s`` (wall) until :func:`unmatched` is empty; return what is still missing."""
+def wait_for_subscribers(node: Node, publisher: Publisher, node_names: Sequence[str], timeout_s: float,
+                         recorders: RecorderMatches) -> list[str]:
+    """Wait up to ``timeout_s`` (wall) until :func:`unmatched` is empty and every recorder has matched the
+    publisher from its side (``recorders``, created early); return what is still missing."""
     deadline = time.monotonic() + timeout_s
-    while (missing := unmatched(node, publisher, node_names)) and time.monotonic() < deadline:
+
+    def missing_now() -> list[str]:
+        return unmatched(node, publisher, node_names) or recorders.unmatched([publisher.topic_name])
+
+    while (missing := missing_now()) and time.monotonic() < deadline:
         if not node.context.ok():
             break
         time.sleep(POLL_S)
     return missing
+
+
+def matches_status(node: Node, recorder_id: str, matched: dict[str, int]) -> DiagnosticStatus:
+    """A recorder's report: ``matched`` maps each subscribed topic to the number of publishers its
+    subscription has matched on its own side (``Subscription.get_publisher_count``)."""
+    return DiagnosticStatus(level=DiagnosticStatus.OK, name=node.get_fully_qualified_name(),
+                            hardware_id=recorder_id, message="matched publishers per subscription",
+                            values=[KeyValue(key=topic, value=str(count)) for topic, count in matched.items()])
+
+
+class RecorderMatches:
+    """What the recorders report they have matched from their side (the latched ``/recorder/matched``).
+
+    Create it early: the latched reports arrive once this node's side has matched the recorders'.
+    """
+
+    def __init__(self, node: Node) -> None:
+        self.node = node
+        self._reports = DirectSubscription(node, DiagnosticStatus, MATCHES_TOPIC, MATCHES_SUBSCRIBER_QOS)
+        self.matched: dict[str, tuple[str, dict[str, int]]] = {}   # recorder id -> (node name, topic -> count)
+
+    def unmatched(self, topics: Sequence[str]) -> list[str]:
+        """What is still missing before every recorder's subscription on ``topics`` has matched, from its
+        own side, every publisher of the topic in this node's graph that it can match; [] when done.
+
+        A recorder is known by its report, by its report's publisher in the graph, or by its
+        subscription on the topic under the logger's node name (the three are discovered apart).
+        """
+        for status in self._reports.take_all():
+            self.matched[status.hardware_id] = (status.name, {kv.key: int(kv.value) for kv in status.values})
+        recorders = self.node.count_publishers(MATCHES_TOPIC)
+        missing = [f"{len(self.matched)} of {recorders} recorders' reports on {MATCHES_TOPIC}"] \
+            if len(self.matched) < recorders else []
+        names = {RECORDER_NODE} | {name for name, _ in self.matched.values()}
+        for topic in topics:
+            # one volatile subscription per recorder and topic (the logger's second, on a command topic,
+            # is transient local: docs/CONTRACTS.md, "Commands")
+            subscribed = sum(1 for e in self.node.get_subscriptions_info_by_topic(topic)
+                             if (e.node_name in names or _full_name(e) in names)
+                             and e.qos_profile.durability == DurabilityPolicy.VOLATILE)
+            reported = sum(1 for _, counts in self.matched.values() if topic in counts)
+            if reported < subscribed:
+                missing.append(f"{reported} of {subscribed} recorders' reports on {topic}")
+            for name, counts in self.matched.values():
+                if topic not in counts:
+                    continue   # that recorder does not record the topic
+                publishers = self._matchable_publishers(topic, name)
+                if counts[topic] < publishers:
+                    missing.append(f"{name} matched {counts[topic]} of {publishers} publishers of {topic} "
+                                   "on its side")
+        return missing
+
+    def _matchable_publishers(self, topic: str, recorder: str) -> int:
+        """The publishers of ``topic`` in the graph whose QoS can match the recorder's subscription."""
+        subscriptions = [e.qos_profile for e in self.node.get_subscriptions_info_by_topic(topic)
+                         if _full_name(e) == recorder and e.qos_profile.durability == DurabilityPolicy.VOLATILE]
+        if not subscriptions:
+            return 0
+        return sum(1 for e in self.node.get_publishers_info_by_topic(topic)
+                   if qos_check_compatible(e.qos_profile, subscriptions[0])[0] != QoSCompatibility.ERROR)
+
+
+def _full_name(endpoint: TopicEndpointInfo) -> str:
+    return f"{endpoint.node_namespace.rstrip('/')}/{endpoint.node_name}"

@@ -24,7 +24,7 @@ from mcap.stream_reader import StreamReader
 
 from .bag_metadata import BagInfo, FileInfo, TopicInfo, tally
 from .bag_reader import Bag, BagError, file_complete, truncation_errors, unfinished
-from .bag_writer import RECOVER_COMMAND
+from .bag_writer import LOG_TIME_KEY, LOG_TIME_METADATA, RECOVER_COMMAND
 
 
 def _size(n: int) -> str:
@@ -83,6 +83,19 @@ def scanned_info(bag: Bag) -> BagInfo:
     return BagInfo(list(topics.values()), files)
 
 
+def log_time_clock(bag: Bag) -> str:
+    """Which clock the log times are, as the files' metadata record says; 'not recorded' where none does."""
+    clocks = set()
+    for path in bag.files:
+        if not file_complete(path):
+            continue   # an unfinished file has no summary to find its metadata by
+        with open(path, "rb") as f:
+            for record in make_reader(f).iter_metadata():
+                if record.name == LOG_TIME_METADATA:
+                    clocks.add(record.metadata.get(LOG_TIME_KEY, ""))
+    return ", ".join(sorted(clocks)) or "not recorded (an older or a recovered bag)"
+
+
 def describe(bag_dir: Path) -> str:
     """The ``ros2 bag info`` text of ``bag_dir``."""
     bag = Bag(bag_dir)
@@ -103,6 +116,7 @@ def describe(bag_dir: Path) -> str:
         "Storage id:        mcap",
         f"ROS Distro:        {os.environ.get('ROS_DISTRO', 'jazzy')}",
         f"Duration:          {duration // 10**9}.{duration % 10**9:09d}s",
+        f"Log times:         {log_time_clock(bag)}",
         f"Start:             {_time(info.starting_time_ns)}",
         f"End:               {_time(info.end_time_ns)}",
         f"Messages:          {info.message_count}",

@@ -67,12 +67,20 @@ class WriterOptions(Parameters):
 
 
 DEFAULT_OPTIONS = WriterOptions()
+# The MCAP metadata record that says which clock the file's log times are: "simulated" (/clock)
+# or "wall" (the middleware's receive times). Bags without it are older or recovered ones.
+LOG_TIME_METADATA = "cephalopod"
+LOG_TIME_KEY = "log_time_clock"
+LOG_TIME_CLOCKS = ("simulated", "wall")
 
 
-def finish_mcap(writer: McapWriter, info: BagInfo) -> None:
+def finish_mcap(writer: McapWriter, info: BagInfo, log_time_clock: str | None = None) -> None:
     """End an MCAP file: the ``rosbag2`` metadata record (the bag as ``info`` describes it, as
-    rosbag2's MCAP plugin writes it), then summary, footer and end magic."""
+    rosbag2's MCAP plugin writes it), the clock of its log times where known
+    (:data:`LOG_TIME_METADATA`), then summary, footer and end magic."""
     writer.add_metadata("rosbag2", {"serialized_metadata": bag_metadata.to_serialized_metadata(info)})
+    if log_time_clock is not None:
+        writer.add_metadata(LOG_TIME_METADATA, {LOG_TIME_KEY: log_time_clock})
     writer.finish()
 
 
@@ -131,6 +139,7 @@ class BagWriter:
         self._last_metadata = 0.0
         self._chunk_started: float | None = None  # monotonic time of the open chunk's first message
         self._status = "recording"
+        self.log_time_clock = "wall"   # LOG_TIME_CLOCKS: set by the recorder; written as each file ends
         self._create_dir()
         self._open_file()
 
@@ -263,7 +272,7 @@ class BagWriter:
         assert self._mcap is not None and self._out is not None
         try:
             finish_mcap(self._mcap, BagInfo(list(self._topics.values()), self._files,
-                                            {STATUS_KEY: self._status}))
+                                            {STATUS_KEY: self._status}), self.log_time_clock)
         except OSError as exc:
             self._fail(exc)
         self._out.close()

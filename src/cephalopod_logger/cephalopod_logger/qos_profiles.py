@@ -101,6 +101,13 @@ def contract_qos(depth: int) -> QoSProfile:
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
+def history_qos(depth: int) -> QoSProfile:
+    """The second subscription on a command topic: reliable and transient local, so that it is sent
+    the history of a transient-local publisher it matches late (and matches no volatile one)."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
 def unmatched_by(subscription: QoSProfile, offered: QoSProfile) -> str | None:
     """Why a publisher offering ``offered`` cannot match ``subscription``; None when it can."""
     if (subscription.reliability == ReliabilityPolicy.RELIABLE

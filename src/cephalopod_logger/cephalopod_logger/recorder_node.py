@@ -8,7 +8,10 @@ contract's topics are subscribed at start; any other topic as soon as a
 publisher appears (the graph is polled). SIGINT and SIGTERM close the bag
 properly. With ``use_sim_time`` the log times are simulated time (the
 latest ``/clock``, :mod:`cephalopod_logger.sim_clock`); without, the
-middleware's wall-clock receive times.
+middleware's wall-clock receive times. Whenever the number of publishers a
+subscription has matched on the logger's side changes, the logger says so,
+latched, on ``/recorder/matched`` (:mod:`cephalopod_common.matching`): a
+publisher that must lose nothing to the recording waits for that.
 
 Its settings are ROS parameters (``LoggerParams``, the bag writer's under
 ``writer.``); the command line is generated from the same declaration:
@@ -20,22 +23,27 @@ Its settings are ROS parameters (``LoggerParams``, the bag writer's under
 from __future__ import annotations
 
 import argparse
+import os
 import queue
+import socket
 import sys
 import threading
 import time
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.utilities import remove_ros_args
 
 from cephalopod_common.cli import add_options, given, node_arguments
+from cephalopod_common.matching import MATCHES_PUBLISHER_QOS, MATCHES_TOPIC, RECORDER_NODE, matches_status
 from cephalopod_common.nodes import run_node
 from cephalopod_common.parameters import ParameterError, Parameters, param
 from cephalopod_common.ros_parameters import ParameterBridge
@@ -43,11 +51,15 @@ from cephalopod_common.topics import DEFAULT_NAMESPACE, DEFAULT_TOPICS, contract
 
 from .bag_writer import BagWriteError, BagWriter, WriterOptions
 from .msg_definitions import UnknownTypeError, message_class, schema_text
-from .qos_profiles import contract_qos, qos_to_dict, recording_qos, unmatched_by
+from .qos_profiles import contract_qos, history_qos, qos_to_dict, recording_qos, unmatched_by
 from .sim_clock import CLOCK_TOPIC, SimClock
 
 _STOP = object()
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
+# Command topics whose late-discovered publishers keep a history (voltage_cmd's transient-local writer):
+# a second, transient-local subscription takes it (docs/CONTRACTS.md, "Commands").
+HISTORY_TOPICS = ("motor/voltage_cmd",)
+SEEN_KEYS = 10_000   # messages remembered per history topic, to take each once from its two subscriptions
 
 
 class WriterThread(threading.Thread):
@@ -113,8 +125,9 @@ class Recorder:
     """
 
     def __init__(self, node: Node, topics: Sequence[str], writer: WriterThread, depth: int,
-                 known_types: dict[str, str], clock: SimClock | None = None):
+                 known_types: dict[str, str], clock: SimClock | None = None, namespace: str = DEFAULT_NAMESPACE):
         self.node = node
+        self.started_ns = time.time_ns()
         self.clock = clock
         self.wanted = list(dict.fromkeys(topics))
         self.writer = writer
@@ -127,6 +140,14 @@ class Recorder:
         for topic in self.wanted:
             if topic in known_types:
                 self._subscribe(topic, known_types[topic], contract_qos(depth))
+        # a history topic: its transient-local subscription, and the messages already taken from either
+        self._history: dict[str, Any] = {}
+        self._seen: dict[str, OrderedDict] = {}
+        for topic in (resolve(t, namespace) for t in HISTORY_TOPICS):
+            if self._subs.get(topic) is not None:
+                self._history[topic] = node.create_subscription(
+                    message_class(self._types[topic]), topic, _unused_callback, history_qos(depth), raw=True)
+                self._seen[topic] = OrderedDict()
         # simulated log times need /clock even where it is not recorded
         self._clock_sub = None if clock is None or CLOCK_TOPIC in self._subs else node.create_subscription(
             message_class(CLOCK_TYPE), CLOCK_TOPIC, _unused_callback, contract_qos(depth), raw=True)
@@ -172,13 +193,20 @@ class Recorder:
             self._subscribe(topic, type_name,
                             recording_qos([p.qos_profile for p in publishers], self.depth))
 
+    def matched(self) -> dict[str, int]:
+        """Each subscription's topic and the number of publishers it has matched, on this side."""
+        return {topic: sub.get_publisher_count() for topic, sub in self._subs.items() if sub is not None}
+
     def take_all(self) -> None:
         """Move every message waiting in the subscriptions to the writer queue (log times: receive times,
         or simulated ones through the SimClock)."""
         taken: list[tuple[int, str, bytes, int]] = []
         for topic, sub in self._subs.items():
             if sub is not None:
-                self.received[topic] += self._take(topic, sub, taken)
+                if topic in self._history:
+                    self.received[topic] += self._take_once(topic, (sub, self._history[topic]), taken)
+                else:
+                    self.received[topic] += self._take(topic, sub, taken)
         if self._clock_sub is not None:
             self._take(CLOCK_TOPIC, self._clock_sub, taken)
         if self.clock is None:
@@ -199,6 +227,27 @@ class Recorder:
                 received = info.get("received_timestamp") or time.time_ns()
                 taken.append((received, topic, data, info.get("source_timestamp") or received))
                 count += 1
+        return count
+
+    def _take_once(self, topic: str, subs: tuple[Any, Any], taken: list[tuple[int, str, bytes, int]]) -> int:
+        """Take a history topic from its volatile and its transient-local subscription: each message once
+        (by its publisher's source time and sequence number), none published before this recording began."""
+        seen = self._seen[topic]
+        count = 0
+        for sub in subs:
+            with sub.handle:
+                while (message := sub.handle.take_message(sub.msg_type, True)) is not None:
+                    data, info = message
+                    received = info.get("received_timestamp") or time.time_ns()
+                    published = info.get("source_timestamp") or received
+                    key = (published, info.get("publication_sequence_number"), data)
+                    if key in seen or published < self.started_ns:
+                        continue
+                    seen[key] = None
+                    if len(seen) > SEEN_KEYS:
+                        seen.popitem(last=False)
+                    taken.append((received, topic, data, published))
+                    count += 1
         return count
 
     def _put(self, entries: list) -> None:
@@ -263,7 +312,7 @@ class Logger(Node):
     """
 
     def __init__(self) -> None:
-        super().__init__("logger", start_parameter_services=False)
+        super().__init__(RECORDER_NODE, start_parameter_services=False)
         p = self.params = ParameterBridge(self, LoggerParams()).params
         try:
             topics = [resolve(t, p.namespace) for t in p.topics]
@@ -277,8 +326,14 @@ class Logger(Node):
         self.writer = WriterThread(self.bag)
         self.writer.start()
         clock = SimClock(self.get_logger()) if p.use_sim_time else None
-        self.recorder = Recorder(self, topics, self.writer, p.qos_depth, contract_types(p.namespace), clock)
+        self.bag.log_time_clock = "simulated" if clock else "wall"
+        self.recorder = Recorder(self, topics, self.writer, p.qos_depth, contract_types(p.namespace), clock,
+                                 p.namespace)
         self.topics = topics
+        self._matches = self.create_publisher(DiagnosticStatus, MATCHES_TOPIC,
+                                              MATCHES_PUBLISHER_QOS)
+        self._matches_id = f"{socket.gethostname()}:{os.getpid()}"
+        self._reported: dict[str, int] | None = None
         self.started = time.monotonic()
         self.get_logger().info(f"recording to {self.output}; log times "
                                f"{'simulated (/clock)' if clock else 'wall-clock receive times'}")
@@ -294,9 +349,17 @@ class Logger(Node):
                 self.recorder.poll_graph()
                 next_poll = now + self.params.poll_period
             self.recorder.take_all()
+            self._report_matches()
             time.sleep(self.params.take_period)
         self.recorder.take_all()
         self.recorder.finish()
+
+    def _report_matches(self) -> None:
+        """Publish the subscriptions' matched publishers when they change (latched)."""
+        matched = self.recorder.matched()
+        if matched != self._reported:
+            self._matches.publish(matches_status(self, self._matches_id, matched))
+            self._reported = matched
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -319,6 +382,8 @@ def _close(logger: Logger) -> int:
     writer, bag = logger.writer, logger.bag
     received = dict(logger.recorder.received)
     writer.stop()
+    if logger.recorder.clock is not None and logger.recorder.clock.wall:
+        bag.log_time_clock = "wall"   # no /clock came: the whole bag kept wall-clock receive times
     try:
         info = bag.close()
     except BagWriteError as exc:
