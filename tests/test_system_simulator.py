@@ -36,7 +36,7 @@ pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them 
 NS = "/cephalopod"
 DEMO_CONFIG = Path(__file__).resolve().parents[1] / "src" / "cephalopod_bringup" / "config" / "demo.yaml"
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-STEP = 1e-3   # s, the simulator's default coupling step
+STEP = 1e-3   # s, the coupling's sub-step h in these tests
 HOG = [sys.executable, "-c", "while True: pass"]
 
 
@@ -103,8 +103,8 @@ def _run_under_voltage(node, voltage: float, seconds: float, states: list, motor
     return origin[0]
 
 
-def _in_process_states(idle_steps: int, steps: int, voltage: float):
-    """CoupledVehicle: ``idle_steps`` at 0 V (the ROS loop before the command), then ``voltage``."""
+def _in_process_states(idle_steps: int, steps: int, voltage: float, substeps: int = 1):
+    """CoupledVehicle: ``idle_steps`` sub-steps at 0 V (the ROS loop before the command), then ``voltage``."""
     from cephalopod_common.nodes import shipped_file
     from cephalopod_driver.params import DriveParams
     from cephalopod_sim.morphologies import config_path
@@ -113,21 +113,24 @@ def _in_process_states(idle_steps: int, steps: int, voltage: float):
 
     vehicle = CoupledVehicle(ShellParams.from_yaml(config_path("prototype")),
                              DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")),
-                             coupling_step=STEP)
+                             coupling_step=STEP, substeps=substeps)
     if idle_steps:
         vehicle.run(idle_steps * STEP, 0.0)
     return vehicle.run(steps * STEP, voltage)
 
 
-@pytest.mark.parametrize("load", ["quiet", "cpu hog", "command flood"])
-def test_the_ros_loop_computes_the_in_process_model_state_for_state(load, node_processes, rclpy_node):
-    """Every mantle/state of the ROS loop equals CoupledVehicle's state at its instant, under any load."""
+@pytest.mark.parametrize(("load", "substeps"), [("quiet", 1), ("cpu hog", 1), ("command flood", 1), ("quiet", 7),
+                                               ("cpu hog", 10)])
+def test_the_ros_loop_computes_the_in_process_model_state_for_state(load, substeps, node_processes, rclpy_node):
+    """Every mantle/state of the ROS loop equals CoupledVehicle's state at its instant, under any load, with one
+    sub-step per exchange or K (the states then come at sub-step instants inside the exchanges too)."""
     voltage = demo_voltage()
     if load == "cpu hog":
         node_processes.start("hog", HOG)
     # A generous driver_timeout: however loaded the machine, the simulator waits for every answer.
     # The test commands every few wall ms at best: a watchdog that never trips within the run.
-    node_processes.start("simulator", ["simulator", *_args(mode="fast", driver_timeout=20.0)])
+    node_processes.start("simulator", ["simulator", *_args(mode="fast", driver_timeout=20.0, coupling_step=STEP,
+                                                           substeps=substeps)])
     node_processes.start("driver", ["motor_driver", *_args(**{"node.watchdog_timeout": 60.0})])
     states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
     motor = _collect(rclpy_node, MotorState, f"{NS}/motor/state")
@@ -137,10 +140,14 @@ def test_the_ros_loop_computes_the_in_process_model_state_for_state(load, node_p
         node_processes.start("flood", ["voltage_cmd", str(voltage), "--rate", "5000", "--namespace", NS])
     origin = _run_under_voltage(rclpy_node, voltage, 2.0, states, motor)
 
-    # The command took effect in the step ending at `origin` (the driver's first state under it).
+    # The command took effect in the exchange whose first sub-step ends at `origin` (the driver's first
+    # state under it): the in-process run idles up to that exchange's instant.
     idle = round(origin / STEP) - 1
+    assert idle % substeps == 0, f"the command took effect at {origin} s, inside an exchange"
     last = max(round(stamp_s(m.header.stamp) / STEP) for m in states)
-    reference = _in_process_states(idle, last - idle, voltage)
+    reference = _in_process_states(idle, last - idle, voltage, substeps)
+    inside = sum(round(stamp_s(m.header.stamp) / STEP) % substeps != 0 for m in states)
+    assert substeps == 1 or inside > 100, "no mantle/state inside an exchange"
     compared = 0
     for msg in states:
         k = round(stamp_s(msg.header.stamp) / STEP) - idle - 1   # index of the in-process sample at the stamp
@@ -174,7 +181,8 @@ def _answer_with(node, tension: list[float]):
     """Play the drive from the test: answer each coupling step with ``tension[0]`` N."""
     pub = node.create_publisher(CableTension, f"{NS}/cable/tension", QOS)
     node.create_subscription(AttachmentState, f"{NS}/mantle/attachment",
-                             lambda m: pub.publish(CableTension(header=m.header, tension=tension[0])), QOS)
+                             lambda m: pub.publish(CableTension(header=m.header, tension=[tension[0]] * m.substeps)),
+                             QOS)
 
 
 def test_pause_resume_and_reset(node_processes, rclpy_node):
@@ -215,10 +223,11 @@ def test_a_start_and_a_reset_without_a_jolt(node_processes, rclpy_node):
     states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
     motor = _collect(rclpy_node, MotorState, f"{NS}/motor/state")
     assert spin_until(rclpy_node, lambda: len(answers()) > 200 and states, 60.0), "the drive does not answer"
-    assert all(a.tension == 0.0 for a in answers()), "tension before any voltage"
+    assert all(max(a.tension) == 0.0 for a in answers()), "tension before any voltage"
     rest_volume = states[0].volume
     origin = _run_under_voltage(rclpy_node, demo_voltage(), 1.0, states, motor)
-    pulled = sorted((stamp_s(a.header.stamp), a.tension) for a in answers() if stamp_s(a.header.stamp) >= origin - STEP)
+    pulled = sorted((stamp_s(a.header.stamp), a.tension[0]) for a in answers()
+                    if stamp_s(a.header.stamp) >= origin - STEP)
     first_t, first_tension = next((t, f) for t, f in pulled if f > 0.0)
     assert first_t - origin > 0.02, "the cable pulled within 20 ms of the voltage: the crank did not start slack"
     assert first_tension < 2.0, f"the first tension is a jolt: {first_tension:.1f} N"
@@ -233,7 +242,7 @@ def test_a_start_and_a_reset_without_a_jolt(node_processes, rclpy_node):
         return [a for a in answers() if reset_at - 1e-9 <= stamp_s(a.header.stamp) < reset_at + 0.02]
 
     assert spin_until(rclpy_node, lambda: any(stamp_s(a.header.stamp) > reset_at + 0.05 for a in answers()), 10.0)
-    assert after_reset() and all(a.tension == 0.0 for a in after_reset()), "tension right after the reset"
+    assert after_reset() and all(max(a.tension) == 0.0 for a in after_reset()), "tension right after the reset"
     def later() -> list:
         return [m for m in states if stamp_s(m.header.stamp) >= reset_at - 1e-9]
 
@@ -259,7 +268,7 @@ def test_the_drive_killed_and_restarted(node_processes, rclpy_node):
     def simulator(key: str, value: str):
         return lambda: (_simulator_values(diagnostics) or {}).get(key) == value
 
-    assert spin_until(rclpy_node, commanding(lambda: answers() and max(a.tension for a in answers()) > 5.0), 60.0)
+    assert spin_until(rclpy_node, commanding(lambda: answers() and max(max(a.tension) for a in answers()) > 5.0), 60.0)
     assert spin_until(rclpy_node, simulator("lockstep", "held"), 10.0)
     losses = int(_simulator_values(diagnostics)["lockstep_losses"])
 
@@ -278,7 +287,7 @@ def test_the_drive_killed_and_restarted(node_processes, rclpy_node):
     restarted = len(answers())
     assert spin_until(rclpy_node, commanding(simulator("lockstep", "held")), 60.0), "no resynchronisation"
     assert spin_until(rclpy_node, commanding(
-        lambda: max((a.tension for a in answers()[restarted:]), default=0.0) > 5.0), 60.0), "no pull after restart"
+        lambda: max((max(a.tension) for a in answers()[restarted:]), default=0.0) > 5.0), 60.0), "no pull after restart"
     assert all(math.isfinite(m.volume) for m in states)
 
 
@@ -352,7 +361,7 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
     assert spin_until(rclpy_node, lambda: len(states) > count + 20, 5.0), "no states after the bad input"
     assert sim.running()
     assert all(math.isfinite(m.volume) and m.cable_tension == 0.0 for m in states)
-    assert "refused cable/tension.tension = nan: valid range is [0, 500" in sim.output()
+    assert "refused cable/tension.tension = [nan]: 1 value(s) expected, each in [0, 500" in sim.output()
 
 
 @pytest.mark.parametrize("parameter, message", [

@@ -10,12 +10,19 @@ relative difference of each, the CPU of each process (share of one core,
 over the run), the achieved real-time factor, and the lag of the
 ``mantle/state`` stamps behind the wall clock as a probe here receives them.
 
+``--exchange`` compares the coupling's exchange settings side by side in one
+run: for one sub-step per exchange (K = 1 at the default sub-step) and for the
+defaults (``CouplingSettings``), the bring-up in ``fast`` mode (its achieved
+real-time factor) and in ``realtime`` mode (the CPU of each process at real
+time, from /proc through psutil, and the whole bring-up's total).
+
 ``--soak`` runs the whole system for an hour of wall time (``--soak-duration``)
 with the recording split by size, and reports each process's memory at the
 start and at the end and its growth per hour (a fit over the run), the lockstep losses, and whether the bag holds every
 ``mantle/state`` of the run (its stamps lie on a fixed grid of simulated time).
 
     python -m cephalopod_bringup.bench_system [--duration 25] [--cases quiet,hog1,hog2,flood]
+    python -m cephalopod_bringup.bench_system --exchange [--duration 25]
     python -m cephalopod_bringup.bench_system --soak [--soak-duration 3600]
 """
 from __future__ import annotations
@@ -59,7 +66,7 @@ WARM_UP = 0.1            # share of the run left out of the memory growth fit
 
 
 def in_process_reference(config: RunConfig) -> dict:
-    """The in-process CoupledVehicle's steady metrics at the run's voltage and duration."""
+    """The in-process CoupledVehicle's steady metrics at the run's voltage, duration and coupling steps."""
     from cephalopod_driver.params import DriveParams
     from cephalopod_sim.morphologies import config_path
     from cephalopod_sim.shell import ShellParams
@@ -67,7 +74,8 @@ def in_process_reference(config: RunConfig) -> dict:
     from cephalopod_study.metrics import steady_metrics
 
     vehicle = CoupledVehicle(ShellParams.from_yaml(config_path(config.simulator.config)),
-                             DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")))
+                             DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")),
+                             coupling_step=config.simulator.coupling_step, substeps=config.simulator.substeps)
     trace = vehicle.run(config.duration, config.schedule().at)
     metrics = steady_metrics(trace, config.settle_time, config.vehicle_mass)
     return dataclasses.asdict(metrics)
@@ -260,15 +268,19 @@ def print_case(result: CaseResult, reference: dict) -> None:
           f"over {lag.size} messages")
 
 
-def write_config(base: Path, out_dir: Path, changes: dict) -> Path:
-    """The base run configuration with ``changes`` merged in, written beside the runs."""
+def write_config(base: Path, out_dir: Path, changes: dict, simulator: dict | None = None,
+                 name: str = "run_config") -> Path:
+    """The base run configuration with ``changes`` (and the simulator's parameters ``simulator``) merged in,
+    written beside the runs."""
     data = yaml.safe_load(base.read_text())
     for key, value in changes.items():
         if isinstance(value, dict):
             data.setdefault(key, {}).update(value)
         else:
             data[key] = value
-    path = out_dir / "run_config.yaml"
+    if simulator:
+        data["nodes"]["simulator"].setdefault("parameters", {}).update(simulator)
+    path = out_dir / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
 
@@ -311,12 +323,49 @@ def soak(base: Path, out_dir: Path, duration: float, max_bag_size: int) -> None:
     print(f"  bag: {bag_completeness(result.bag_dir, 1.0 / 200.0)}")
 
 
+def exchange(base: Path, out_dir: Path, changes: dict) -> None:
+    """K = 1 and the default exchange side by side: fast mode's real-time factor, CPU per process at real time."""
+    from cephalopod_driver.coupling import CouplingSettings
+
+    default = CouplingSettings()
+    settings = {"K = 1": {"coupling_step": default.coupling_step, "substeps": 1},
+                f"default (K = {default.substeps})": {"coupling_step": default.coupling_step,
+                                                      "substeps": default.substeps}}
+    rows = []
+    for label, coupling in settings.items():
+        row = {"label": label, "period": coupling["coupling_step"] * coupling["substeps"]}
+        for mode in ("fast", "realtime"):
+            name = f"K{coupling['substeps']}_{mode}"
+            config_file = write_config(base, out_dir, changes, {**coupling, "mode": mode}, name)
+            load_before = os.getloadavg()[0]
+            result = run_case(name, config_file, load_run_config(config_file), out_dir, 0, False)
+            row[mode] = (result, load_before)
+            print(f"{label}, {mode}: real-time factor {result.summary['real_time_factor']:.3f}, lockstep losses "
+                  f"{result.summary['lockstep_losses']}, CPU " + ", ".join(f"{n} {c * 100:.1f} %"
+                                                                          for n, c in result.cpu.items())
+                  + f"; load average {load_before:.2f} before the run", flush=True)
+        rows.append(row)
+    print("\n| exchange | period | fast: real-time factor | realtime: real-time factor | "
+          + " | ".join(f"CPU {n}" for n in PROCESS_NAMES) + " | CPU total | load before (fast / realtime) |")
+    print("|---|---|---|---|" + "---|" * len(PROCESS_NAMES) + "---|---|")
+    for row in rows:
+        (fast, fast_load), (real, real_load) = row["fast"], row["realtime"]
+        cpu = [real.cpu.get(n, math.nan) for n in PROCESS_NAMES]
+        print(f"| {row['label']} | {row['period'] * 1e3:g} ms | {fast.summary['real_time_factor']:.2f} | "
+              f"{real.summary['real_time_factor']:.3f} | " + " | ".join(f"{c:.2f}" for c in cpu)
+              + f" | {sum(c for c in cpu if math.isfinite(c)):.2f} cores | {fast_load:.2f} / {real_load:.2f} |")
+    print(f"(CPU: shares of one core over the run at real time, user + system, from /proc by psutil; "
+          f"load average now {os.getloadavg()[0]:.2f})")
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", type=Path, default=None, help="run configuration (default: the demo's)")
     parser.add_argument("--duration", type=float, default=None, help="simulated seconds per case")
     parser.add_argument("--cases", default=",".join(CASES), help=f"comma-separated, of {', '.join(CASES)}")
     parser.add_argument("--soak", action="store_true", help="the one-hour soak instead of the cases")
+    parser.add_argument("--exchange", action="store_true",
+                        help="K = 1 and the default exchange side by side instead of the cases")
     parser.add_argument("--soak-duration", type=float, default=3600.0, help="wall seconds of the soak")
     parser.add_argument("--max-bag-size", type=int, default=100_000_000, help="soak: bytes per bag file")
     parser.add_argument("--output-dir", type=Path, default=None, help="where the runs go (default: a temp dir)")
@@ -331,6 +380,9 @@ def main(argv: list[str] | None = None) -> None:
         soak(base, out_dir, args.soak_duration, args.max_bag_size)
         return
     changes = {"duration": args.duration} if args.duration else {}
+    if args.exchange:
+        exchange(base, out_dir, changes)
+        return
     config_file = write_config(base, out_dir, changes)
     config = load_run_config(config_file)
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]

@@ -93,7 +93,7 @@ class RunMonitor:
         self.mantle_states = self.motor_states = 0
         self._first_command: float | None = None
         self._commanded_at = math.inf
-        self._step = config.simulator.step   # s, coupling step
+        self._step = config.simulator.coupling_step   # s, the coupling's sub-step h
 
     def take(self) -> None:
         """Take every message waiting: the latest state, the origin, the loop report (and the trace)."""
@@ -249,7 +249,8 @@ def _summary(monitor: RunMonitor, config: RunConfig, bag_dir: Path | None, run_d
     if bag_dir is None:
         trace = monitor.trace
         assert trace is not None
-        start = monitor.started_at if monitor.started_at is not None else run_origin(trace, config.simulator.step)
+        start = (monitor.started_at if monitor.started_at is not None
+                 else run_origin(trace, config.simulator.coupling_step))
         return summarize(trace, config.settle_time, start, config.vehicle_mass,
                          config.duration if config.duration_clock == "sim" else math.inf), ""
     try:

@@ -46,7 +46,7 @@ class ReportSettings:
     settle_time: float = RunConfig.settle_time
     vehicle_mass: float = RunConfig.vehicle_mass
     duration: float = math.inf          # s of run time summarised; inf: to the end of the bag
-    step: float = SimulatorParams.step  # s, the coupling step
+    step: float = SimulatorParams.coupling_step  # s, the coupling's sub-step h
     namespace: str = DEFAULT_NAMESPACE
 
 
@@ -87,7 +87,7 @@ def settings_of(record: dict[str, Any]) -> ReportSettings:
     """ReportSettings from a ``config_record``."""
     duration = record["duration"] if record.get("duration_clock", "sim") == "sim" else math.inf
     simulator = record.get("nodes", {}).get("simulator", {}).get("parameters", {})
-    step = float(simulator.get("step", SimulatorParams.step))
+    step = float(simulator.get("coupling_step", SimulatorParams.coupling_step))
     return ReportSettings(settle_time=record["settle_time"], vehicle_mass=record["vehicle_mass"],
                           duration=duration, step=step, namespace=record["namespace"])
 

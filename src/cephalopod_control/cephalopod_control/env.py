@@ -187,7 +187,7 @@ class SwimEnv(gym.Env):
             check_name(name, known)
         shell, drive = apply_overrides(self.shell_params, self.drive_params, overrides)
         self._overrides = overrides
-        return CoupledVehicle(shell, drive, n_nodes=self._n_nodes, coupling_step=self._coupling_step)
+        return CoupledVehicle(shell, drive, n_nodes=self._n_nodes, coupling_step=self._coupling_step, substeps=1)
 
     # -- the Gymnasium API --------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -221,7 +221,7 @@ class SwimEnv(gym.Env):
         for _ in range(self._steps_per_action):
             voltage = command if self._loop is None else self._loop.command(self.vehicle.t)
             try:
-                self._drive, self._shell = self.vehicle.step(voltage)
+                self._drive, self._shell = self.vehicle.step(voltage)[-1]   # one sub-step: K = 1
             except ShellDivergenceError as error:
                 self.termination = f"shell divergence: {error}"
                 terminated = True

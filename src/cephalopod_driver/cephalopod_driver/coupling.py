@@ -1,28 +1,39 @@
-"""The coupling of the drive train and the mantle at one coupling step: one rule, in process and over ROS.
+"""The coupling of the drive train and the mantle: one rule, in process and over ROS.
 
-At each coupling instant t_k = t_0 + k dt:
+The exchange instants are t_k = t_0 + k K h: the drive and the shell exchange
+once per K sub-steps of length h (``CouplingSettings``: ``coupling_step`` h,
+``substeps`` K). At each t_k:
 
 1. the shell gives the state of its cable attachment band at t_k, the inward
-   displacement x_k and its rate v_k (:class:`BandState`, :func:`band_state`);
-2. the drive advances [t_k, t_k + dt] under the voltage command in force,
-   against that band, and answers with the bundle tension F_k
-   (:func:`drive_answer`, i.e. ``DriveTrain.step``: the cable law is computed
-   there, once, on the drive's side);
-3. the shell advances [t_k, t_k + dt] holding F_k (:func:`advance_shell`).
+   displacement x_k and its rate v_k, with h and K (:class:`BandState`,
+   :func:`band_state`);
+2. the drive advances K sub-steps under the voltage command in force at t_k;
+   sub-step j (j = 0 .. K-1) covers [t_k + j h, t_k + (j+1) h] against the band
+   extrapolated linearly, x_k + v_k (j h) with rate v_k, and ends with the
+   bundle tension F_j at the band x_k + v_k ((j+1) h) (``DriveTrain.step``: the
+   cable law is computed there, once, on the drive's side); it answers the K
+   tensions (:func:`drive_answer`);
+3. the shell advances its K sub-steps, holding F_j over
+   [t_k + j h, t_k + (j+1) h] (:func:`advance_shell`, once per sub-step).
 
-``cephalopod_sim.vehicle.CoupledVehicle`` runs the three in one process. Over
-ROS the simulator publishes step 1 on ``mantle/attachment``, the motor driver
-(or the tension player) answers step 2 on ``cable/tension`` with the same
-stamp, and the simulator does not integrate past t_k before it holds that
-answer (lockstep): both compute the same physics, whatever the machine's load.
-No rclpy here.
+With K = 1 this is one exchange per step h, the band extrapolated inside
+``DriveTrain.step`` alone. ``cephalopod_sim.vehicle.CoupledVehicle`` runs the
+three in one process. Over ROS the simulator publishes step 1 on
+``mantle/attachment``, the motor driver (or the tension player) answers step 2
+on ``cable/tension`` with the same stamp, and the simulator does not integrate
+past t_k before it holds that answer (lockstep): both compute the same
+physics, whatever the machine's load. No rclpy here.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Protocol
 
+from cephalopod_common.parameters import ParameterError, Parameters, param
+
 from .model import DriveOutput, DriveTrain
+
+MAX_EXCHANGE_PERIOD = 0.01   # s: the longest K h, the longest the band is extrapolated
 
 
 class Shell(Protocol):
@@ -42,26 +53,53 @@ class ShellState(Protocol):
 
 
 @dataclass(frozen=True)
-class BandState:
-    """The attachment band at a coupling instant: what the shell gives the drive."""
+class CouplingSettings(Parameters):
+    """The coupling's steps, declared once: the in-process vehicle's and the simulator node's."""
 
-    t: float             # s, the coupling instant t_k
+    coupling_step: float = param(1e-3, (1e-5, 0.01), "s", "sub-step h: the drive and the shell step this long, "
+                                 "the shell holding one tension per sub-step", read_only=True)
+    substeps: int = param(1, (1, 100), "", "sub-steps K per exchange: the drive and the shell exchange the band's "
+                          "state and K tensions every K h", read_only=True)
+
+    def check(self) -> None:
+        if self.coupling_step * self.substeps > MAX_EXCHANGE_PERIOD * (1.0 + 1e-9):
+            raise ParameterError("substeps", f"{self.substeps} sub-steps of {self.coupling_step:g} s make an "
+                                 f"exchange period of {self.exchange_period:g} s; the longest is "
+                                 f"{MAX_EXCHANGE_PERIOD:g} s (substeps in [1, "
+                                 f"{int(MAX_EXCHANGE_PERIOD / self.coupling_step + 1e-9)}] at this coupling_step)")
+
+    @property
+    def exchange_period(self) -> float:
+        """K h (s): the time between two exchanges."""
+        return self.coupling_step * self.substeps
+
+
+@dataclass(frozen=True)
+class BandState:
+    """The attachment band at an exchange instant: what the shell gives the drive."""
+
+    t: float             # s, the exchange instant t_k
     displacement: float  # m, mean inward displacement of the band (r0 - r)
     velocity: float      # m/s, its rate
-    step: float          # s, the coupling step dt: the drive answers for [t_k, t_k + dt]
+    step: float          # s, the sub-step h
+    substeps: int = 1    # K: the drive answers for [t_k, t_k + K h], one tension per sub-step
+
+    def at(self, j: int) -> float:
+        """The band's displacement extrapolated to the start of sub-step j, x_k + v_k (j h) (m)."""
+        return self.displacement + self.velocity * (j * self.step)
 
 
-def band_state(outputs: ShellState, step: float) -> BandState:
+def band_state(outputs: ShellState, step: float, substeps: int = 1) -> BandState:
     """Step 1: the band's state from the shell's outputs at t_k."""
-    return BandState(outputs.t, outputs.attachment_displacement, outputs.attachment_velocity, step)
+    return BandState(outputs.t, outputs.attachment_displacement, outputs.attachment_velocity, step, substeps)
 
 
-def drive_answer(drive: DriveTrain, voltage_command: float, band: BandState) -> DriveOutput:
-    """Step 2: advance the drive over [t_k, t_k + dt]; its ``tension`` is the shell's to hold."""
-    return drive.step(band.step, voltage_command, band.displacement, band.velocity)
+def drive_answer(drive: DriveTrain, voltage_command: float, band: BandState) -> list[DriveOutput]:
+    """Step 2: advance the drive K sub-steps from t_k; output j's ``tension`` is the shell's to hold in sub-step j."""
+    return [drive.step(band.step, voltage_command, band.at(j), band.velocity) for j in range(band.substeps)]
 
 
 def advance_shell(shell: Shell, tension: float, step: float) -> None:
-    """Step 3: the shell advances [t_k, t_k + dt] holding the drive's tension (N)."""
+    """Step 3, one sub-step: the shell advances ``step`` (s) holding the drive's tension (N) for it."""
     shell.set_cable_tension(tension)
     shell.advance(step)

@@ -1,26 +1,28 @@
 """ROS 2 node ``motor_driver``: the drive-train model behind a motor driver's interface, in lockstep.
 
-The node steps its model (model.py) once per coupling step of the simulator,
-on simulated time and never on the wall clock (cephalopod_driver.coupling):
-for each ``mantle/attachment`` message (AttachmentState, the band at t_k) it
-advances the drive over [t_k, t_k + step] under the command in force and
-answers on ``cable/tension`` (CableTension) with the same stamp. It also
-publishes ``motor/state`` (MotorState) and ``joint_states``
-(sensor_msgs/JointState, joint ``crank``) at ``node.state_rate`` of simulated
-time and at each step where the command in force changes (so that a
-recording shows when it took effect), and ``/diagnostics`` at 2 Hz.
-Without a simulator it does not step.
+The node steps its model (model.py) once per exchange of the simulator, on
+simulated time and never on the wall clock (cephalopod_driver.coupling): for
+each ``mantle/attachment`` message (AttachmentState, the band at t_k, the
+sub-step h and the count K) it advances the drive K sub-steps of h under the
+command in force at t_k and answers the K tensions on ``cable/tension``
+(CableTension) with the same stamp. It also publishes ``motor/state``
+(MotorState) and ``joint_states`` (sensor_msgs/JointState, joint ``crank``)
+at ``node.state_rate`` of simulated time, stamped at the sub-step ends, and
+at each exchange where the command in force changes (so that a recording
+shows when it took effect), and ``/diagnostics`` at 2 Hz. Without a
+simulator it does not step.
 
 Of several waiting coupling requests only the newest is answered (a drive
 that fell behind does not integrate instants the mantle has passed). The
-command on ``motor/voltage_cmd`` (std_msgs/Float64, V) is taken at each
-step, the newest one only (a flood of commands changes neither the step rate
-nor the physics). Like a real driver: commands beyond the supply are clamped
-(throttled warning); NaN or infinite commands are refused and the last valid
-command kept (warning); no valid command for ``node.watchdog_timeout`` of
-simulated time -> 0 V (MotorState.voltage_command then reads 0: the command
-in force). When the simulator resets (AttachmentState.reset_count changes)
-the drive returns to rest with the crank at dead centre, the cable slack.
+command on ``motor/voltage_cmd`` (std_msgs/Float64, V) is taken once per
+exchange, at t_k, the newest one only (a flood of commands changes neither
+the step rate nor the physics); the watchdog counts at t_k too. Like a real
+driver: commands beyond the supply are clamped (throttled warning); NaN or
+infinite commands are refused and the last valid command kept (warning); no
+valid command for ``node.watchdog_timeout`` of simulated time -> 0 V
+(MotorState.voltage_command then reads 0: the command in force). When the
+simulator resets (AttachmentState.reset_count changes) the drive returns to
+rest with the crank at dead centre, the cable slack.
 """
 from __future__ import annotations
 
@@ -41,12 +43,11 @@ from cephalopod_common.parameters import ParameterError
 from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_msgs.msg import AttachmentState, CableTension, MotorState
 
-from .coupling import BandState, drive_answer
+from .coupling import BandState, CouplingSettings, drive_answer
 from .model import DriveOutput, DriveTrain
 from .params import NODE_SECTION, ConfigFileParams, DriveParams, NodeParams
 
 DIAGNOSTIC_PERIOD = 0.5  # s of wall time
-MAX_STEP = 0.1           # s: a longer coupling step in an AttachmentState is refused
 HARDWARE_ID = "maxon RE 25 118743 + GP 32 C 51:1 + crank"
 JOINT = "crank"
 
@@ -144,13 +145,16 @@ class MotorDriver(Node):
         """The band of the message, or None (with a warning) when a field is out of range."""
         if not (math.isfinite(msg.displacement) and math.isfinite(msg.velocity)):
             reason = "displacement and velocity must be finite (m, m/s)"
-        elif not (0.0 < msg.step <= MAX_STEP):
-            reason = f"step must be in (0, {MAX_STEP:g}] s"
         else:
-            return BandState(stamp_s(msg.header.stamp), msg.displacement, msg.velocity, msg.step)
+            try:   # the coupling's own ranges: step as coupling_step, substeps
+                CouplingSettings(coupling_step=msg.step, substeps=msg.substeps)
+            except ParameterError as error:
+                reason = str(error).replace("coupling_step", "step", 1)
+            else:
+                return BandState(stamp_s(msg.header.stamp), msg.displacement, msg.velocity, msg.step, msg.substeps)
         self.get_logger().warning(
             f"refused mantle/attachment (displacement {msg.displacement}, velocity {msg.velocity}, "
-            f"step {msg.step}): {reason}; no answer", throttle_duration_sec=1.0)
+            f"step {msg.step}, substeps {msg.substeps}): {reason}; no answer", throttle_duration_sec=1.0)
         return None
 
     def _restart_if_needed(self, msg: AttachmentState, t: float) -> None:
@@ -167,7 +171,7 @@ class MotorDriver(Node):
         self._reset_count = msg.reset_count
 
     def answer(self, msg: AttachmentState) -> None:
-        """Advance the drive over the message's coupling step and answer with the tension.
+        """Advance the drive over the message's K sub-steps and answer with their tensions.
 
         A request repeated by the simulator (it had no answer yet) gets the same answer again, without a step.
         """
@@ -181,20 +185,22 @@ class MotorDriver(Node):
         self._take_command(band.t)
         voltage = self._voltage(band.t)
         command_changed = self._last_output is None or voltage != self._last_output.voltage_command
-        out = drive_answer(self.drive, voltage, band)
-        answer = CableTension(header=Header(stamp=msg.header.stamp, frame_id=JOINT), tension=out.tension)
+        outputs = drive_answer(self.drive, voltage, band)
+        answer = CableTension(header=Header(stamp=msg.header.stamp, frame_id=JOINT),
+                              tension=[out.tension for out in outputs])
         self.tension_pub.publish(answer)
         self._last_answer = (msg, answer)
-        self._time = band.t + band.step
-        self._last_output = out
         self._steps_since_report += 1
-        self._limited_since_report |= out.current_limited
-        due = self._time >= self._next_state_t - 1e-9
-        if due:   # the next one period on, or from now after a gap
-            period = 1.0 / self.node_params.state_rate
-            self._next_state_t = max(self._next_state_t + period, self._time + period - 1e-9)
-        if due or command_changed:
-            self._publish_state(out, to_stamp(self._time))
+        for j, out in enumerate(outputs):   # motor/state at the sub-step ends where it is due
+            self._time = band.t + (j + 1) * band.step
+            self._limited_since_report |= out.current_limited
+            due = self._time >= self._next_state_t - 1e-9
+            if due:   # the next one period on, or from now after a gap
+                period = 1.0 / self.node_params.state_rate
+                self._next_state_t = max(self._next_state_t + period, self._time + period - 1e-9)
+            if due or (command_changed and j == 0):
+                self._publish_state(out, to_stamp(self._time))
+        self._last_output = outputs[-1]
 
     def _publish_state(self, out: DriveOutput, stamp: Time) -> None:
         """motor/state and joint_states at the end of the step (their stamp)."""

@@ -1,9 +1,10 @@
 """ROS 2 node ``tension_player``: a measured-like cable tension trace instead of the motor model.
 
 Takes the motor driver's place in the lockstep coupling (cephalopod_driver.coupling):
-it answers each ``mantle/attachment`` message (the band at t_k) on
-``cable/tension`` (cephalopod_msgs/CableTension, same stamp) with the tension
-of the CSV ``csv_file`` (time_s, tension_N; see tension_trace.py) at t_k,
+it answers each ``mantle/attachment`` message (the band at t_k, the sub-step h,
+the count K) on ``cable/tension`` (cephalopod_msgs/CableTension, same stamp)
+with the K tensions of the CSV ``csv_file`` (time_s, tension_N; see
+tension_trace.py) at the sub-step starts t_k + j h,
 the trace's time counted from the first coupling instant it answers, and
 again from the start after a simulator reset or a new trace; ``loop``
 repeats the trace. A malformed CSV stops the start-up with the line and
@@ -25,6 +26,7 @@ from cephalopod_common.parameters import ParameterError, Parameters, param
 from cephalopod_common.ros_parameters import ParameterBridge
 from cephalopod_msgs.msg import AttachmentState, CableTension
 
+from .coupling import CouplingSettings
 from .tension_trace import TensionTrace, TraceError
 
 
@@ -72,14 +74,20 @@ class TensionPlayer(Node):
             self._start = None  # play the new trace from its beginning
 
     def answer(self, msg: AttachmentState) -> None:
-        """The trace's tension at the message's coupling instant, with its stamp."""
+        """The trace's tension at the start of each of the message's sub-steps, with its stamp."""
+        try:   # the coupling's own ranges: step as coupling_step, substeps
+            CouplingSettings(coupling_step=msg.step, substeps=msg.substeps)
+        except ParameterError as error:
+            self.get_logger().warning(f"refused mantle/attachment: {str(error).replace('coupling_step', 'step', 1)}; "
+                                      "no answer", throttle_duration_sec=1.0)
+            return
         t = stamp_s(msg.header.stamp)   # a repeated request gets the same answer: the trace is a function of t
         if self._start is None or msg.reset_count != self._reset_count or t < self._start:
             self._start = t  # first step, new trace, simulator reset or restart
         self._reset_count = msg.reset_count
-        tension = self.trace.tension(t - self._start, self.loop)
+        tensions = [self.trace.tension(t - self._start + j * msg.step, self.loop) for j in range(msg.substeps)]
         self.publisher.publish(CableTension(header=Header(stamp=msg.header.stamp, frame_id="crank"),
-                                            tension=tension))
+                                            tension=tensions))
 
     def run(self, executor: Executor) -> None:
         """Answer every coupling step; serve parameters in between, every SERVICE_PERIOD of wall time."""

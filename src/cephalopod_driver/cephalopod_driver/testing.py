@@ -1,7 +1,7 @@
 """Test support of the lockstep nodes (installed, like launch_testing): the simulator's side, in a test process.
 
 :class:`LockstepSim` publishes the band on ``mantle/attachment`` at
-t_k = t_0 + k * 1 ms and waits for the answer on ``cable/tension`` with the
+t_k = t_0 + k * 1 ms (one sub-step per exchange) and waits for the answer on ``cable/tension`` with the
 same stamp before it sends the next step, sending the same request again
 while it waits, as the simulator does (every copy must get the same answer).
 With a :class:`~cephalopod_driver.standin.BandStandIn` the band follows the
@@ -53,7 +53,7 @@ class LockstepSim:
         self.resend_s = resend_s
         self.answer_s = answer_s
         self.resends: list[tuple[int, int, float]] = []   # (t_k in ns, copies sent, s of wall time waited)
-        self._answered: dict[int, float] = {}             # t_k in ns -> its tension
+        self._answered: dict[int, tuple[float, ...]] = {}   # t_k in ns -> its tensions
         self.reset_count = 0
         self.attachment = node.create_publisher(AttachmentState, f"{NS}/mantle/attachment", QOS)
         self.command_pub = node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", QOS)
@@ -69,14 +69,14 @@ class LockstepSim:
 
     # --- the exchange ---------------------------------------------------------
     def message(self, displacement: float | None = None, velocity: float | None = None,
-                step: float = STEP) -> AttachmentState:
+                step: float = STEP, substeps: int = 1) -> AttachmentState:
         """The request for the present instant: the stand-in band's state unless given."""
         if displacement is None:
             displacement = self.band.displacement if self.band else 0.0
         if velocity is None:
             velocity = self.band.velocity if self.band else 0.0
         return AttachmentState(header=Header(stamp=ns_to_stamp(self.t_ns)), displacement=displacement,
-                               velocity=velocity, step=step, reset_count=self.reset_count)
+                               velocity=velocity, step=step, substeps=substeps, reset_count=self.reset_count)
 
     def step(self, **band) -> CableTension:
         """One lockstep coupling step: send the band at t_k, hold the answer for t_k, advance."""
@@ -96,12 +96,12 @@ class LockstepSim:
         assert answers, f"no answer for t = {self.t_ns * 1e-9:.3f} s"
         assert {stamp_ns(a.header.stamp) for a in answers} == {self.t_ns} and len(answers) <= copies, (
             f"answers stamped {[stamp_ns(a.header.stamp) for a in answers]} ns to the request {self.t_ns} ns")
-        assert len({a.tension for a in answers}) == 1   # copies of a request: the same answer
+        assert len({tuple(a.tension) for a in answers}) == 1   # copies of a request: the same answer
         if copies > 1:
             self.resends.append((self.t_ns, copies, time.monotonic() - start))
         answer = answers[0]
         self.answers.append(answer)
-        self._answered[self.t_ns] = answer.tension
+        self._answered[self.t_ns] = tuple(answer.tension)
         self._advance(answer.tension)
         self.collect()
         return answer
@@ -113,15 +113,17 @@ class LockstepSim:
                 action(k)
             self.step()
 
-    def _advance(self, tension: float) -> None:
-        if self.band is not None:
-            self.band.advance(STEP, tension)
-        self.t_ns += STEP_NS
+    def _advance(self, tensions) -> None:
+        """On by the answer's sub-steps (of STEP), the stand-in band holding each tension over its own."""
+        for tension in tensions:
+            if self.band is not None:
+                self.band.advance(STEP, tension)
+            self.t_ns += STEP_NS
 
     def played(self, first: int = 0) -> list[tuple[float, float]]:
-        """(t_k in s, the answered tension) from ``sent[first]`` on."""
+        """(t_k in s, the answered tension) from ``sent[first]`` on (one sub-step per exchange)."""
         pairs = zip(self.sent[first:], self.answers[first:], strict=True)
-        return [(stamp_s(m.header.stamp), a.tension) for m, a in pairs]
+        return [(stamp_s(m.header.stamp), a.tension[0]) for m, a in pairs]
 
     def send_unanswered(self, msg: AttachmentState, wait_s: float = 0.3) -> list[CableTension]:
         """Send ``msg`` (not counted as a step) and return whatever answers come within ``wait_s``."""
@@ -163,7 +165,7 @@ class LockstepSim:
             while (remaining := drain_until - time.monotonic()) > 0.0:
                 assert all(a.header.stamp == msg.header.stamp for a in self._answers.wait_all(remaining))
         self.answers = [answers[0]]
-        self._answered[stamp_ns(msg.header.stamp)] = answers[0].tension
+        self._answered[stamp_ns(msg.header.stamp)] = tuple(answers[0].tension)
         self._advance(answers[0].tension)
         self.collect()
         while driver and not (self.states and self.joints):
@@ -181,7 +183,7 @@ class LockstepSim:
         for a in answers:
             t = stamp_ns(a.header.stamp)
             if t in self._answered and t != self.t_ns:
-                assert a.tension == self._answered[t], f"a copy of the request {t} ns answered differently"
+                assert tuple(a.tension) == self._answered[t], f"a copy of the request {t} ns answered differently"
             else:
                 fresh.append(a)
         return fresh

@@ -64,7 +64,7 @@ def voltages_in_force(sim: LockstepSim) -> list[float]:
 
 @dataclass
 class Replay:
-    outputs: list[DriveOutput]   # one per request in ``sim.sent``
+    outputs: list[list[DriveOutput]]   # per request in ``sim.sent``, one per sub-step
     voltages: list[float]
 
 
@@ -83,20 +83,24 @@ def replay(sim: LockstepSim, params: DriveParams | None = None, changes: dict[in
             drive.set_params(changes[k])
         if k in resets:
             drive.reset()
-        outputs.append(drive.step(msg.step, voltage, msg.displacement, msg.velocity))
+        # sub-step j against the band extrapolated from t_k: x_k + v_k (j h), rate v_k (docs/CONTRACTS.md)
+        outputs.append([drive.step(msg.step, voltage, msg.displacement + msg.velocity * (j * msg.step), msg.velocity)
+                        for j in range(msg.substeps)])
     return Replay(outputs, voltages)
 
 
 def assert_matches_replay(sim: LockstepSim, ref: Replay) -> None:
     """Every answer and every motor/state equals the reference's output, bit for bit."""
-    expected = [out.tension for out in ref.outputs]
+    expected = [[out.tension for out in outs] for outs in ref.outputs]
     assert len(sim.answers) == len(sim.sent)
     pairs = enumerate(zip(sim.answers, expected, strict=True))
-    mismatches = [(k, a.tension, e) for k, (a, e) in pairs if a.tension != e]
+    mismatches = [(k, list(a.tension), e) for k, (a, e) in pairs if list(a.tension) != e]
     assert not mismatches, f"{len(mismatches)} answers differ from DriveTrain, first {mismatches[0]}"
-    index = {stamp_ns(m.header.stamp) + round(m.step * 1e9): k for k, m in enumerate(sim.sent)}
+    index = {stamp_ns(m.header.stamp) + round((j + 1) * m.step * 1e9): (k, j)
+             for k, m in enumerate(sim.sent) for j in range(m.substeps)}
     for state in sim.states:
-        out = ref.outputs[index[stamp_ns(state.header.stamp)]]
+        k, j = index[stamp_ns(state.header.stamp)]
+        out = ref.outputs[k][j]
         for name in ("voltage_command", "voltage", "current", "speed", "crank_angle", "crank_speed",
                      "torque", "load_torque", "stroke", "stroke_rate", "current_limited"):
             assert getattr(state, name) == getattr(out, name), (name, state.header.stamp)
@@ -155,7 +159,7 @@ def test_answers_every_step_with_its_stamp_and_publishes_state_on_the_simulated_
     # one answer per request, stamped exactly with the request's coupling instant
     assert [a.header.stamp for a in sim.answers] == [m.header.stamp for m in sim.sent]
     assert all(a.header.frame_id == "crank" for a in sim.answers)
-    tensions = [a.tension for a in sim.answers]
+    tensions = [f for a in sim.answers for f in a.tension]
     assert all(math.isfinite(f) and f >= 0.0 for f in tensions)
     assert tensions[0] == 0.0 and max(tensions) > 5.0   # slack at rest, then the crank pulls
 
@@ -232,7 +236,7 @@ def test_the_lockstep_is_deterministic_it_equals_the_drive_model(node_processes,
     assert [v for _, v in changes] == [8.0, 12.0] and ref.voltages[0] == 0.0
     assert changes[0][0] > 0   # 8 V took effect after the handshake, under lockstep
     assert_matches_replay(sim, ref)
-    assert max(a.tension for a in sim.answers) > 5.0 and any(s.current_limited for s in sim.states)
+    assert max(max(a.tension) for a in sim.answers) > 5.0 and any(s.current_limited for s in sim.states)
 
 
 def test_commands_beyond_the_supply_are_clamped_with_a_warning(node_processes, rclpy_node) -> None:
@@ -387,15 +391,19 @@ def test_bad_start_up_parameter_exits_with_a_clear_message(node_processes, param
 
 
 def test_malformed_attachment_states_get_no_answer_and_a_warning(node_processes, rclpy_node) -> None:
-    """A non-finite band or a step outside (0, 0.1] s: no answer, no step, a warning; good ones go on."""
+    """A non-finite band, a step or a sub-step count outside the coupling's ranges: no answer, no step, a warning
+    that names the field and its range; good ones go on."""
     driver, sim = commanded_driver(node_processes, rclpy_node, 8.0)
     sim.run(100)
     malformed = [dict(displacement=math.nan), dict(velocity=math.inf), dict(step=0.0),
-                 dict(step=-STEP), dict(step=0.5), dict(step=math.nan)]
+                 dict(step=-STEP), dict(step=0.5), dict(step=math.nan), dict(substeps=0),
+                 dict(substeps=11)]
     for fields in malformed:
         assert sim.send_unanswered(sim.message(**fields)) == [], fields
     assert wait_for_output(driver, "refused mantle/attachment (displacement nan")
     assert "displacement and velocity must be finite (m, m/s); no answer" in driver.output()
+    assert wait_for_output(driver, "substeps: 0 is outside its valid range [1, 100]")
+    assert wait_for_output(driver, "make an exchange period of 0.011 s; the longest is 0.01 s (substeps in [1, 10]")
     sim.run(200)   # the same instant again, well-formed: answered, the drive unaffected by the refused ones
     sim.drain(0.3)
     assert_matches_replay(sim, replay(sim))
@@ -456,5 +464,20 @@ def test_a_flood_of_commands_changes_nothing_but_which_command_is_newest(node_pr
     first = ref.voltages.index(6.0)   # the step that took the first command of the flood
     assert first <= run_from and ref.voltages[first:] == [6.0] * (len(sim.sent) - first)   # then 6 V throughout
     assert_matches_replay(sim, ref)   # the same physics as one command of 6 V at that step
-    assert max(a.tension for a in sim.answers) > 5.0
+    assert max(max(a.tension) for a in sim.answers) > 5.0
     print("requests sent again under the flood (t_k ns, copies, s waited):", sim.resends)
+
+
+def test_k_substeps_per_request_are_the_drive_stepped_against_the_extrapolated_band(node_processes, rclpy_node):
+    """With K sub-steps per request, the K answered tensions and every motor/state (stamped at sub-step ends,
+    at the state rate) are DriveTrain's, stepped against the band extrapolated from t_k, bit for bit."""
+    driver, sim = commanded_driver(node_processes, rclpy_node, 8.0)
+    for k in range(300):
+        sim.step(substeps=(5, 3, 10)[k % 3])
+    sim.drain(0.3)
+    assert all(len(a.tension) == m.substeps for a, m in zip(sim.answers[1:], sim.sent[1:], strict=True))
+    starts = {stamp_ns(m.header.stamp) + round(m.step * 1e9) for m in sim.sent}
+    assert any(stamp_ns(s.header.stamp) not in starts for s in sim.states), "no motor/state inside an exchange"
+    assert max(max(a.tension) for a in sim.answers) > 5.0
+    assert_matches_replay(sim, replay(sim))
+    assert driver.running()

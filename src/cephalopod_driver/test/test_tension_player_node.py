@@ -69,7 +69,7 @@ def test_answers_each_step_with_the_trace_at_its_time_since_the_first_instant(
     assert [a.header.stamp for a in sim.answers] == [m.header.stamp for m in sim.sent]
     assert all(a.header.frame_id == "crank" for a in sim.answers)
     assert_plays(sim, TensionTrace.from_csv(csv), True, 0, len(sim.sent))
-    values = [a.tension for a in sim.answers]
+    values = [a.tension[0] for a in sim.answers]
     rises = [k for k, (a, b) in enumerate(pairwise(values)) if a < 6.0 <= b]
     assert len(rises) == 3 and values[0] == 0.0   # at 0.2, 0.8 and 1.4 s of the trace
     assert [rises[1] - rises[0], rises[2] - rises[1]] == [600, 600]   # the period, in steps of 1 ms
@@ -83,8 +83,8 @@ def test_without_loop_the_last_value_is_held(node_processes, rclpy_node, tmp_pat
     sim.connect(driver=False)
     sim.run(300)
     assert_plays(sim, TensionTrace.from_csv(csv), False, 0, len(sim.sent))
-    assert sim.answers[0].tension == 1.0 and sim.answers[50].tension == pytest.approx(2.0)
-    assert {a.tension for a in sim.answers[100:]} == {3.0}
+    assert sim.answers[0].tension[0] == 1.0 and sim.answers[50].tension[0] == pytest.approx(2.0)
+    assert {a.tension[0] for a in sim.answers[100:]} == {3.0}
 
 
 def test_a_simulator_reset_or_restart_plays_the_trace_from_its_start(
@@ -96,19 +96,19 @@ def test_a_simulator_reset_or_restart_plays_the_trace_from_its_start(
     sim = player_sim(rclpy_node)
     sim.connect(driver=False)
     sim.run(300)                      # inside the 12 N pulse
-    assert sim.answers[-1].tension == 12.0
+    assert sim.answers[-1].tension[0] == 12.0
 
     reset_at = len(sim.sent)
     sim.reset_count += 1              # a reset: simulated time goes on, the trace starts again
     sim.run(300)
-    assert sim.answers[reset_at].tension == 0.0
+    assert sim.answers[reset_at].tension[0] == 0.0
     restart_at = len(sim.sent)
     sim.t_ns = T0_NS - 1_000_000_000  # a restarted simulator: its time went back before the start
     sim.run(300)
     assert_plays(sim, trace, True, 0, reset_at)
     assert_plays(sim, trace, True, reset_at, restart_at)
     assert_plays(sim, trace, True, restart_at, len(sim.sent))
-    assert max(a.tension for a in sim.answers[reset_at:restart_at]) == 12.0   # a whole pulse again
+    assert max(a.tension[0] for a in sim.answers[reset_at:restart_at]) == 12.0   # a whole pulse again
 
 
 def test_a_bad_csv_at_run_time_is_rejected_and_the_old_trace_plays_on(
@@ -126,13 +126,13 @@ def test_a_bad_csv_at_run_time_is_rejected_and_the_old_trace_plays_on(
     assert "csv_file" in result.reason and "bad.csv:2: expected 2 columns" in result.reason, result.reason
     sim.run(200)                      # the same trace, from the same start
     assert_plays(sim, TensionTrace.from_csv(square), True, 0, len(sim.sent))
-    assert max(a.tension for a in sim.answers) == 12.0
+    assert max(a.tension[0] for a in sim.answers) == 12.0
 
     new_at = len(sim.sent)
     assert set_csv(rclpy_node, ramp).successful   # a new trace plays from its start at the next step
     sim.run(200)
     assert_plays(sim, TensionTrace.from_csv(ramp), True, new_at, len(sim.sent))
-    assert sim.answers[new_at].tension == 1.0
+    assert sim.answers[new_at].tension[0] == 1.0
     assert player.running()
 
 

@@ -3,10 +3,11 @@
 A thin wrapper around :mod:`cephalopod_sim.shell` and the coupling rule of
 :mod:`cephalopod_driver.coupling`. Simulated time is the loop's one clock, in
 every mode: the node publishes it on ``/clock`` and stamps every message
-with it. At each coupling instant t_k it publishes the attachment band on
-``mantle/attachment``, takes the drive's answer for t_k from
-``cable/tension`` (the motor driver's or the tension player's), and only then
-integrates [t_k, t_k + step] holding that tension (lockstep). The physics is
+with it. At each exchange instant t_k it publishes the attachment band on
+``mantle/attachment`` (with the sub-step h, ``coupling_step``, and the count K,
+``substeps``), takes the drive's answer for t_k from ``cable/tension`` (the
+motor driver's or the tension player's: K tensions), and only then integrates
+its K sub-steps, holding tension j over [t_k + j h, t_k + (j+1) h] (lockstep). The physics is
 therefore the in-process ``CoupledVehicle``'s whatever the machine's load;
 when the machine cannot keep the requested pace, simulated time runs slower
 and ``/diagnostics`` reports the achieved real-time factor.
@@ -84,14 +85,16 @@ class Simulator(Node):
                                                  SHELL_PREFIX, check=require_tension_drive,
                                                  on_change=self._on_shell_change)
         self.pacer = Pacer(self.params.mode, self.params.rate_factor)
-        self.step = self.params.step
+        self.step = self.params.coupling_step      # s, the sub-step h
+        self.substeps = self.params.substeps       # K sub-steps per exchange
         self._warm_up()
         self.model = ShellModel(self._shell_parameters.params)
         self._out = self.model.outputs()
         self._rest_r = self._out.r   # m, the radii at rest: the marker's hoop strain
         self._time_base = 0.0     # simulated time accumulated before the last reset (s)
         self.reset_count = 0
-        self._tension = 0.0       # N, held over the present step
+        self._tension = 0.0       # N, the last tension held (over every sub-step while the drive is silent)
+        self._tensions = [0.0] * self.substeps   # N, the drive's answer: one tension per sub-step of the exchange
         self.lockstep = True      # False while the drive is silent and the last tension is held
         self.lockstep_losses = 0
         self._answer_waits: list[float] = []   # wall s waited for each answer since the last report
@@ -121,7 +124,8 @@ class Simulator(Node):
         self.real_time_factor = 0.0
         self.get_logger().info(
             f"simulating {config_path(self.params.config)} with {len(self._out.r)} nodes, "
-            f"mode {self.pacer.mode} (x{self.pacer.rate_factor:g}), lockstep coupling step {self.step * 1e3:g} ms")
+            f"mode {self.pacer.mode} (x{self.pacer.rate_factor:g}), lockstep exchange every {self.substeps} x "
+            f"{self.step * 1e3:g} ms")
 
     # -- parameters -------------------------------------------------------
     @property
@@ -172,6 +176,7 @@ class Simulator(Node):
         self._out = self.model.outputs()
         self._rest_r = self._out.r
         self._tension = 0.0
+        self._tensions = [0.0] * self.substeps
         self.reset_count += 1
         self.divergence = None
         self.answers.take(0.0)   # drops answers to steps before the reset
@@ -192,7 +197,7 @@ class Simulator(Node):
             msg = self.answers.take(RESEND_PERIOD)
             if msg is not None and msg.header.stamp == request.header.stamp:
                 self._last_answer_wall = time.monotonic()
-                self._accept(msg.tension)
+                self._accept(msg.tension, request.substeps)
                 self.get_logger().info(f"the drive answered after {time.monotonic() - started:.2f} s (wall): "
                                        "simulated time starts")
                 return
@@ -223,6 +228,7 @@ class Simulator(Node):
                 self.lockstep = True   # from the next step on
                 self._last_answer_wall = time.monotonic()
                 self.get_logger().info(f"the drive answers again at t = {self.sim_time:.3f} s: lockstep restored")
+            self._tensions = [self._tension] * request.substeps
             return
         start = time.monotonic()
         deadline = start + self.params.driver_timeout
@@ -233,46 +239,61 @@ class Simulator(Node):
             elif msg.header.stamp == stamp:
                 self._answer_waits.append(time.monotonic() - start)
                 self._last_answer_wall = time.monotonic()
-                self._accept(msg.tension)
+                self._accept(msg.tension, request.substeps)
                 return
         self.lockstep = False
+        self._tensions = [self._tension] * request.substeps
         self.lockstep_losses += 1
         self.get_logger().warning(
             f"no answer on cable/tension for t = {self.sim_time:.3f} s within driver_timeout = "
             f"{self.params.driver_timeout:g} s: holding {self._tension:g} N and running on")
 
-    def _accept(self, tension: float) -> None:
+    def _accept(self, tensions, substeps: int) -> None:
+        """Take the answer's K tensions, or refuse it whole and hold the last tension over the exchange."""
         limit = self.params.max_tension
-        if math.isfinite(tension) and 0.0 <= tension <= limit:
-            self._tension = tension
+        if len(tensions) == substeps and all(math.isfinite(f) and 0.0 <= f <= limit for f in tensions):
+            self._tensions = list(tensions)
+            self._tension = self._tensions[-1]
             return
+        self._tensions = [self._tension] * substeps
         self.get_logger().warning(
-            f"refused cable/tension.tension = {tension}: valid range is [0, {limit}] N "
-            f"(parameter max_tension); holding {self._tension:g} N", throttle_duration_sec=1.0)
+            f"refused cable/tension.tension = {list(tensions)}: {substeps} value(s) expected, each in "
+            f"[0, {limit}] N (parameter max_tension); holding {self._tension:g} N", throttle_duration_sec=1.0)
 
     def _coupling_step(self) -> None:
-        """Publish the band at t_k (and what is due), wait for the drive's answer, integrate [t_k, t_k + step]."""
-        stamp = to_stamp(self.sim_time)
-        request = self._request(stamp)
+        """Publish the band at t_k (and what is due), wait for the drive's answer, integrate the K sub-steps.
+
+        What is due at the sub-step instants inside the exchange is published there; the shell's outputs
+        are computed only where something is due and at the exchange's end (the next request).
+        """
+        request = self._request(to_stamp(self.sim_time))
         self.pub_attachment.publish(request)
-        self._publish_due(stamp)   # while the drive computes its answer
+        self._publish_due(request.header.stamp, self._due())   # while the drive computes its answer
         self._await_answer(request)
         try:
-            advance_shell(self.model, self._tension, self.step)
+            for j, tension in enumerate(self._tensions):
+                advance_shell(self.model, tension, self.step)
+                if j + 1 < len(self._tensions) and any(due := self._due()):
+                    self._out = self.model.outputs()
+                    self._publish_due(to_stamp(self.sim_time), due)
         except ShellDivergenceError as error:
             self.divergence = error
             self.get_logger().error(f"{error}; integration stopped, call ~/reset to restart")
         self._out = self.model.outputs()
 
     def _request(self, stamp: Time) -> AttachmentState:
-        """The coupling request at ``stamp``: the attachment band now."""
-        band = band_state(self._out, self.step)
-        return AttachmentState(header=Header(stamp=stamp), displacement=band.displacement,
-                               velocity=band.velocity, step=band.step, reset_count=self.reset_count)
+        """The coupling request at ``stamp``: the attachment band now, the sub-step and the count."""
+        band = band_state(self._out, self.step, self.substeps)
+        return AttachmentState(header=Header(stamp=stamp), displacement=band.displacement, velocity=band.velocity,
+                               step=band.step, substeps=band.substeps, reset_count=self.reset_count)
 
-    def _publish_due(self, stamp: Time) -> None:
+    def _due(self) -> list[bool]:
+        """Which of state, pose, marker, clock are due now (each schedule moves on when it says yes)."""
         t = self.model.t
-        due = {name: schedule.due(t) for name, schedule in self.schedules.items()}
+        return [schedule.due(t) for schedule in self.schedules.values()]
+
+    def _publish_due(self, stamp: Time, due_now: list[bool]) -> None:
+        due = dict(zip(self.schedules, due_now, strict=True))
         header = Header(stamp=stamp, frame_id=self.params.frame_id)
         if due["state"]:
             self.pub_state.publish(ros_messages.mantle_state(self._out, header))
@@ -356,7 +377,7 @@ class Simulator(Node):
                 continue
             if self.pacer.lateness(self.model.t) > MAX_CATCH_UP:
                 self.pacer.anchor(self.model.t)   # simulated time runs slower; it never races to catch up
-            wait = self.pacer.wait_before(self.model.t + self.step)
+            wait = self.pacer.wait_before(self.model.t + self.step * self.substeps)
             if wait > 0.0:
                 time.sleep(min(wait, SERVICE_PERIOD))
                 continue

@@ -1,21 +1,25 @@
 """The simulator node's own parameters, declared once (pure Python: the bring-up and launch files read them too).
 
 The shell model's parameters are the node's ``shell.*`` parameters, from the
-config file (:mod:`cephalopod_sim.shell.params`).
+config file (:mod:`cephalopod_sim.shell.params`). The coupling's steps,
+``coupling_step`` (h) and ``substeps`` (K), are
+:class:`cephalopod_driver.coupling.CouplingSettings`'s, declared there once for
+the node and the in-process ``CoupledVehicle``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cephalopod_common.parameters import Parameters, param
+from cephalopod_common.parameters import param
+from cephalopod_driver.coupling import CouplingSettings
 from cephalopod_sim.pacing import MODES
 
 MARKER_STYLES = ("surface", "wireframe")
 
 
 @dataclass(frozen=True)
-class SimulatorParams(Parameters):
-    """The node's own parameters (the shell's are ``shell.*``, from the config file)."""
+class SimulatorParams(CouplingSettings):
+    """The node's own parameters: the coupling's steps and these (the shell's are ``shell.*``, from the config file)."""
 
     config: str = param("prototype", None, "", "vehicle config: 'prototype', 'modified' or a YAML path",
                         read_only=True)
@@ -23,8 +27,6 @@ class SimulatorParams(Parameters):
                       "or fast", read_only=True)
     rate_factor: float = param(1.0, (0.01, 1000.0), "", "simulated seconds per wall second in scaled mode",
                                read_only=True)
-    step: float = param(0.001, (1e-4, 0.01), "s", "coupling step: one exchange with the drive, the tension "
-                        "held this long", read_only=True)
     state_rate: float = param(200.0, (0.0, 1000.0), "Hz", "mantle/state publication rate, simulated time")
     pose_rate: float = param(100.0, (0.0, 1000.0), "Hz", "pose and velocity publication rate, simulated time")
     marker_rate: float = param(10.0, (0.0, 100.0), "Hz", "mantle/marker publication rate, simulated time")

@@ -5,14 +5,15 @@
     trace = vehicle.run(duration=10.0, voltage=6.0)      # or voltage=lambda t: ...
     trace.velocity, trace.elastic_power, ...              # numpy arrays, one sample per coupling step
 
-One coupling step of length dt is the rule of :mod:`cephalopod_driver.coupling`
-(docs/CONTRACTS.md, "Coupling"): the drive advances [t, t + dt] against the
-shell's attachment band at t and returns the bundle tension, the shell holds
-that tension while it advances [t, t + dt]. No ROS: over ROS the simulator and
-the motor driver run the same rule in lockstep through ``mantle/attachment``
-and ``cable/tension``.
+One exchange is the rule of :mod:`cephalopod_driver.coupling` (docs/CONTRACTS.md,
+"Coupling"): at t_k the drive advances K sub-steps of h (``coupling_step``,
+``substeps``) against the shell's attachment band at t_k, extrapolated
+linearly, and returns one bundle tension per sub-step; the shell holds tension
+j while it advances sub-step j. No ROS: over ROS the simulator and the motor
+driver run the same rule in lockstep through ``mantle/attachment`` and
+``cable/tension``.
 
-``step`` runs the rule in Python, through the objects the ROS nodes use
+``step`` runs one exchange in Python, through the objects the ROS nodes use
 (``DriveTrain``, ``ShellModel``); ``run`` runs it for the whole duration in one
 compiled loop (``coupled_steps``: the drive's compiled step of
 cephalopod_driver.kernels, the shell's integrator and outputs), the trace
@@ -29,9 +30,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from cephalopod_common.parameters import ParameterError, Parameters, param
+from cephalopod_common.parameters import ParameterError
 from cephalopod_driver import kernels as drive_kernels
-from cephalopod_driver.coupling import advance_shell, band_state, drive_answer
+from cephalopod_driver.coupling import CouplingSettings, advance_shell, band_state, drive_answer
 from cephalopod_driver.model import DriveOutput, DriveTrain
 from cephalopod_driver.params import DriveParams
 
@@ -49,10 +50,10 @@ SHELL_FIELDS = ("t", "volume", "volume_rate", "velocity", "position", "thrust_po
 
 @dataclass
 class _Trace:
-    """Time series of a coupled run, one sample per coupling step (SI units).
+    """Time series of a coupled run, one sample per sub-step h (SI units).
 
-    Sample k is the state at ``t[k]``, the end of step k; ``voltage`` is the
-    terminal voltage over that step. ``Trace`` adds a field for every other
+    Sample i is the state at ``t[i]``, the end of sub-step i; ``voltage`` is the
+    terminal voltage over that sub-step. ``Trace`` adds a field for every other
     scalar output of the shell (shell/outputs.py), empty unless recorded.
     """
 
@@ -102,22 +103,16 @@ def require_tension_drive(shell_params: ShellParams) -> None:
                              "drives the shell here, so it needs 'tension'")
 
 
-@dataclass(frozen=True)
-class VehicleSettings(Parameters):
-    """The settings of the in-process coupling."""
-
-    coupling_step: float = param(1e-3, (1e-6, 0.1), "s", "coupling step dt: the drive and the shell exchange "
-                                 "the band's state and the tension once per step")
-
-
 class CoupledVehicle:
-    """DriveTrain and ShellModel stepped together at a fixed coupling step."""
+    """DriveTrain and ShellModel stepped together: K sub-steps of h per exchange (CouplingSettings)."""
 
     def __init__(self, shell_params: ShellParams, drive_params: DriveParams,
-                 n_nodes: int | None = None, coupling_step: float = VehicleSettings.coupling_step) -> None:
-        settings = VehicleSettings(coupling_step=coupling_step)   # validated: ParameterError names it
+                 n_nodes: int | None = None, coupling_step: float = CouplingSettings.coupling_step,
+                 substeps: int = CouplingSettings.substeps) -> None:
+        settings = CouplingSettings(coupling_step=coupling_step, substeps=substeps)   # ParameterError names it
         require_tension_drive(shell_params)
         self.coupling_step = settings.coupling_step
+        self.substeps = settings.substeps
         self.shell = ShellModel(shell_params, n_nodes=n_nodes)
         self.drive = DriveTrain(drive_params)
         self._out = self.shell.outputs()
@@ -133,31 +128,41 @@ class CoupledVehicle:
         self.drive.reset()
         self._out = self.shell.outputs()
 
-    def step(self, voltage_command: float) -> tuple[DriveOutput, ShellOutputs]:
-        """One coupling step under ``voltage_command`` (V); may raise ShellDivergenceError."""
-        drive = drive_answer(self.drive, voltage_command, band_state(self._out, self.coupling_step))
-        advance_shell(self.shell, drive.tension, self.coupling_step)
-        self._out = self.shell.outputs()
-        return drive, self._out
+    def step(self, voltage_command: float, substeps: int | None = None) -> list[tuple[DriveOutput, ShellOutputs]]:
+        """One exchange under ``voltage_command`` (V): (drive output, shell outputs) at each sub-step's end.
+
+        ``substeps`` (default: the vehicle's K) shortens an exchange, as ``run`` does for its last one.
+        May raise ShellDivergenceError (the drive has then taken the whole exchange).
+        """
+        band = band_state(self._out, self.coupling_step, self.substeps if substeps is None else substeps)
+        states = []
+        for drive in drive_answer(self.drive, voltage_command, band):
+            advance_shell(self.shell, drive.tension, self.coupling_step)
+            self._out = self.shell.outputs()
+            states.append((drive, self._out))
+        return states
 
     def run(self, duration: float, voltage: Voltage) -> Trace:
         """Step for ``duration`` (s) from the present state under a constant or time-dependent voltage (V).
 
-        A callable voltage is a function of the model time alone, sampled at the coupling instants
-        t_k. A ShellDivergenceError propagates; the vehicle keeps its last good state.
+        The run is n = duration / h sub-steps, exchanges of K from the present instant on, the last one
+        shorter where K does not divide n. A callable voltage is a function of the model time alone,
+        sampled at the exchange instants t_k. A ShellDivergenceError propagates; the vehicle keeps its
+        last good state.
         """
         n = int(round(duration / self.coupling_step))
         if n < 1:
             raise ValueError(f"duration: {duration!r} s must cover at least one coupling step "
                              f"({self.coupling_step} s)")
         dt = self.coupling_step
-        if callable(voltage):   # sampled at the coupling instants, t_k+1 = t_k + dt as the shell's clock runs
+        if callable(voltage):   # sampled at the exchange instants; t runs by h per sub-step as the shell's clock
             instants = np.empty(n)
             t = self.shell.t
-            for k in range(n):
-                instants[k] = t
+            for i in range(n):
+                instants[i] = t
                 t += dt
-            voltages = np.array([float(voltage(t)) for t in instants.tolist()])
+            sampled = {i: float(voltage(instants[i])) for i in range(0, n, self.substeps)}
+            voltages = np.array([sampled[i - i % self.substeps] for i in range(n)])
         else:
             voltages = np.full(n, float(voltage))
         bad = np.flatnonzero(~np.isfinite(voltages))
@@ -166,7 +171,7 @@ class CoupledVehicle:
         drive_rows, shell_rows = np.empty((n, len(drive_kernels.OUT))), np.empty((n, len(SHELL_SLOTS)))
         state = drive_kernels.state_of(self.drive)
         phi, gamma = drive_kernels.transition(self.drive, dt)
-        _, status = coupled_steps(voltages, dt, drive_kernels.pack(self.drive.params), state, phi, gamma,
+        _, status = coupled_steps(voltages, dt, self.substeps, drive_kernels.pack(self.drive.params), state, phi, gamma,
                                   SHELL_SLOTS, drive_rows, shell_rows, *self.shell.kernel_arguments())
         drive_kernels.restore(self.drive, state)
         self._out = self.shell.outputs()
@@ -189,27 +194,32 @@ SHELL_SLOTS = np.array([getattr(D, name) for name in SHELL_TRACE_FIELDS], dtype=
 
 
 @njit(cache=True)
-def coupled_steps(voltages, dt, drive_constants, drive_state, phi, gamma, shell_slots, drive_rows, shell_rows,
-                  q, v, state, Pv, mesh, tol, ws, qn, vn, an, Gv, Dv):
-    """The coupling rule for len(voltages) steps, in place; (steps done, integrator status).
+def coupled_steps(voltages, dt, substeps, drive_constants, drive_state, phi, gamma, shell_slots, drive_rows,
+                  shell_rows, q, v, state, Pv, mesh, tol, ws, qn, vn, an, Gv, Dv):
+    """The coupling rule for len(voltages) sub-steps of ``dt``, in place; (sub-steps done, integrator status).
 
-    Step k: the drive (cephalopod_driver.kernels.drive_step) advances [t_k, t_k + dt] under
-    voltages[k] against the band's state at t_k (the shell's outputs) and answers the tension,
-    which the shell holds over its own [t_k, t_k + dt]. drive_rows[k] receives the drive's output
-    row, shell_rows[k] the shell's outputs at t_k + dt in the slots ``shell_slots``; the shell's
-    arrays are ``ShellModel.kernel_arguments()``. On a
-    divergence the shell keeps its last good state and the loop stops (the drive has taken that
-    step, as with ``CoupledVehicle.step``).
+    Exchanges of ``substeps`` (K) sub-steps from sub-step 0 on. Sub-step i = k K + j: the drive
+    (cephalopod_driver.kernels.drive_step) advances ``dt`` under voltages[i] (the caller holds it
+    over each exchange) against the band of t_k (the shell's outputs there) extrapolated to
+    x_k + v_k (j dt), and its tension the shell holds over its own sub-step. drive_rows[i] receives
+    the drive's output row, shell_rows[i] the shell's outputs at the sub-step's end in the slots
+    ``shell_slots``; the shell's arrays are ``ShellModel.kernel_arguments()``. On a divergence the
+    shell keeps its last good state and the loop stops (the drive has taken that sub-step; the
+    Python ``CoupledVehicle.step`` takes the whole exchange).
     """
     fill_outputs(qn, vn, Pv, mesh, Gv, an, Dv, state)        # the band's state at t_0
-    for k in range(voltages.shape[0]):
-        drive_kernels.drive_step(drive_constants, drive_state, phi, gamma, dt, voltages[k],
-                                 Dv[D.attachment_displacement], Dv[D.attachment_velocity], drive_rows[k])
-        Pv[P.TENSION] = drive_rows[k, drive_kernels.OUT.tension]
+    x, rate = 0.0, 0.0
+    for i in range(voltages.shape[0]):
+        j = i % substeps
+        if j == 0:
+            x, rate = Dv[D.attachment_displacement], Dv[D.attachment_velocity]
+        drive_kernels.drive_step(drive_constants, drive_state, phi, gamma, dt, voltages[i],
+                                 x + rate * (j * dt), rate, drive_rows[i])
+        Pv[P.TENSION] = drive_rows[i, drive_kernels.OUT.tension]
         status = integrate(q, v, state, state[ST.t] + dt, Pv, mesh, tol, ws)
         if status != OK:
-            return k, status
+            return i, status
         fill_outputs(qn, vn, Pv, mesh, Gv, an, Dv, state)
-        for j in range(shell_slots.shape[0]):
-            shell_rows[k, j] = Dv[shell_slots[j]]
+        for m in range(shell_slots.shape[0]):
+            shell_rows[i, m] = Dv[shell_slots[m]]
     return voltages.shape[0], OK

@@ -1,4 +1,5 @@
-"""CoupledVehicle.run (the compiled coupling loop) equals the Python rule, CoupledVehicle.step, to 1e-12."""
+"""CoupledVehicle.run (the compiled coupling loop) equals the Python rule, CoupledVehicle.step, to 1e-12,
+with one sub-step per exchange and with K sub-steps."""
 from __future__ import annotations
 
 import math
@@ -7,6 +8,7 @@ from dataclasses import fields
 import numpy as np
 import pytest
 
+from cephalopod_common.parameters import ParameterError
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import DRIVE_FIELDS, SHELL_TRACE_FIELDS, CoupledVehicle, Trace
@@ -18,20 +20,25 @@ def _square(t: float) -> float:
 
 
 @pytest.mark.parametrize("voltage", [6.0, _square])
-@pytest.mark.parametrize(("nodes", "step"), [(21, 1e-3), (31, 2e-3)])
-def test_run_equals_the_python_rule_step_by_step(voltage, nodes, step) -> None:
-    compiled = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=nodes, coupling_step=step)
-    python = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=nodes, coupling_step=step)
+@pytest.mark.parametrize(("nodes", "step", "substeps"), [(21, 1e-3, 1), (31, 2e-3, 1), (21, 5e-4, 7),
+                                                        (31, 1e-3, 10)])
+def test_run_equals_the_python_rule_step_by_step(voltage, nodes, step, substeps) -> None:
+    compiled = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=nodes, coupling_step=step, substeps=substeps)
+    python = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=nodes, coupling_step=step, substeps=substeps)
     compiled.run(0.05, 4.0)                      # both from the same non-rest state
-    for _ in range(round(0.05 / step)):
+    n = round(0.05 / step)
+    for _ in range(n // substeps):
         python.step(4.0)
+    if n % substeps:
+        python.step(4.0, substeps=n % substeps)   # run's last, shorter exchange
     trace = compiled.run(1.0, voltage)
     rows = []
-    for _ in range(round(1.0 / step)):
+    n = round(1.0 / step)
+    while len(rows) < n:
         command = voltage(python.t) if callable(voltage) else voltage
-        drive, out = python.step(command)
-        rows.append([getattr(drive, name) for name in DRIVE_FIELDS]
-                    + [getattr(out, name) for name in SHELL_TRACE_FIELDS])
+        for drive, out in python.step(command, substeps=min(substeps, n - len(rows))):
+            rows.append([getattr(drive, name) for name in DRIVE_FIELDS]
+                        + [getattr(out, name) for name in SHELL_TRACE_FIELDS])
     expected = np.array(rows)
     assert {f.name for f in fields(Trace)} == set(DRIVE_FIELDS) | set(SHELL_TRACE_FIELDS)
     for j, name in enumerate(DRIVE_FIELDS + SHELL_TRACE_FIELDS):
@@ -52,3 +59,22 @@ def test_a_non_finite_voltage_is_refused_by_name() -> None:
     with pytest.raises(ValueError, match="voltage_command must be finite"):
         vehicle.run(0.01, lambda t: math.nan if t > 0.005 else 3.0)
     assert vehicle.t == 0.0
+
+
+def test_k_substeps_extrapolate_the_band_and_k_one_is_one_exchange_per_step() -> None:
+    """K sub-steps per exchange: the tensions follow the band extrapolated from t_k, so they differ from K = 1's
+    exchange at every sub-step, and both stay within the convergence study's reach of each other."""
+    one = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=21, coupling_step=1e-3, substeps=1).run(0.6, 8.0)
+    five = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=21, coupling_step=1e-3, substeps=5).run(0.6, 8.0)
+    assert one.t.shape == five.t.shape and np.array_equal(one.t, five.t)
+    assert np.max(one.tension) > 1.0
+    assert not np.array_equal(one.tension, five.tension)
+    np.testing.assert_allclose(five.volume, one.volume, rtol=1e-3)
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [({"substeps": 0}, "substeps"), ({"substeps": 2.5}, "substeps"),
+                                              ({"coupling_step": 1e-3, "substeps": 11}, "substeps"),
+                                              ({"coupling_step": 0.0}, "coupling_step")])
+def test_a_bad_exchange_is_refused_by_name(kwargs, name) -> None:
+    with pytest.raises(ParameterError, match=rf"^{name}: .*(range|sub-steps)"):
+        CoupledVehicle(ShellParams(), DriveParams(), n_nodes=21, **kwargs)
