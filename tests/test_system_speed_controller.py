@@ -43,7 +43,7 @@ from cephalopod_msgs.msg import MantleState, MotorState, SpeedControllerState
 pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
 
 NS = "/cephalopod"
-STEP = 1e-3              # s, the simulator's coupling step
+STEP = 1e-3              # s, the simulator's coupling step here, one sub-step per exchange
 FIRST, SECOND = 1.12, 0.87   # 1/s, the targets
 CHANGE_AT = 6.0          # s of simulated time: the target changes once a controller state this late came
 PULSES_AFTER = 5         # revolutions completed under the second target before the run stops
@@ -93,7 +93,7 @@ def controlled_run(tmp_path_factory):
         group.start("logger", ["logger", "-o", str(bag), "--namespace", NS, *_args()])
         # A generous input watchdog and driver timeout: however loaded the machine, nothing trips.
         group.start("speed_controller", ["speed_controller", *_args(target_pulse_rate=FIRST, input_timeout=60.0)])
-        group.start("simulator", ["simulator", *_args(driver_timeout=20.0)])
+        group.start("simulator", ["simulator", *_args(driver_timeout=20.0, coupling_step=STEP, substeps=1)])
         group.start("motor_driver", ["motor_driver", *_args(**{"node.watchdog_timeout": 60.0})])
 
         def sim_time() -> float:
@@ -173,12 +173,12 @@ def test_the_ros_run_reproduces_the_in_process_model_with_the_same_controller(co
 
     vehicle = CoupledVehicle(ShellParams.from_yaml(config_path("prototype")),
                              DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")),
-                             coupling_step=STEP)
+                             coupling_step=STEP, substeps=1)
     controller = SpeedController(SpeedControllerParams(target_pulse_rate=FIRST))
     voltage, compared_commands, compared_states = 0.0, 0, 0
     for k in range(max(max(samples), max(mantle))):
         voltage = applied.get(k, voltage)
-        _, out = vehicle.step(voltage)
+        _, out = vehicle.step(voltage)[-1]   # one sub-step per exchange
         end = k + 1   # the state at the end of step k
         if end in samples:
             if end == change_step:

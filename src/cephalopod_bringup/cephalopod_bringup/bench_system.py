@@ -11,8 +11,8 @@ over the run), the achieved real-time factor, and the lag of the
 ``mantle/state`` stamps behind the wall clock as a probe here receives them.
 
 ``--exchange`` compares the coupling's exchange settings side by side in one
-run: for one sub-step per exchange (K = 1 at the default sub-step) and for the
-defaults (``CouplingSettings``), the bring-up in ``fast`` mode (its achieved
+run: for one exchange per 1 ms step (h = 1 ms, K = 1) and for the defaults
+(``CouplingSettings``), the bring-up in ``fast`` mode (its achieved
 real-time factor) and in ``realtime`` mode (the CPU of each process at real
 time, from /proc through psutil, and the whole bring-up's total).
 
@@ -328,30 +328,31 @@ def exchange(base: Path, out_dir: Path, changes: dict) -> None:
     from cephalopod_driver.coupling import CouplingSettings
 
     default = CouplingSettings()
-    settings = {"K = 1": {"coupling_step": default.coupling_step, "substeps": 1},
-                f"default (K = {default.substeps})": {"coupling_step": default.coupling_step,
-                                                      "substeps": default.substeps}}
-    rows = []
+    settings: dict[str, dict[str, float | int]] = {
+        "1 ms x 1 (one exchange per 1 ms step)": {"coupling_step": 1e-3, "substeps": 1},
+        f"{default.coupling_step * 1e3:g} ms x {default.substeps} (the default)":
+            {"coupling_step": default.coupling_step, "substeps": default.substeps}}
+    rows: list[tuple[str, float, dict[str, tuple[CaseResult, float]]]] = []   # label, period, mode -> run, load
     for label, coupling in settings.items():
-        row = {"label": label, "period": coupling["coupling_step"] * coupling["substeps"]}
+        runs: dict[str, tuple[CaseResult, float]] = {}
         for mode in ("fast", "realtime"):
             name = f"K{coupling['substeps']}_{mode}"
             config_file = write_config(base, out_dir, changes, {**coupling, "mode": mode}, name)
             load_before = os.getloadavg()[0]
             result = run_case(name, config_file, load_run_config(config_file), out_dir, 0, False)
-            row[mode] = (result, load_before)
+            runs[mode] = (result, load_before)
             print(f"{label}, {mode}: real-time factor {result.summary['real_time_factor']:.3f}, lockstep losses "
                   f"{result.summary['lockstep_losses']}, CPU " + ", ".join(f"{n} {c * 100:.1f} %"
                                                                           for n, c in result.cpu.items())
                   + f"; load average {load_before:.2f} before the run", flush=True)
-        rows.append(row)
+        rows.append((label, float(coupling["coupling_step"]) * int(coupling["substeps"]), runs))
     print("\n| exchange | period | fast: real-time factor | realtime: real-time factor | "
           + " | ".join(f"CPU {n}" for n in PROCESS_NAMES) + " | CPU total | load before (fast / realtime) |")
     print("|---|---|---|---|" + "---|" * len(PROCESS_NAMES) + "---|---|")
-    for row in rows:
-        (fast, fast_load), (real, real_load) = row["fast"], row["realtime"]
+    for label, period, runs in rows:
+        (fast, fast_load), (real, real_load) = runs["fast"], runs["realtime"]
         cpu = [real.cpu.get(n, math.nan) for n in PROCESS_NAMES]
-        print(f"| {row['label']} | {row['period'] * 1e3:g} ms | {fast.summary['real_time_factor']:.2f} | "
+        print(f"| {label} | {period * 1e3:g} ms | {fast.summary['real_time_factor']:.2f} | "
               f"{real.summary['real_time_factor']:.3f} | " + " | ".join(f"{c:.2f}" for c in cpu)
               + f" | {sum(c for c in cpu if math.isfinite(c)):.2f} cores | {fast_load:.2f} / {real_load:.2f} |")
     print(f"(CPU: shares of one core over the run at real time, user + system, from /proc by psutil; "

@@ -56,9 +56,9 @@ class ShellState(Protocol):
 class CouplingSettings(Parameters):
     """The coupling's steps, declared once: the in-process vehicle's and the simulator node's."""
 
-    coupling_step: float = param(1e-3, (1e-5, 0.01), "s", "sub-step h: the drive and the shell step this long, "
+    coupling_step: float = param(5e-4, (1e-5, 0.01), "s", "sub-step h: the drive and the shell step this long, "
                                  "the shell holding one tension per sub-step", read_only=True)
-    substeps: int = param(1, (1, 100), "", "sub-steps K per exchange: the drive and the shell exchange the band's "
+    substeps: int = param(4, (1, 100), "", "sub-steps K per exchange: the drive and the shell exchange the band's "
                           "state and K tensions every K h", read_only=True)
 
     def check(self) -> None:

@@ -75,7 +75,7 @@ def vehicle_rtf(params: ShellParams, n: int, duration: float, compiled: bool) ->
     """Real-time factor (CPU time) of CoupledVehicle at 8.5 V from rest: run(), or a loop of step()."""
     from cephalopod_driver.params import DriveParams
 
-    vehicle = CoupledVehicle(params, DriveParams(), n_nodes=n, coupling_step=COUPLING_STEP)
+    vehicle = CoupledVehicle(params, DriveParams(), n_nodes=n, coupling_step=COUPLING_STEP, substeps=1)
     cpu = time.process_time()
     if compiled:
         vehicle.run(duration, VEHICLE_VOLTAGE)

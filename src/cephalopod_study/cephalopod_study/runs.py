@@ -82,7 +82,7 @@ class RunSpec(Parameters):
     def vehicle(self) -> CoupledVehicle:
         """A fresh coupled vehicle at rest with the overrides applied."""
         shell, drive = self.params()
-        return CoupledVehicle(shell, drive, n_nodes=self.n_nodes, coupling_step=self.coupling_step)
+        return CoupledVehicle(shell, drive, n_nodes=self.n_nodes, coupling_step=self.coupling_step, substeps=1)
 
     def input_label(self) -> str:
         """What drives the run, in a few words (the motor's voltage is the result's)."""

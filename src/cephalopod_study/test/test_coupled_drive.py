@@ -18,7 +18,7 @@ VOLTAGE = 8.5  # V, about 1.1 pps
 def coupled(dt: float, duration: float) -> Trace:
     shell = ShellParams.from_yaml(SRC / "cephalopod_sim" / "config" / "prototype.yaml")
     drive = DriveParams.from_yaml(SRC / "cephalopod_driver" / "config" / "driver.yaml")
-    return CoupledVehicle(shell, drive, coupling_step=dt).run(duration, VOLTAGE)
+    return CoupledVehicle(shell, drive, coupling_step=dt, substeps=1).run(duration, VOLTAGE)
 
 
 def test_1_ms_coupling_is_stable_and_converged() -> None:

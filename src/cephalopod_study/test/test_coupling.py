@@ -11,7 +11,7 @@ from cephalopod_sim.vehicle import CoupledVehicle
 
 def test_run_is_the_documented_coupling_loop(stiff):
     shell_params, drive_params = stiff("prototype")
-    vehicle = CoupledVehicle(shell_params, drive_params, n_nodes=21, coupling_step=1e-3)
+    vehicle = CoupledVehicle(shell_params, drive_params, n_nodes=21, coupling_step=1e-3, substeps=1)
     trace = vehicle.run(0.3, lambda t: 6.0 + 10.0 * t)
 
     shell, train = ShellModel(shell_params, n_nodes=21), DriveTrain(drive_params)

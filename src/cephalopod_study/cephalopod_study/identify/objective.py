@@ -87,7 +87,8 @@ def evaluate(task: Task) -> RecordingFit:
     tank, constant = recording.data, recording.schedule is None
     size = residual_size(recording, settings)
     shell, drive = apply_overrides(task.shell, task.drive, dict(task.overrides))
-    vehicle = CoupledVehicle(shell, drive, n_nodes=settings.n_nodes or None, coupling_step=settings.coupling_step)
+    vehicle = CoupledVehicle(shell, drive, n_nodes=settings.n_nodes or None, coupling_step=settings.coupling_step,
+                             substeps=1)
     lo, hi = tank.window(settings.tank, constant)
     duration = hi - tank.start + recording.motor_start + settings.lead_time + settings.tank.offset_range
     try:
