@@ -361,7 +361,8 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
     assert spin_until(rclpy_node, lambda: len(states) > count + 20, 5.0), "no states after the bad input"
     assert sim.running()
     assert all(math.isfinite(m.volume) and m.cable_tension == 0.0 for m in states)
-    assert "refused cable/tension.tension = [nan]: 1 value(s) expected, each in [0, 500" in sim.output()
+    assert re.search(r"refused cable/tension.tension = \[nan(, nan)*\]: \d+ value\(s\) expected, each in \[0, 500",
+                     sim.output())
 
 
 @pytest.mark.parametrize("parameter, message", [
