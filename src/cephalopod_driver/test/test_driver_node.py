@@ -308,7 +308,7 @@ def test_watchdog_sets_zero_volts_after_its_timeout_of_simulated_time(node_proce
 def test_a_simulator_reset_returns_the_drive_to_rest(node_processes, rclpy_node) -> None:
     """A new reset_count, or stamps that go back, put the drive at rest: slack cable, crank at dead centre."""
     driver, sim = commanded_driver(node_processes, rclpy_node, 8.0)
-    sim.step_until(lambda: sim.answers[-1].tension > 5.0)   # the crank pulls the band
+    sim.step_until(lambda: sim.answers[-1].tension[0] > 5.0)   # the crank pulls the band
     sim.run(20)
     pulling = sim.states[-1]
     assert pulling.crank_speed > 1.0 and pulling.stroke > 0.005
@@ -324,7 +324,7 @@ def test_a_simulator_reset_returns_the_drive_to_rest(node_processes, rclpy_node)
         resets.add(len(sim.sent))
         count = len(sim.states)
         answer = sim.step()
-        assert answer.tension == 0.0           # the cable is slack again
+        assert list(answer.tension) == [0.0]          # the cable is slack again
         state = sim.state_at(len(sim.sent) - 1, since=count)
         assert state is not None, "no motor/state at the step after the reset"
         fresh = DriveTrain(drive_params()).step(STEP, 8.0, 0.0, 0.0)   # one step from rest at 8 V
@@ -396,14 +396,17 @@ def test_malformed_attachment_states_get_no_answer_and_a_warning(node_processes,
     driver, sim = commanded_driver(node_processes, rclpy_node, 8.0)
     sim.run(100)
     malformed = [dict(displacement=math.nan), dict(velocity=math.inf), dict(step=0.0),
-                 dict(step=-STEP), dict(step=0.5), dict(step=math.nan), dict(substeps=0),
-                 dict(substeps=11)]
+                 dict(step=-STEP), dict(step=0.5), dict(step=math.nan)]
     for fields in malformed:
         assert sim.send_unanswered(sim.message(**fields)) == [], fields
     assert wait_for_output(driver, "refused mantle/attachment (displacement nan")
     assert "displacement and velocity must be finite (m, m/s); no answer" in driver.output()
-    assert wait_for_output(driver, "substeps: 0 is outside its valid range [1, 100]")
-    assert wait_for_output(driver, "make an exchange period of 0.011 s; the longest is 0.01 s (substeps in [1, 10]")
+    for fields, reason in ((dict(substeps=0), "substeps: 0 is outside its valid range [1, 100]"),
+                           (dict(substeps=11), "substeps: 11 sub-steps of 0.001 s make an exchange period of 0.011 s; "
+                                               "the longest is 0.01 s (substeps in [1, 10] at this step)")):
+        time.sleep(1.1)   # the warning is throttled to one a second
+        assert sim.send_unanswered(sim.message(**fields)) == [], fields
+        assert wait_for_output(driver, reason), reason
     sim.run(200)   # the same instant again, well-formed: answered, the drive unaffected by the refused ones
     sim.drain(0.3)
     assert_matches_replay(sim, replay(sim))
