@@ -9,5 +9,5 @@ std_msgs/Header header           # stamp: the exchange instant t_k (simulated ti
 float64 displacement             # mean inward radial displacement of the band at t_k, r0 - r (m)
 float64 velocity                 # its rate of change at t_k (m/s)
 float64 step                     # sub-step h: sub-step j covers [t_k + j h, t_k + (j+1) h] (s)
-uint32 substeps                  # sub-steps K of this exchange: the drive answers for [t_k, t_k + K h]
+uint32 substeps                  # sub-steps K of this exchange (count): the drive answers for [t_k, t_k + K h]
 uint32 reset_count               # simulator resets so far (count): the drive returns to its slack start when it changes
