@@ -347,15 +347,18 @@ def exchange(base: Path, out_dir: Path, changes: dict) -> None:
                   + f"; load average {load_before:.2f} before the run", flush=True)
         rows.append((label, float(coupling["coupling_step"]) * int(coupling["substeps"]), runs))
     print("\n| exchange | period | fast: real-time factor | realtime: real-time factor | "
-          + " | ".join(f"CPU {n}" for n in PROCESS_NAMES) + " | CPU total | load before (fast / realtime) |")
-    print("|---|---|---|---|" + "---|" * len(PROCESS_NAMES) + "---|---|")
+          + " | ".join(f"CPU {n}" for n in PROCESS_NAMES) + " | CPU total | CPU per simulated s | "
+          "load before (fast / realtime) |")
+    print("|---|---|---|---|" + "---|" * len(PROCESS_NAMES) + "---|---|---|")
     for label, period, runs in rows:
         (fast, fast_load), (real, real_load) = runs["fast"], runs["realtime"]
         cpu = [real.cpu.get(n, math.nan) for n in PROCESS_NAMES]
+        total, rate = sum(c for c in cpu if math.isfinite(c)), real.summary["real_time_factor"]
         print(f"| {label} | {period * 1e3:g} ms | {fast.summary['real_time_factor']:.2f} | "
               f"{real.summary['real_time_factor']:.3f} | " + " | ".join(f"{c:.2f}" for c in cpu)
-              + f" | {sum(c for c in cpu if math.isfinite(c)):.2f} cores | {fast_load:.2f} / {real_load:.2f} |")
-    print(f"(CPU: shares of one core over the run at real time, user + system, from /proc by psutil; "
+              + f" | {total:.2f} cores | {total / rate:.2f} s | {fast_load:.2f} / {real_load:.2f} |")
+    print(f"(CPU: shares of one core over the realtime run, user + system, from /proc by psutil; per simulated s: "
+          f"the total over the achieved real-time factor, the cores the bring-up would need at 1.00; "
           f"load average now {os.getloadavg()[0]:.2f})")
 
 
