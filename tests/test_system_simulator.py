@@ -369,6 +369,10 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
     ("shell.actuation.mode:=stroke", "simulator: shell.actuation.mode: 'stroke'; the cable tension drives"),
     ("mode:=warp", "simulator: mode: 'warp' is not valid; valid: one of realtime, scaled, fast"),
     ("shell.material.young_modulus:=-5.0", "shell.material.young_modulus"),
+    ("substeps:=0", "simulator: substeps: 0 is outside its valid range [1, 100]"),
+    ("substeps:=40", "simulator: substeps: 40 sub-steps of 0.0005 s make an exchange period of 0.02 s; the longest is "
+                     "0.01 s (substeps in [1, 20] at this coupling_step)"),
+    ("coupling_step:=0.5", "simulator: coupling_step: 0.5 is outside its valid range [1e-05, 0.01] s"),
 ])
 def test_a_bad_start_parameter_ends_the_start_with_its_name(parameter, message):
     """A bad start parameter: exit code 2 and one line on stderr that names it (and no traceback)."""
