@@ -16,6 +16,8 @@ from cephalopod_study.metrics import steady_metrics
 from cephalopod_study.runs import run
 from cephalopod_study.study import execute, main
 
+STUDY_COUPLING = {"coupling_step": 1e-3, "substeps": 1}   # the study's own coupling (RunSpec: 1 ms, K = 1)
+
 
 def assert_same_metrics(a, b):
     """Equal field by field, NaN equal to NaN (e.g. the speed drift of a single pulse)."""
@@ -42,7 +44,7 @@ def grid(make_spec):
 def test_a_run_is_the_single_coupled_run(make_spec, stiff):
     spec = make_spec("modified")
     result = run(spec)
-    trace = CoupledVehicle(*stiff("modified"), n_nodes=21).run(3.0, 8.0)
+    trace = CoupledVehicle(*stiff("modified"), n_nodes=21, **STUDY_COUPLING).run(3.0, 8.0)
     assert result.failure is None
     assert_same_metrics(result.metrics, steady_metrics(trace, 1.0, spec.vehicle_mass, spec.kappa))
     b = pulse_boundaries(trace, 1.0)   # the result keeps the last complete pulse (trace_pulses=1)
@@ -84,7 +86,7 @@ def test_pulse_rate_runs_find_their_voltage_and_continue_the_probe(make_spec, st
     assert result.failure is None and result.voltage_source.startswith("root-find")
     assert abs(result.metrics.pulse_rate - 1.0) < 0.02
     # the continued probe is the same trajectory as a fresh run at the voltage found
-    fresh = CoupledVehicle(*stiff("prototype"), n_nodes=21).run(3.0, result.voltage)
+    fresh = CoupledVehicle(*stiff("prototype"), n_nodes=21, **STUDY_COUPLING).run(3.0, result.voltage)
     assert_same_metrics(result.metrics, steady_metrics(fresh, 1.0, spec.vehicle_mass, spec.kappa))
 
 

@@ -152,7 +152,7 @@ def test_a_trace_at_its_own_period_is_one_run_at_its_rate(config_file, tmp_path)
 def test_the_vehicle_tension_replayed_is_the_vehicle_shell(shells, drive, stiff, tmp_path):
     """The protocols share the shell: a vehicle run's tension, replayed as a trace, is its shell run."""
     shell, drv = stiff("prototype")
-    vehicle = CoupledVehicle(shell, drv, n_nodes=21).run(2.0, 8.0)
+    vehicle = CoupledVehicle(shell, drv, n_nodes=21, coupling_step=1e-3, substeps=1).run(2.0, 8.0)   # the study's
     file = write_trace(tmp_path / "vehicle.csv", np.arange(len(vehicle.t)) * 1e-3, vehicle.tension)
     tension = TensionInput(file, "resample")   # at its own rate: every step reads its own sample
     spec = RunSpec("prototype", shells["prototype"], drive, (("shell.material.young_modulus", 150e3),),
