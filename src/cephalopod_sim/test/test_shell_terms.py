@@ -121,7 +121,7 @@ def test_every_declared_output_reaches_mantle_state_and_the_vehicle_trace() -> N
 
     vehicle = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=31)
     trace = vehicle.run(0.02, 6.0)
-    assert all(len(getattr(trace, name)) == 20 for name in SCALAR_NAMES)
+    assert all(len(getattr(trace, name)) == round(0.02 / vehicle.coupling_step) for name in SCALAR_NAMES)
     assert np.allclose(trace.cable_tension, trace.tension) and len(trace.window(5, 10).thrust) == 5
     out = vehicle.shell.outputs()
     msg = mantle_state(out, Header())
