@@ -4,7 +4,7 @@ SHELL := /bin/bash
 WS := ros2_ws
 IN_WS := source $(WS)/env.sh &&
 
-.PHONY: setup demo test test-fast lint bench bench-shell bench-system shell study study-paper optimize-example clean
+.PHONY: setup demo test test-fast lint bench bench-shell bench-system shell study study-paper optimize-example optimize-full clean
 
 setup:
 	@$(WS)/bootstrap.sh
@@ -37,6 +37,9 @@ study-paper: setup   # the paper's prescribed tension beside the vehicle -> docs
 
 optimize-example: setup   # the committed optimisation example (reduced) -> docs/optimize/ (docs/OPTIMIZE.md)
 	@$(IN_WS) optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh
+
+optimize-full: setup   # the full-size run, 300 designs on 2 workers -> runs/optimize_full/ (OPTIMIZE_ARGS=--trials 10)
+	@$(IN_WS) uptime && optimize --config src/cephalopod_study/config/optimize_full.yaml --workers 2 $(OPTIMIZE_ARGS)
 
 shell: setup
 	@bash --rcfile <(echo 'source ~/.bashrc 2>/dev/null; source $(WS)/env.sh; PS1="(cephalopod) $$PS1"') -i

@@ -135,17 +135,35 @@ class RunConfig(Parameters):
         return VoltageSchedule.constant(self.voltage.constant)
 
 
+FILE_PARAMETERS = ("config", "config_file")   # a node's YAML file parameters (simulator, motor_driver)
+
+
+def _files_resolved(section: Any, base: Path) -> Any:
+    """A node's section with a relative YAML path in a FILE_PARAMETERS parameter made absolute from ``base``."""
+    if not isinstance(section, dict) or not isinstance(section.get("parameters"), dict):
+        return section
+    parameters = dict(section["parameters"])
+    for name in FILE_PARAMETERS:
+        value = parameters.get(name)
+        if isinstance(value, str) and value.endswith((".yaml", ".yml")) and not Path(value).is_absolute():
+            parameters[name] = str((base / value).resolve())
+    return {**section, "parameters": parameters}
+
+
 def load_run_config(path: Path, overrides: dict[str, Any] | None = None) -> RunConfig:
     """Read and validate a run configuration; ``overrides`` replace top-level keys (None: kept).
 
-    The schedule path is resolved against the file's directory; every node's
-    section is checked, and the simulator's parameters against its own declarations.
+    The schedule path, and a node's relative YAML file in its ``config`` or
+    ``config_file`` parameter, are resolved against the file's directory;
+    every node's section is checked, and the simulator's parameters against
+    its own declarations.
     """
     data = load_yaml(path)
     data.update({k: v for k, v in (overrides or {}).items() if v is not None})
     nodes = data.pop("nodes", None)
     nodes = _default_nodes() if nodes is None else {
-        str(name): build(NodeSection, section, f"nodes.{name}") for name, section in dict(nodes).items()}
+        str(name): build(NodeSection, _files_resolved(section, path.parent), f"nodes.{name}")
+        for name, section in dict(nodes).items()}
     voltage = dict(data.get("voltage") or {})
     if voltage.get("schedule"):
         voltage["schedule"] = str((path.parent / str(voltage["schedule"])).resolve())

@@ -31,6 +31,7 @@ from .design import DesignResult
 from .evaluate import Cache
 from .problem import ProblemError, load_problem
 from .search import search
+from .sensitivity import MorrisResult, morris
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -64,26 +65,34 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with executor:
             outcome = search(problem, executor, cache, out, progress=not args.no_progress)
+            phases = {"search": time.perf_counter() - start}
             confirmation = confirm(problem, outcome, executor, cache, references)
+            phases["confirmation"] = time.perf_counter() - start - sum(phases.values())
+            screening = morris(problem, executor, cache)
+            phases["screening"] = time.perf_counter() - start - sum(phases.values())
     except KeyboardInterrupt:
         print(f"optimize: interrupted; the runs so far are in {cache_path}: the same command resumes",
               file=sys.stderr)
         return 130
     wall = time.perf_counter() - start
     stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
-    text = markdown(problem, outcome, confirmation, argv, wall, workers, args.executor, stamp, out)
+    text = markdown(problem, outcome, confirmation, argv, wall, workers, args.executor, stamp, out, screening,
+                    phases)
     (out / "report.md").write_text(text, encoding="utf-8")
     print(text.split("## Pulse table")[0].rstrip())
     print(f"\nreport {out / 'report.md'}; {wall:.1f} s wall time")
     return 0
 
 
-def markdown(problem, outcome, confirmation, argv, wall, workers, executor, stamp, out: Path) -> str:  # noqa: ANN001
+def markdown(problem, outcome, confirmation, argv, wall, workers, executor, stamp, out: Path,  # noqa: ANN001
+             screening: MorrisResult | None = None, phases: dict[str, float] | None = None) -> str:
     """report.md, with the trials, the figures and the best designs' YAMLs written beside it."""
     s = problem.settings
     report.write_trials(problem, outcome, out / "trials.csv")
     weights = report.importances(outcome, problem)
     pictures = report.figures(problem, outcome, confirmation, weights, out)
+    if screening is not None:
+        pictures.append(report.morris_figure(screening, out))
     named: list[tuple[str, DesignResult]] = []
     written = []
     order = ([confirmation.best] if confirmation.best is not None else []) + [
@@ -98,12 +107,14 @@ def markdown(problem, outcome, confirmation, argv, wall, workers, executor, stam
             header = (f"{name}: design of trial {trial} of `optimize {' '.join(argv)}` ({stamp}), "
                       f"problem {problem.fingerprint()}")
             study = {"duration": s.max_duration, "settle_time": round(0.65 * s.max_duration, 3),
-                     "n_nodes": s.confirm_nodes, "coupling_step": s.coupling_step, "vehicle_mass": s.vehicle_mass,
+                     "n_nodes": s.confirm_nodes, "coupling_step": s.coupling_step,
+                     "vehicle_mass": problem.vehicle_mass(design.values),
                      "kappa": s.kappa, "trace_pulses": 3,
                      "voltage_search": {"tolerance": s.voltage_search.tolerance,
                                         "max_probes": s.voltage_search.max_probes,
                                         "probe_pulses": s.voltage_search.probe_pulses}}
-            files = write_design(problem, design.values, out / "designs" / name, header, study)
+            files = write_design(problem, design.values, out / "designs" / name, header, study,
+                                 [r.voltage if r is not None else math.nan for r in design.results])
             written.append((name, files))
     refs = [(f"{name} ({high.nodes} nodes)", high) for name, (_, high) in confirmation.references.items()]
     fidelity = [(f"trial {c} at {d.nodes}", d) for c, pair in zip(confirmation.candidates, zip(
@@ -116,7 +127,8 @@ def markdown(problem, outcome, confirmation, argv, wall, workers, executor, stam
         f"# Optimisation: {', '.join(problem.objectives)}\n",
         f"Command: `optimize {' '.join(argv)}`  \nCheckout `{_git('describe', '--always', '--dirty')}`, {stamp}; "
         f"problem `{problem.fingerprint()}` ({problem.path.name})  \nWall time {wall:.0f} s on {workers} {executor} "
-        f"worker(s); {outcome.runs_evaluated} runs evaluated, {outcome.runs_cached} from the cache; sampler "
+        f"worker(s) ({', '.join(f'{k} {v:.0f} s' for k, v in (phases or {}).items())}); "
+        f"{outcome.runs_evaluated} runs evaluated, {outcome.runs_cached} from the cache; sampler "
         f"{problem.search.sampler}, seed {problem.search.seed}, {problem.search.trials} designs in batches of "
         f"{problem.search.batch}.\n",
         "## Problem\n",
@@ -143,9 +155,17 @@ def markdown(problem, outcome, confirmation, argv, wall, workers, executor, stam
         report.summary_table(problem, fidelity) + "\n",
     ]
     parts += ["## Figures\n", *[f"![{p}]({p})\n" for p in pictures]]
+    if weights or screening is not None or problem.sensitivity.trajectories:
+        parts.append("## Which variables matter\n")
     if weights:
-        parts += ["## Which variables matter\n", "PED-ANOVA importances (optuna) for the first objective:\n",
+        parts += ["PED-ANOVA importances (optuna) for the first objective, over the search's designs (a share of "
+                  "the objective's variance; no interval: indicative where the designs are few):\n",
                   "\n".join(f"- {k}: {v:.3f}" for k, v in weights.items()) + "\n"]
+    if screening is not None:
+        parts += report.morris_lines(screening)
+    elif problem.sensitivity.trajectories:
+        parts.append("The Morris screening gave no indices: fewer than two trajectories had a value at every "
+                     "design.\n")
     parts += [f"## Pulse table ({s.confirm_nodes} nodes)\n", report.pulse_table(named + refs) + "\n",
               "## The best designs' files\n",
               "\n".join(f"- {name}: {', '.join(str(p.relative_to(out)) for p in files.values())} "

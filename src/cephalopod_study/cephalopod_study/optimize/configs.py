@@ -4,7 +4,11 @@
   (``simulator --ros-args -p config:=shell.yaml``);
 - ``driver.yaml``: the start driver YAML with its drive values;
 - ``study.yaml``: a study of this design at the operating points, with the
-  study's own fixed-duration settings (``study --config study.yaml``).
+  study's own fixed-duration settings (``study --config study.yaml``);
+- ``bringup_<k>.yaml``: a bring-up run (simulator, driver and logger as ROS
+  nodes) at the k-th operating point, the motor at that point's voltage
+  (``bringup --config bringup_1.yaml``), as long as the study's run and
+  its summary over the same steady window.
 
 The files are YAML dumps of the start files' mappings with the values set
 (the start files' comments are not kept: the header says where they came
@@ -32,11 +36,12 @@ def _set(data: dict[str, Any], dotted: str, value: Any) -> None:
 
 
 def write_design(problem: Problem, values: dict[str, float], out: Path, header: str,
-                 study: dict[str, Any]) -> dict[str, Path]:
-    """shell.yaml, driver.yaml and study.yaml of the design ``values`` in ``out``; their paths."""
+                 study: dict[str, Any], voltages: list[float] | None = None) -> dict[str, Path]:
+    """shell.yaml, driver.yaml, study.yaml and (given each operating point's voltage) bringup_<k>.yaml of the
+    design ``values`` in ``out``; their paths."""
     out.mkdir(parents=True, exist_ok=True)
     shell, drive = problem.params(values)
-    changes = problem.design_overrides(values)
+    changes = {**problem.design_overrides(values), "shell.numerics.n_nodes": study["n_nodes"]}
     prefix = "# " + header.replace("\n", "\n# ") + "\n"
     files = {}
     for kind, source in ((SHELL, problem.shell_path), (DRIVE, problem.drive_path)):
@@ -50,6 +55,7 @@ def write_design(problem: Problem, values: dict[str, float], out: Path, header: 
         path.write_text(prefix + f"# Start file: {source.name}\n" + yaml.safe_dump(data, sort_keys=False),
                         encoding="utf-8")
         files[kind] = path
+    shell = shell.replace(numerics={"n_nodes": study["n_nodes"]})
     if ShellParams.from_yaml(files[SHELL]) != shell or DriveParams.from_yaml(files[DRIVE]) != drive:
         raise RuntimeError(f"the written configurations in {out} do not hold the design's parameters")
     points = problem.points(values)
@@ -59,4 +65,17 @@ def write_design(problem: Problem, values: dict[str, float], out: Path, header: 
     files["study"] = out / "study.yaml"
     files["study"].write_text(prefix + f"#   study --config {files['study'].name}  (run in this folder)\n"
                               + yaml.safe_dump(config, sort_keys=False), encoding="utf-8")
+    for k, ((axis, value), voltage) in enumerate(zip(points, voltages or [], strict=False), start=1):
+        run = {"duration": study["duration"], "duration_clock": "sim", "settle_time": study["settle_time"],
+               "vehicle_mass": study["vehicle_mass"],
+               "nodes": {"simulator": {"parameters": {"config": "shell.yaml", "mode": "fast"}},
+                         "motor_driver": {"parameters": {"config_file": "driver.yaml",
+                                                         "node.watchdog_timeout": 10.0}}},
+               "voltage": {"constant": round(float(voltage), 6), "publish_rate": 20.0},
+               "logger": {"enabled": True, "output_dir": "runs"}}
+        files[f"bringup_{k}"] = out / f"bringup_{k}.yaml"
+        files[f"bringup_{k}"].write_text(
+            prefix + f"#   bringup --config {files[f'bringup_{k}'].name}  ({axis} {value:g}: its voltage, "
+            f"root-found by the optimiser; mode: realtime for a live view)\n"
+            + yaml.safe_dump(run, sort_keys=False), encoding="utf-8")
     return files

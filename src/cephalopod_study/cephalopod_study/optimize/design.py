@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 from cephalopod_sim.shell.geometry import build_grid
 
 from ..executors import Executor
-from ..overrides import RUN_NAMES, OverrideError
+from ..overrides import RUN_NAMES, OverrideError, apply_overrides
 from .evaluate import Cache, PointResult, PointTask, make_spec, run_point
 
 if TYPE_CHECKING:
@@ -131,9 +131,11 @@ def tasks_of(problem: Problem, design: DesignResult, label: str = "design") -> l
         return []
     if design.shell is None:
         shell, overrides = problem.shell, problem.design_overrides(design.values)
-    else:
-        shell, overrides = design.shell, dict(problem.overrides)
-    return [PointTask(make_spec(shell, problem.drive, overrides, point, problem.settings, design.nodes, label),
+        mass = problem.vehicle_mass(design.values)
+    else:   # a reference morphology: the problem's overrides (and the added mass rule)
+        shell, overrides = design.shell, problem.reference_overrides(design.shell)
+        mass = problem.shell_vehicle_mass(apply_overrides(shell, problem.drive, overrides)[0])
+    return [PointTask(make_spec(shell, problem.drive, overrides, point, problem.settings, design.nodes, label, mass),
                       problem.settings) for point in design.points]
 
 

@@ -103,14 +103,16 @@ class PointResult:
 
 
 def make_spec(shell: Any, drive: Any, overrides: dict[str, Any], point: tuple[str, float], settings: Settings,
-              n_nodes: int, label: str = "design") -> RunSpec:
-    """The study's RunSpec of a design at an operating point ((name, value), name voltage or pulse_rate)."""
+              n_nodes: int, label: str = "design", vehicle_mass: float | None = None) -> RunSpec:
+    """The study's RunSpec of a design at an operating point ((name, value), name voltage or pulse_rate);
+    ``vehicle_mass`` (kg) of the cost of transport, the settings' by default."""
     name, value = point
     return RunSpec(label, shell, drive, tuple(overrides.items()),
                    voltage=value if name == "voltage" else None, pulse_rate=value if name == "pulse_rate" else None,
                    duration=settings.max_duration, settle_time=min(settings.probe_settle, 0.5 * settings.max_duration),
-                   n_nodes=n_nodes, coupling_step=settings.coupling_step, vehicle_mass=settings.vehicle_mass,
-                   kappa=settings.kappa, search=settings.voltage_search)
+                   n_nodes=n_nodes, coupling_step=settings.coupling_step,
+                   vehicle_mass=settings.vehicle_mass if vehicle_mass is None else vehicle_mass, kappa=settings.kappa,
+                   search=settings.voltage_search)
 
 
 def _window_speed(trace: Trace, b: np.ndarray, end: int, pulses: int) -> float:

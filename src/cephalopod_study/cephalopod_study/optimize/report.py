@@ -4,7 +4,8 @@ Figures: convergence.png (every design's first objective at the search's
 fidelity, the best feasible so far), pareto.png (two objectives),
 profiles.png (the rest profiles of the confirmed designs over the
 references'), importance.png (optuna's PED-ANOVA importances of the
-variables for the first objective).
+variables for the first objective), sensitivity.png (the Morris indices
+mu* with their confidence intervals, and sigma).
 """
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ from .confirm import Confirmation  # noqa: E402
 from .design import DesignResult  # noqa: E402
 from .problem import Problem  # noqa: E402
 from .search import SearchOutcome  # noqa: E402
+from .sensitivity import MorrisResult, ranking_is_resolved  # noqa: E402
 
 LABELS = {"cost_of_transport": "cost of transport (1)", "eta": "eta, eq. 23 (1)", "eta_energy": "eta_E (1)",
           "mean_speed": "mean speed (m/s)"}
@@ -123,6 +125,42 @@ def figures(problem: Problem, outcome: SearchOutcome, confirmation: Confirmation
         plt.close(fig)
         names.append("importance.png")
     return names
+
+
+def morris_figure(result: MorrisResult, out: Path) -> str:
+    """sensitivity.png: mu* with its interval and sigma per variable; its file name."""
+    fig, ax = plt.subplots(figsize=(6.5, 0.8 + 0.5 * len(result.names)))
+    order = sorted(range(len(result.names)), key=lambda j: result.mu_star[j])
+    y = np.arange(len(order))
+    ax.barh(y - 0.18, [result.mu_star[j] for j in order], 0.36, xerr=[result.mu_star_conf[j] for j in order],
+            color="tab:green", capsize=3, label=f"mu* ({100 * result.conf_level:.0f} % interval)")
+    ax.barh(y + 0.18, [result.sigma[j] for j in order], 0.36, color="0.6", label="sigma")
+    ax.set_yticks(y, [result.names[j] for j in order])
+    ax.set(xlabel=f"elementary effect on {result.objective} over the variable's range",
+           title=f"Morris screening: {result.used} of {result.total} trajectories, {result.nodes} nodes")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "sensitivity.png", dpi=110)
+    plt.close(fig)
+    return "sensitivity.png"
+
+
+def morris_lines(result: MorrisResult) -> list[str]:
+    """The Morris table of report.md."""
+    order = sorted(range(len(result.names)), key=lambda j: -result.mu_star[j])
+    k = len(result.names)
+    lines = [f"Morris elementary effects (SALib) of {result.objective}: {result.total} trajectories, "
+             f"{result.total * (k + 1)} designs at {result.nodes} nodes; {result.used} trajectories give a value at "
+             f"every design (the others hold a design without one and are left out). mu*: the mean absolute "
+             f"effect of moving the variable over its whole range; the interval: the bootstrap's at "
+             f"{100 * result.conf_level:.0f} %; sigma: the effects' spread (interaction or non-linearity).\n",
+             "| variable | mu* | interval | mu | sigma |", "|---|---|---|---|---|"]
+    lines += [f"| {result.names[j]} | {result.mu_star[j]:.4g} | +/- {result.mu_star_conf[j]:.2g} | "
+              f"{result.mu[j]:.4g} | {result.sigma[j]:.4g} |" for j in order]
+    lines.append("\nThe ranking is " + ("resolved: no neighbours' intervals overlap." if ranking_is_resolved(result)
+                 else "NOT resolved at this confidence: neighbours' intervals overlap (more trajectories "
+                 "would separate them).") + "\n")
+    return lines
 
 
 def _cell(value: float, scale: float = 1.0, digits: int = 4) -> str:

@@ -1,0 +1,104 @@
+"""Which variables matter: Morris elementary effects (SALib) of the first objective, from a cheap design of experiments.
+
+The design of experiments is SALib's Morris sample: ``trajectories``
+one-at-a-time paths through a grid of ``levels`` values of each variable,
+r (k + 1) designs in all, each evaluated as the search evaluates a design
+(the same executors, the same cache) but at ``n_nodes`` (fewer than the
+search's, as the indices need ranks, not values). Each variable's mu* (the
+mean absolute elementary effect, in the objective's unit per the variable's
+whole range) comes with its bootstrap confidence interval, and sigma (the
+effects' spread: interaction or non-linearity). A design that cannot give an
+objective (invalid, outside the volume band, a failed run, a backwards
+swimmer) removes its whole trajectory: the indices say how many remain, and
+refuse (None) with fewer than two.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+from SALib.analyze import morris as morris_analyze
+from SALib.sample import morris as morris_sample
+
+from cephalopod_common.parameters import Parameters, param
+
+from ..executors import Executor
+from .design import DesignResult, check_at_rest, evaluate_all, tasks_of
+from .evaluate import Cache
+
+if TYPE_CHECKING:
+    from .problem import Problem
+
+# A design without an objective value (its trajectory is dropped).
+NO_VALUE = ("valid_parameters", "inner_volume", "no_failure", "forward_speed")
+
+
+@dataclass(frozen=True)
+class Sensitivity(Parameters):
+    """The Morris screening (the YAML's ``sensitivity`` section)."""
+
+    trajectories: int = param(0, (0, 1000), "", "Morris trajectories, r (k + 1) designs (0: no screening)")
+    levels: int = param(4, (2, 20), "", "grid levels of each variable")
+    n_nodes: int = param(12, (8, 4000), "", "shell nodes of the design of experiments")
+    seed: int = param(0, (0, 2**31 - 1), "", "seed of the sample and of the bootstrap")
+    resamples: int = param(1000, (10, 1000000), "", "bootstrap resamples of the confidence intervals")
+    conf_level: float = param(0.95, (0.5, 0.999), "", "confidence level of the intervals")
+
+
+@dataclass
+class MorrisResult:
+    """Morris indices of the first objective per variable, and the designs they came from."""
+
+    names: list[str]
+    mu_star: list[float]
+    mu_star_conf: list[float]          # half-width of the bootstrap interval at conf_level
+    mu: list[float]
+    sigma: list[float]
+    designs: list[DesignResult]
+    used: int                          # trajectories with a value at every design
+    total: int
+    nodes: int
+    conf_level: float
+    objective: str
+    notes: list[str] = field(default_factory=list)
+
+
+def usable(design: DesignResult) -> bool:
+    return bool(design.objectives) and math.isfinite(design.objectives[0]) and all(
+        design.violations.get(name, 0.0) <= 0.0 for name in NO_VALUE)
+
+
+def morris(problem: Problem, executor: Executor, cache: Cache) -> MorrisResult | None:
+    """The Morris indices (None when no screening is asked for, or fewer than two trajectories give values)."""
+    s = problem.sensitivity
+    k = len(problem.variables)
+    if s.trajectories == 0 or k < 2:
+        return None
+    spec = {"num_vars": k, "names": [v.name for v in problem.variables],
+            "bounds": [[v.low, v.high] for v in problem.variables]}
+    x = morris_sample.sample(spec, s.trajectories, num_levels=s.levels, seed=s.seed)
+    designs = [check_at_rest(problem, {v.name: float(row[j]) for j, v in enumerate(problem.variables)}, s.n_nodes)
+               for row in x]
+    for _ in evaluate_all(problem, designs, [tasks_of(problem, d, "morris") for d in designs], executor, cache):
+        pass
+    y = np.array([d.objectives[0] if usable(d) else math.nan for d in designs])
+    blocks = [range(t * (k + 1), (t + 1) * (k + 1)) for t in range(s.trajectories)]
+    rows = [i for b in blocks if all(math.isfinite(y[i]) for i in b) for i in b]
+    used = len(rows) // (k + 1)
+    if used < 2:
+        return None
+    result = morris_analyze.analyze(spec, x[rows], y[rows], num_resamples=s.resamples, conf_level=s.conf_level,
+                                    num_levels=s.levels, seed=s.seed)
+    return MorrisResult(list(spec["names"]), [float(v) for v in result["mu_star"]],
+                        [float(v) for v in result["mu_star_conf"]], [float(v) for v in result["mu"]],
+                        [float(v) for v in result["sigma"]], designs, used, s.trajectories, s.n_nodes, s.conf_level,
+                        problem.objectives[0])
+
+
+def ranking_is_resolved(result: MorrisResult) -> bool:
+    """The intervals of mu* of neighbours in the ranking do not overlap (the order is not the bootstrap's noise)."""
+    order = sorted(range(len(result.names)), key=lambda j: -result.mu_star[j])
+    return all(result.mu_star[a] - result.mu_star_conf[a] > result.mu_star[b] + result.mu_star_conf[b]
+               for a, b in zip(order, order[1:], strict=False))

@@ -1,0 +1,166 @@
+"""optimize: the fixed-volume geometry, the added mass held in kg, the Morris screening, Dask by address and resume.
+
+Short coarse runs (10-12 nodes, a few seconds of model time): the machine is shared.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from cephalopod_sim.shell import ShellParams
+from cephalopod_sim.shell.geometry import build_grid
+from cephalopod_sim.shell.model import ShellModel
+from cephalopod_study.optimize import cli
+from cephalopod_study.optimize.design import check_at_rest
+from cephalopod_study.optimize.evaluate import Cache
+from cephalopod_study.optimize.problem import ProblemError, load_problem
+
+SHORT = {"n_nodes": 12, "confirm_nodes": 12, "confirm_best": 1, "min_duration": 6.0, "max_duration": 6.0,
+         "probe_settle": 3.0, "window_pulses": 3, "periodic_tolerance": 0.0}
+RADIUS = "shell.geometry.sphere_radius"
+CYLINDER = "shell.geometry.cylinder_length"
+WALL = "shell.material.half_thickness"
+FIXED = {"solve": CYLINDER, "within": [0.0, 0.3], "keep_apex_angle": True}
+
+
+@pytest.fixture
+def problem_file(tmp_path: Path, config_paths):
+    """``problem_file(**keys)``: an optimisation YAML of the prototype at 8 V."""
+    shells, drive = config_paths
+
+    def write(name: str = "opt.yaml", **keys) -> Path:
+        data = {"shell": str(shells["prototype"]), "drive": str(drive), "voltages": [8.0],
+                "variables": {"drive.crank.max_stroke": [0.010, 0.020]}, "objectives": ["cost_of_transport"],
+                "search": {"trials": 4, "batch": 2, "startup_trials": 2, "seed": 3}, "evaluation": dict(SHORT),
+                **keys}
+        path = tmp_path / name
+        path.write_text(yaml.safe_dump(data))
+        return path
+
+    return write
+
+
+def read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open(encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_the_fixed_volume_geometry_keeps_the_inner_volume_by_construction(problem_file, config_paths):
+    """The sphere radius searched, the cylinder solved: every design has the prototype's volume at rest and
+    the prototype's apex angle; the paper's modified radius (36 mm) gets about the paper's cylinder (59 mm)."""
+    problem = load_problem(problem_file(variables={RADIUS: [0.026, 0.040]}, fixed_volume=FIXED,
+                                        overrides={"shell.geometry.band_end": 0.095},   # within every profile
+                                        evaluation={**SHORT, "confirm_nodes": 63}))
+    start = build_grid(problem.shell.geometry, 63)
+    for radius in (0.026, 0.031, 0.036, 0.040):
+        shell, _ = problem.params({RADIUS: radius})
+        g = shell.geometry
+        assert build_grid(g, 63).volume0 == pytest.approx(start.volume0, rel=1e-7)
+        phi0 = (0.5 * math.pi * g.sphere_radius + g.cylinder_length - g.profile_length) / g.sphere_radius
+        assert phi0 == pytest.approx(0.0871, abs=1e-3)   # the prototype's apex angle (docs/MODEL.md)
+    modified = ShellParams.from_yaml(config_paths[0]["modified"]).geometry
+    assert build_grid(modified, 63).volume0 == pytest.approx(start.volume0, rel=0.02)   # the paper kept 340 mL
+    shell, _ = problem.params({RADIUS: modified.sphere_radius})
+    assert shell.geometry.cylinder_length == pytest.approx(modified.cylinder_length, abs=0.004)
+
+
+def test_a_fixed_volume_out_of_reach_is_recorded_and_bad_set_ups_are_refused(problem_file):
+    problem = load_problem(problem_file(variables={RADIUS: [0.026, 0.080]},
+                                        fixed_volume={**FIXED, "within": [0.0, 0.2]}))
+    design = check_at_rest(problem, {RADIUS: 0.080}, 12)   # its hemisphere alone holds more than 339 mL
+    assert not design.feasible and "fixed_volume: no shell.geometry.cylinder_length in [0, 0.2]" in design.reason
+    with pytest.raises(ProblemError, match="also a variable"):
+        load_problem(problem_file(variables={CYLINDER: [0.05, 0.1]}, fixed_volume=FIXED))
+    with pytest.raises(ProblemError, match="fixed_volume.solve"):
+        load_problem(problem_file(fixed_volume={"solve": "shell.material.density", "within": [1, 2]}))
+    with pytest.raises(ProblemError, match="added_mass"):
+        load_problem(problem_file(added_mass="constant"))
+    with pytest.raises(ProblemError, match="added_mass: budget"):
+        load_problem(problem_file(added_mass="budget", overrides={"shell.fluid.added_mass_coefficient": 3.0}))
+
+
+def test_the_added_mass_budget_holds_the_mass_in_kg(problem_file):
+    """With added_mass: budget, B m_shell (the shell model's own mass) is the prototype's B m_shell plus rho_w
+    times the change of inner volume; with the paper's coefficient it scales with the wall."""
+    paper = load_problem(problem_file(variables={WALL: [0.0015, 0.003]}))
+    budget = load_problem(problem_file(variables={WALL: [0.0015, 0.003], RADIUS: [0.026, 0.036]},
+                                       added_mass="budget", evaluation={**SHORT, "confirm_nodes": 63}))
+    start = ShellModel(budget.shell, 63)
+    held = budget.shell.fluid.added_mass_coefficient * start.shell_mass
+    thin, _ = budget.params({WALL: 0.0015, RADIUS: budget.shell.geometry.sphere_radius})
+    model = ShellModel(thin, 63)
+    assert model.shell_mass == pytest.approx(0.75 * start.shell_mass, rel=1e-9)
+    assert thin.fluid.added_mass_coefficient * model.shell_mass == pytest.approx(held, rel=1e-9)
+    wide, _ = budget.params({WALL: 0.002, RADIUS: 0.036})   # more inner water: no cylinder length follows it here
+    change = build_grid(wide.geometry, 63).volume0 - start.grid.volume0
+    assert change > 20e-6
+    assert wide.fluid.added_mass_coefficient * ShellModel(wide, 63).shell_mass == pytest.approx(
+        held + 1000.0 * change, rel=1e-9)
+    assert budget.vehicle_mass({WALL: 0.0015, RADIUS: budget.shell.geometry.sphere_radius}) == pytest.approx(
+        budget.settings.vehicle_mass - 0.25 * start.shell_mass, rel=1e-6)
+    paper_thin, _ = paper.params({WALL: 0.0015})
+    assert paper_thin.fluid.added_mass_coefficient == paper.shell.fluid.added_mass_coefficient
+    assert paper.vehicle_mass({WALL: 0.0015}) == paper.settings.vehicle_mass
+
+
+@pytest.mark.slow   # 2 trajectories of 3 designs, short runs
+def test_the_morris_screening_reports_its_indices_with_intervals(problem_file, tmp_path):
+    config = problem_file(variables={"drive.crank.max_stroke": [0.012, 0.020], WALL: [0.0018, 0.0024]},
+                          search={"trials": 2, "batch": 2, "startup_trials": 2, "seed": 3},
+                          sensitivity={"trajectories": 2, "levels": 4, "n_nodes": 10, "resamples": 200})
+    assert cli.main(["--config", str(config), "--output", str(tmp_path / "opt"), "--executor", "serial",
+                     "--no-progress"]) == 0
+    report = (tmp_path / "opt" / "report.md").read_text()
+    assert "Morris elementary effects (SALib) of cost_of_transport: 2 trajectories, 6 designs at 10 nodes" in report
+    rows = [line.split("|") for line in report.splitlines() if line.startswith("| drive.crank") or
+            line.startswith(f"| {WALL} | ")]
+    assert len(rows) == 2
+    for row in rows:
+        assert float(row[2]) >= 0.0 and row[3].strip().startswith("+/- ")
+    assert (tmp_path / "opt" / "sensitivity.png").stat().st_size > 10_000
+
+
+def test_the_morris_screening_refuses_without_values(problem_file, tmp_path):
+    """Every design outside the volume band (none runs): no indices, and the report says so."""
+    problem = load_problem(problem_file(variables={"drive.crank.max_stroke": [0.012, 0.020], WALL: [0.0018, 0.0024]},
+                                        constraints={"inner_volume": [100e-6, 200e-6]},
+                                        sensitivity={"trajectories": 3}))
+    from cephalopod_study.executors import SerialExecutor
+    from cephalopod_study.optimize.sensitivity import morris
+    assert morris(problem, SerialExecutor(), Cache(tmp_path / "cache.jsonl")) is None
+
+
+@pytest.mark.slow   # a real Dask scheduler with 2 worker processes, an interruption, a resume
+def test_dask_by_address_interrupted_and_resumed_gives_the_serial_optimum(problem_file, tmp_path, monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    config = problem_file(search={"trials": 4, "batch": 2, "startup_trials": 2, "seed": 5})
+    base = ["--config", str(config), "--no-progress"]
+    assert cli.main([*base, "--output", str(tmp_path / "serial"), "--executor", "serial"]) == 0
+    puts = {"n": 0}
+    original = Cache.put
+
+    def interrupted(self: Cache, key: str, result) -> None:   # noqa: ANN001
+        original(self, key, result)
+        puts["n"] += 1
+        if puts["n"] == 3:   # Ctrl-C in the second batch, a run still on a worker
+            raise KeyboardInterrupt
+
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        dask = [*base, "--output", str(tmp_path / "dask"), "--executor", "dask",
+                "--dask-address", cluster.scheduler_address]
+        monkeypatch.setattr(Cache, "put", interrupted)
+        assert cli.main(dask) == 130
+        monkeypatch.setattr(Cache, "put", original)
+        assert len(Cache(tmp_path / "dask" / "evaluations.jsonl").results) == 3
+        assert cli.main(dask) == 0
+    serial, resumed = (read_csv(tmp_path / name / "trials.csv") for name in ("serial", "dask"))
+    assert resumed == serial
+    report = (tmp_path / "dask" / "report.md").read_text()
+    assert "on 2 dask worker(s)" in report and "3 from the cache" in report
+    best = [(tmp_path / name / "designs").iterdir() for name in ("serial", "dask")]
+    assert [sorted(p.name for p in b) for b in best][0] == [sorted(p.name for p in b) for b in best][1]
