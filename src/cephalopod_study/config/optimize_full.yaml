@@ -12,12 +12,12 @@ compare:
   modified: ../../cephalopod_sim/config/modified.yaml   # the paper's modified morphology (sec. 7.1)
 pulse_rates: [0.8, 1.05, 1.3]      # 1/s; the voltage of each run is root-found
 variables:
-  shell.geometry.sphere_radius: [0.027, 0.038]     # m (the prototype's 31 mm, the modified's 36 mm)
+  shell.geometry.sphere_radius: [0.027, 0.036]     # m (the prototype's 31 mm, the modified's 36 mm)
   shell.material.half_thickness: [0.0015, 0.0025]  # m, half the wall (the prototype's 2 mm)
   shell.material.young_modulus: [45e3, 80e3]       # Pa (the calibrated 60 kPa)
   drive.crank.max_stroke: [0.016, 0.028]           # m, crank stroke (the prototype's 22 mm)
-  shell.geometry.band_end: [0.085, 0.105]          # m, the band's last attachment (at most the profile's
-                                                   # length, 105 mm at R = 38 mm)
+  shell.geometry.band_end: [0.085, 0.110]          # m, the band's last attachment (the prototype's 109 mm;
+                                                   # at most the profile's length, 113 mm at R = 36 mm)
 fixed_volume: {solve: shell.geometry.cylinder_length, within: [0.0, 0.3], keep_apex_angle: true}
 added_mass: budget
 objectives: [cost_of_transport]    # the mean over the pulse rates

@@ -116,9 +116,10 @@ def test_the_morris_screening_reports_its_indices_with_intervals(problem_file, t
                      "--no-progress"]) == 0
     report = (tmp_path / "opt" / "report.md").read_text()
     assert "Morris elementary effects (SALib) of cost_of_transport: 2 trajectories, 6 designs at 10 nodes" in report
-    rows = [line.split("|") for line in report.splitlines() if line.startswith("| drive.crank") or
-            line.startswith(f"| {WALL} | ")]
-    assert len(rows) == 2
+    lines = report.splitlines()
+    start = lines.index("| variable | mu* | interval | mu | sigma |")
+    rows = [line.split("|") for line in lines[start + 2:start + 4]]
+    assert sorted(row[1].strip() for row in rows) == sorted(["drive.crank.max_stroke", WALL])
     for row in rows:
         assert float(row[2]) >= 0.0 and row[3].strip().startswith("+/- ")
     assert (tmp_path / "opt" / "sensitivity.png").stat().st_size > 10_000
@@ -162,5 +163,9 @@ def test_dask_by_address_interrupted_and_resumed_gives_the_serial_optimum(proble
     assert resumed == serial
     report = (tmp_path / "dask" / "report.md").read_text()
     assert "on 2 dask worker(s)" in report and "3 from the cache" in report
-    best = [(tmp_path / name / "designs").iterdir() for name in ("serial", "dask")]
-    assert [sorted(p.name for p in b) for b in best][0] == [sorted(p.name for p in b) for b in best][1]
+    def files(name: str) -> dict[str, str]:   # each design's shell and driver YAML, the header line aside
+        return {p.name: "".join((p / f).read_text().split("\n", 1)[1] for f in ("shell.yaml", "driver.yaml"))
+                for p in (tmp_path / name / "designs").iterdir()}
+
+    serial_best, dask_best = files("serial"), files("dask")
+    assert serial_best and dask_best == serial_best   # the same best design, the same files (the header aside)

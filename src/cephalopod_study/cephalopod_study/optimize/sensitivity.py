@@ -76,8 +76,8 @@ def morris(problem: Problem, executor: Executor, cache: Cache) -> MorrisResult |
     k = len(problem.variables)
     if s.trajectories == 0 or k < 2:
         return None
-    spec = {"num_vars": k, "names": [v.name for v in problem.variables],
-            "bounds": [[v.low, v.high] for v in problem.variables]}
+    names = [v.name for v in problem.variables]
+    spec = {"num_vars": k, "names": names, "bounds": [[v.low, v.high] for v in problem.variables]}
     x = morris_sample.sample(spec, s.trajectories, num_levels=s.levels, seed=s.seed)
     designs = [check_at_rest(problem, {v.name: float(row[j]) for j, v in enumerate(problem.variables)}, s.n_nodes)
                for row in x]
@@ -91,7 +91,7 @@ def morris(problem: Problem, executor: Executor, cache: Cache) -> MorrisResult |
         return None
     result = morris_analyze.analyze(spec, x[rows], y[rows], num_resamples=s.resamples, conf_level=s.conf_level,
                                     num_levels=s.levels, seed=s.seed)
-    return MorrisResult(list(spec["names"]), [float(v) for v in result["mu_star"]],
+    return MorrisResult(names, [float(v) for v in result["mu_star"]],
                         [float(v) for v in result["mu_star_conf"]], [float(v) for v in result["mu"]],
                         [float(v) for v in result["sigma"]], designs, used, s.trajectories, s.n_nodes, s.conf_level,
                         problem.objectives[0])

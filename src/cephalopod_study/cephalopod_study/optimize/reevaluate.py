@@ -1,0 +1,70 @@
+"""A written design evaluated again under a problem's rules, at its confirmation fidelity.
+
+    python -m cephalopod_study.optimize.reevaluate --config PROBLEM.yaml --design DESIGN_DIR [--added-mass budget]
+
+The design's variable values are read from its ``shell.yaml`` and ``driver.yaml`` (as ``optimize`` wrote
+them); the problem gives the operating points, the evaluation and the added-mass rule (``--added-mass``
+replaces the problem's). Prints the design's B, masses, pulse table and mean objective: e.g. how much of an
+optimum stands when the added mass is held in kg (docs/OPTIMIZE.md, "Added mass").
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+from pathlib import Path
+from typing import Any
+
+from cephalopod_common.parameters import load_yaml
+
+from ..executors import SerialExecutor
+from .design import check_at_rest, evaluate_all, tasks_of
+from .evaluate import Cache
+from .problem import ADDED_MASS, PROFILE_PREFIX, load_problem, shell_mass
+from .report import pulse_table
+
+
+def design_values(problem_variables: list[str], folder: Path) -> dict[str, float]:
+    """The variables' values of a written design (profile radii are not read back: refused)."""
+    files = {"shell": load_yaml(folder / "shell.yaml"), "drive": load_yaml(folder / "driver.yaml")}
+    values = {}
+    for name in problem_variables:
+        kind, *path = name.split(".")
+        if name.startswith(PROFILE_PREFIX) or kind not in files:
+            raise SystemExit(f"reevaluate: variable {name}: only shell.* and drive.* variables are read back")
+        value: Any = files[kind]
+        for key in path:
+            value = value[key]
+        values[name] = float(value)
+    return values
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="reevaluate", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--config", type=Path, required=True, help="optimisation YAML")
+    parser.add_argument("--design", type=Path, required=True, help="a design folder written by optimize")
+    parser.add_argument("--added-mass", choices=ADDED_MASS, help="replaces the problem's added_mass")
+    parser.add_argument("--cache", type=Path, default=Path("reevaluate_cache.jsonl"), help="run cache")
+    args = parser.parse_args(argv)
+    problem = load_problem(args.config)
+    if args.added_mass:
+        problem = dataclasses.replace(problem, added_mass=args.added_mass, _resolved={}, _start_masses=None)
+    values = design_values([v.name for v in problem.variables], args.design)
+    nodes = problem.settings.confirm_nodes
+    shell, _ = problem.params(values)
+    print(f"{args.design.name} under added_mass: {problem.added_mass}; {nodes} nodes; load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print(f"B {shell.fluid.added_mass_coefficient:.4f}, shell mass {shell_mass(shell, nodes) * 1e3:.1f} g "
+          f"(start {shell_mass(problem.shell, nodes) * 1e3:.1f} g), vehicle mass "
+          f"{problem.vehicle_mass(values) * 1e3:.1f} g")
+    design = check_at_rest(problem, values, nodes)
+    for _ in evaluate_all(problem, [design], [tasks_of(problem, design)], SerialExecutor(), Cache(args.cache)):
+        pass
+    print(pulse_table([(args.design.name, design)]))
+    print(f"mean {problem.objectives[0]} {design.objectives[0]:.4g}" + (f"; breaks: {design.reason}"
+                                                                       if design.reason else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
