@@ -136,7 +136,7 @@ def morris_figure(result: MorrisResult, out: Path) -> str:
             color="tab:green", capsize=3, label=f"mu* ({100 * result.conf_level:.0f} % interval)")
     ax.barh(y + 0.18, [result.sigma[j] for j in order], 0.36, color="0.6", label="sigma")
     ax.set_yticks(y, [result.names[j] for j in order])
-    ax.set(xlabel=f"elementary effect on {result.objective} over the variable's range",
+    ax.set(xlabel=f"elementary effect on {result.objective}\n(the variable moved across its whole range)",
            title=f"Morris screening: {result.used} of {result.total} trajectories, {result.nodes} nodes")
     ax.legend(fontsize=8)
     fig.tight_layout()
