@@ -240,7 +240,7 @@ def test_the_video_decodes_has_a_frame_per_twentieth_of_a_second_and_its_frames_
     from cephalopod_bringup.video import write_video
 
     seconds = 2.0   # of the run: the frames' cost, not the bag's length, sets this test's time
-    data = read_run(controlled_run["bag"], ReportSettings(settle_time=0.5, duration=seconds))
+    data = read_run(controlled_run["bag"], ReportSettings(settle_time=0.5, duration=seconds, step=STEP))
     info = write_video(data, controlled_run["tmp"] / "run.mp4")
     reader = imageio_ffmpeg.read_frames(str(info.path))
     meta = next(reader)

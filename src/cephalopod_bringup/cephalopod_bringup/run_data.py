@@ -164,13 +164,17 @@ def _snapshots(bag: Bag, stamps: dict[str, float], start: float, settings: Repor
     state_topic = resolve("mantle/state", settings.namespace)
     marker_topic = resolve("mantle/marker", settings.namespace)
     topics = [state_topic] + ([marker_topic] if marker_topic in bag.topics() else [])
-    index = {t: k for k, t in enumerate(trace.mantle["t"])}
-    state_logs = {logs.states[index[t]] for t in stamps.values()}
+    # each instant as the trace's own nearest stamp (an instant found on the run's time axis, t - start + start,
+    # need not equal a stamp to the last bit), with that state's index
+    times = np.asarray(trace.mantle["t"], dtype=float)
+    index = {name: int(np.argmin(np.abs(times - t))) for name, t in stamps.items()}
+    stamps = {name: float(times[k]) for name, k in index.items()}
+    state_logs = {logs.states[k] for k in index.values()}
     marker_logs = np.array(logs.markers, dtype=np.int64)
     candidates: set[int] = set()
-    for t in stamps.values():   # the markers logged nearest the state on each side
-        k = int(np.searchsorted(marker_logs, logs.states[index[t]]))
-        candidates.update(int(v) for v in marker_logs[max(0, k - 2):k + 2])
+    for k in index.values():   # the markers logged nearest the state on each side
+        m = int(np.searchsorted(marker_logs, logs.states[k]))
+        candidates.update(int(v) for v in marker_logs[max(0, m - 2):m + 2])
     wanted = {t: name for name, t in stamps.items()}
     found: dict[str, Snapshot] = {}
     nearest: dict[str, tuple[float, Any]] = {}
