@@ -8,6 +8,7 @@ import yaml
 
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
+from cephalopod_study.optimize.testing import write_problem
 from cephalopod_study.overrides import apply_overrides
 from cephalopod_study.runs import RunSpec
 
@@ -67,3 +68,14 @@ def make_spec(shells, drive):
         return RunSpec(morphology, shells[morphology], drive, **kwargs)
 
     return make
+
+
+@pytest.fixture
+def problem_file(tmp_path: Path, config_paths):
+    """``problem_file(**keys)``: an optimisation YAML of the prototype at 8 V (``write_problem``)."""
+    shells, drive = config_paths
+
+    def write(name: str = "opt.yaml", **keys) -> Path:
+        return write_problem(tmp_path / name, shells["prototype"], drive, **keys)
+
+    return write

@@ -4,7 +4,6 @@ Short coarse runs (10-12 nodes, a few seconds of model time): the machine is sha
 """
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
@@ -17,34 +16,7 @@ from cephalopod_study.optimize import cli, design
 from cephalopod_study.optimize.design import check_at_rest, evaluate_all, tasks_of
 from cephalopod_study.optimize.evaluate import Cache, PointTask, Settings, is_periodic, make_spec, run_point
 from cephalopod_study.optimize.problem import ProblemError, load_problem
-
-# A short, coarse evaluation: 12 nodes, fixed 6 s runs (the brute-force grid's), the last 3 pulses averaged.
-SHORT = {"n_nodes": 12, "confirm_nodes": 12, "confirm_best": 1, "min_duration": 6.0, "max_duration": 6.0,
-         "probe_settle": 3.0, "window_pulses": 3, "periodic_tolerance": 0.0}
-
-
-@pytest.fixture
-def problem_file(tmp_path: Path, config_paths):
-    """``problem_file(**keys)``: an optimisation YAML of the prototype at 8 V, crank stroke as the variable."""
-    shells, drive = config_paths
-
-    def write(name: str = "opt.yaml", **keys) -> Path:
-        data = {"shell": str(shells["prototype"]), "drive": str(drive), "voltages": [8.0],
-                "variables": {"drive.crank.max_stroke": [0.010, 0.020]}, "objectives": ["cost_of_transport"],
-                "search": {"trials": 4, "batch": 2, "startup_trials": 2, "seed": 3}, "evaluation": dict(SHORT)}
-        for key, value in keys.items():
-            data[key] = {**data[key], **value} if isinstance(value, dict) and key in ("search", "evaluation") \
-                else value
-        path = tmp_path / name
-        path.write_text(yaml.safe_dump(data))
-        return path
-
-    return write
-
-
-def read_csv(path: Path) -> list[dict[str, str]]:
-    with path.open(encoding="utf-8") as handle:
-        return list(csv.DictReader(handle))
+from cephalopod_study.optimize.testing import SHORT, read_csv
 
 
 def optimize(config: Path, out: Path, *extra: str) -> int:

@@ -4,12 +4,9 @@ Short coarse runs (10-12 nodes, a few seconds of model time): the machine is sha
 """
 from __future__ import annotations
 
-import csv
 import math
-from pathlib import Path
 
 import pytest
-import yaml
 
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.shell.geometry import build_grid
@@ -18,35 +15,12 @@ from cephalopod_study.optimize import cli
 from cephalopod_study.optimize.design import check_at_rest
 from cephalopod_study.optimize.evaluate import Cache
 from cephalopod_study.optimize.problem import ProblemError, load_problem
+from cephalopod_study.optimize.testing import SHORT, read_csv
 
-SHORT = {"n_nodes": 12, "confirm_nodes": 12, "confirm_best": 1, "min_duration": 6.0, "max_duration": 6.0,
-         "probe_settle": 3.0, "window_pulses": 3, "periodic_tolerance": 0.0}
 RADIUS = "shell.geometry.sphere_radius"
 CYLINDER = "shell.geometry.cylinder_length"
 WALL = "shell.material.half_thickness"
 FIXED = {"solve": CYLINDER, "within": [0.0, 0.3], "keep_apex_angle": True}
-
-
-@pytest.fixture
-def problem_file(tmp_path: Path, config_paths):
-    """``problem_file(**keys)``: an optimisation YAML of the prototype at 8 V."""
-    shells, drive = config_paths
-
-    def write(name: str = "opt.yaml", **keys) -> Path:
-        data = {"shell": str(shells["prototype"]), "drive": str(drive), "voltages": [8.0],
-                "variables": {"drive.crank.max_stroke": [0.010, 0.020]}, "objectives": ["cost_of_transport"],
-                "search": {"trials": 4, "batch": 2, "startup_trials": 2, "seed": 3}, "evaluation": dict(SHORT),
-                **keys}
-        path = tmp_path / name
-        path.write_text(yaml.safe_dump(data))
-        return path
-
-    return write
-
-
-def read_csv(path: Path) -> list[dict[str, str]]:
-    with path.open(encoding="utf-8") as handle:
-        return list(csv.DictReader(handle))
 
 
 def test_the_fixed_volume_geometry_keeps_the_inner_volume_by_construction(problem_file, config_paths):
