@@ -2,6 +2,10 @@
 
     ros2 launch cephalopod_bringup simulator.launch.py [namespace:=/cephalopod]
         [config:=prototype|modified|/path/shell.yaml] [mode:=realtime|scaled|fast] [rate_factor:=1.0]
+        [wait_for_drive:=true]
+
+The start barrier (``wait_for_drive``, on by default): simulated time stays at 0 until the drive
+(``motor_driver.launch.py`` or a tension player) answers, whichever process starts first.
 """
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
@@ -23,8 +27,11 @@ def generate_launch_description() -> LaunchDescription:
                               description="pace of simulated time: realtime, scaled or fast"),
         DeclareLaunchArgument("rate_factor", default_value=str(demo.simulator.rate_factor),
                               description="simulated s per wall s in mode scaled"),
+        DeclareLaunchArgument("wait_for_drive", default_value=str(demo.simulator.wait_for_drive).lower(),
+                              description="start barrier: hold simulated time at 0 until the drive answers; "
+                              "false: run on without one after driver_timeout"),
         Node(package="cephalopod_sim", executable="simulator", namespace=arg("namespace"),
              output="screen",
              parameters=[{**demo.nodes["simulator"].parameters, "config": arg("config"), "mode": arg("mode"),
-                          "rate_factor": arg("rate_factor")}]),
+                          "rate_factor": arg("rate_factor"), "wait_for_drive": arg("wait_for_drive")}]),
     ])

@@ -3,11 +3,12 @@ parameters (config/demo.yaml); the per-node launch files of this directory, toge
 
     ros2 launch cephalopod_bringup twin.launch.py [namespace:=/cephalopod]
         [config:=prototype|modified|/path/shell.yaml] [mode:=realtime|scaled|fast]
-        [rate_factor:=1.0] [record:=true] [bag:=runs/twin_bag]
+        [rate_factor:=1.0] [wait_for_drive:=true] [record:=true] [bag:=runs/twin_bag]
 
 Nothing here commands the motor: publish on <namespace>/motor/voltage_cmd (``voltage_cmd 8.67``,
 or ``ros2 topic pub``). Simulated time is the loop's clock in every mode (the simulator
-publishes /clock); mode and rate_factor set its pace.
+publishes /clock); mode and rate_factor set its pace. The simulator holds simulated time at 0
+until the driver answers (wait_for_drive), so the start does not depend on which process comes up first.
 """
 from pathlib import Path
 

@@ -1,14 +1,18 @@
-"""The launch files: installed with the package, and (where launch_ros is importable) the twin
-launched for real: its nodes run under the namespace given and the logger records them."""
+"""The launch files: installed with the package, and (where launch_ros is importable) launched for
+real: the twin's nodes run under the namespace given, the logger records them, and the start barrier
+holds whichever process comes up first (no lockstep loss at start, in the log and in /diagnostics)."""
 from __future__ import annotations
 
 import importlib.util
+import re
 import sys
 from pathlib import Path
 
 import pytest
 from ament_index_python import get_package_share_directory
 
+from cephalopod_bringup.summary import SIMULATOR_STATUS
+from cephalopod_common.processes import NodeProcess
 from cephalopod_common.testing import spin_until
 
 LAUNCH_FILES = ["logger.launch.py", "motor_driver.launch.py", "simulator.launch.py",
@@ -25,6 +29,14 @@ service.include_launch_description(IncludeLaunchDescription(
     launch_arguments=[arg.split(":=", 1) for arg in sys.argv[2:]]))
 sys.exit(service.run())
 """
+# The simulator's warning when the drive does not answer a coupling request in time (a lockstep loss).
+LOSS = re.compile(r"no answer on cable/tension for t = ([0-9.]+) s")
+START_S = 1.0   # s of simulated time: a loss before this is a loss at start
+needs_launch_ros = pytest.mark.skipif(
+    importlib.util.find_spec("launch_ros") is None,
+    reason="launch_ros is not importable: launch and launch_ros have no PyPI wheels; on a full ROS 2 "
+    "install (or with their sources on PYTHONPATH and composition_interfaces built: docs/TESTS.md) "
+    "this test runs")
 
 
 def recorded(bag_dir: Path) -> dict[str, int]:
@@ -40,6 +52,54 @@ def launch_dir() -> Path:
     return Path(get_package_share_directory("cephalopod_bringup")) / "launch"
 
 
+def node_names(node) -> set[str]:
+    """The fully qualified names of the nodes in the graph."""
+    return {f"{ns.rstrip('/')}/{name}" for name, ns in node.get_node_names_and_namespaces()}
+
+
+def start_launch(node_processes, name: str, *arguments: str) -> NodeProcess:
+    """``ros2 launch cephalopod_bringup NAME ARG:=VALUE ...``, as a process of the group."""
+    return node_processes.start(name, [sys.executable, "-c", RUN_LAUNCH, str(launch_dir() / name), *arguments])
+
+
+class SimulatorDiagnostics:
+    """The simulator's /diagnostics values, newest last."""
+
+    def __init__(self, node) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        self.values: list[dict[str, str]] = []
+        node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
+
+    def _on_diagnostics(self, msg) -> None:
+        self.values += [{kv.key: kv.value for kv in s.values} for s in msg.status if s.name == SIMULATOR_STATUS]
+
+    def running(self) -> bool:
+        """Whether a report of simulated time past the start window has come."""
+        return bool(self.values) and float(self.values[-1]["sim_time_s"]) > START_S
+
+
+def lockstep_losses(output: str, diagnostics: SimulatorDiagnostics) -> tuple[list[float], int]:
+    """The simulated times of the losses the simulator logged, and the count its newest /diagnostics reports.
+
+    Every loss is both logged and counted: the two must agree up to the report's simulated time, so that
+    a changed warning text cannot hide a loss from the log check."""
+    logged = [float(t) for t in LOSS.findall(output)]
+    newest = diagnostics.values[-1]
+    counted = int(newest["lockstep_losses"])
+    assert counted == sum(t <= float(newest["sim_time_s"]) for t in logged), (logged, newest)
+    return logged, counted
+
+
+def assert_no_loss_at_start(output: str, diagnostics: SimulatorDiagnostics) -> None:
+    """No lockstep loss in the first START_S of simulated time, in the simulator's log and its /diagnostics.
+
+    Later losses (a drive starved by the machine's load for driver_timeout) are not the start's."""
+    logged, counted = lockstep_losses(output, diagnostics)
+    assert not [t for t in logged if t < START_S], (logged, counted, output[-3000:])
+    assert "simulated time starts" in output, output[-3000:]   # the start barrier was passed
+
+
 def test_launch_files_are_installed_with_the_package():
     installed = sorted(p.name for p in launch_dir().glob("*.launch.py"))
     assert installed == LAUNCH_FILES
@@ -49,10 +109,7 @@ def test_launch_files_are_installed_with_the_package():
         assert "def generate_launch_description()" in source
 
 
-@pytest.mark.skipif(importlib.util.find_spec("launch_ros") is None,
-                    reason="launch_ros is not importable: launch and launch_ros have no PyPI "
-                    "wheels; on a full ROS 2 install (or with their sources on PYTHONPATH and "
-                    "composition_interfaces built) this test runs")
+@needs_launch_ros
 def test_twin_launch_runs_the_nodes_under_the_namespace_and_records(node_processes, tmp_path,
                                                                    rclpy_node):
     from sensor_msgs.msg import JointState
@@ -60,25 +117,61 @@ def test_twin_launch_runs_the_nodes_under_the_namespace_and_records(node_process
     from cephalopod_logger.bag_reader import Bag
 
     bag_dir = tmp_path / "bag"
-    launch = node_processes.start("launch", [
-        sys.executable, "-c", RUN_LAUNCH, str(launch_dir() / "twin.launch.py"),
-        "namespace:=/launched", f"bag:={bag_dir}", "config:=modified"])
+    diagnostics = SimulatorDiagnostics(rclpy_node)
+    launch = start_launch(node_processes, "twin.launch.py", "namespace:=/launched", f"bag:={bag_dir}",
+                          "config:=modified")
     joints: list[JointState] = []
     rclpy_node.create_subscription(JointState, "/launched/joint_states", joints.append, 10)
     assert spin_until(rclpy_node, lambda: len(joints) >= 5, 90), launch.output()[-3000:]
     assert joints[-1].name == ["crank"]
-    names = {n for n, ns in rclpy_node.get_node_names_and_namespaces() if ns == "/launched"}
-    assert {"simulator", "motor_driver", "logger"} <= names, names
+    wanted = {"/launched/simulator", "/launched/motor_driver", "/launched/logger"}   # as docs/ROS.md says
+    assert spin_until(rclpy_node, lambda: wanted <= node_names(rclpy_node), 30), node_names(rclpy_node)
     wanted = ("/launched/mantle/state", "/launched/joint_states")
     # the logger's metadata.yaml, rewritten as chunks complete, shows what is in the bag so far
     assert spin_until(rclpy_node, lambda: all(recorded(bag_dir).get(t, 0) > 0 for t in wanted),
                       90), (recorded(bag_dir), launch.output()[-3000:])
+    assert spin_until(rclpy_node, diagnostics.running, 90), (diagnostics.values[-1:], launch.output()[-3000:])
     assert launch.stop(grace_s=15) == 0, launch.output()[-3000:]
     bag = Bag(bag_dir)
     assert bag.info.custom_data["cephalopod_logger.status"] == "closed"
     assert all(recorded(bag_dir)[t] > 0 for t in wanted)
     assert "share/cephalopod_sim/config/modified.yaml" in launch.output()  # config:=modified
-    # the start barrier: the simulator waited for the driver, whichever process came up first
-    assert "simulated time starts" in launch.output()
-    assert "no answer on cable/tension" not in launch.output(), launch.output()[-3000:]
+    assert_no_loss_at_start(launch.output(), diagnostics)
     assert "log times simulated (/clock)" in launch.output()   # the logger's use_sim_time, on by default
+
+
+@needs_launch_ros
+def test_per_node_launch_files_simulator_first_wait_for_the_driver(node_processes, tmp_path, rclpy_node):
+    """The three per-node launch files as three terminals would start them, the simulator first and
+    alone: its start barrier holds simulated time until the driver's launch answers; every node,
+    the logger included, is under the namespace."""
+    bag_dir = tmp_path / "bag"
+    diagnostics = SimulatorDiagnostics(rclpy_node)
+    simulator = start_launch(node_processes, "simulator.launch.py", "namespace:=/parts", "mode:=fast")
+    assert spin_until(rclpy_node, lambda: "start barrier: waiting" in simulator.output(), 90), simulator.output()
+    assert "simulated time starts" not in simulator.output()   # held at 0 with no drive
+    driver = start_launch(node_processes, "motor_driver.launch.py", "namespace:=/parts")
+    logger = start_launch(node_processes, "logger.launch.py", "namespace:=/parts", f"bag:={bag_dir}")
+    assert spin_until(rclpy_node, diagnostics.running, 90), (diagnostics.values[-1:], simulator.output()[-3000:])
+    assert spin_until(rclpy_node, lambda: recorded(bag_dir).get("/parts/mantle/state", 0) > 0, 90), \
+        (recorded(bag_dir), logger.output()[-3000:])
+    wanted = {"/parts/simulator", "/parts/motor_driver", "/parts/logger"}
+    assert spin_until(rclpy_node, lambda: wanted <= node_names(rclpy_node), 30), node_names(rclpy_node)
+    assert_no_loss_at_start(simulator.output(), diagnostics)
+    for launch in (logger, driver, simulator):
+        assert launch.stop(grace_s=15) == 0, launch.output()[-3000:]
+
+
+@needs_launch_ros
+def test_start_loss_check_fails_without_the_start_barrier(node_processes, rclpy_node):
+    """The check above can fail: the simulator launched with wait_for_drive:=false and no drive loses the
+    lockstep at t = 0, and the check sees it in the log and in /diagnostics."""
+    diagnostics = SimulatorDiagnostics(rclpy_node)
+    simulator = start_launch(node_processes, "simulator.launch.py", "namespace:=/nobarrier", "mode:=fast",
+                             "wait_for_drive:=false")
+    assert spin_until(rclpy_node, diagnostics.running, 90), (diagnostics.values[-1:], simulator.output()[-3000:])
+    logged, counted = lockstep_losses(simulator.output(), diagnostics)
+    assert logged[:1] == [0.0] and counted >= 1, (logged, counted)
+    with pytest.raises(AssertionError):
+        assert_no_loss_at_start(simulator.output(), diagnostics)
+    assert simulator.stop(grace_s=15) == 0, simulator.output()[-3000:]
