@@ -157,9 +157,9 @@ def test_per_node_launch_files_simulator_first_wait_for_the_driver(node_processe
         (recorded(bag_dir), logger.output()[-3000:])
     wanted = {"/parts/simulator", "/parts/motor_driver", "/parts/logger"}
     assert spin_until(rclpy_node, lambda: wanted <= node_names(rclpy_node), 30), node_names(rclpy_node)
-    assert_no_loss_at_start(simulator.output(), diagnostics)
     for launch in (logger, driver, simulator):
         assert launch.stop(grace_s=15) == 0, launch.output()[-3000:]
+    assert_no_loss_at_start(simulator.output(), diagnostics)
 
 
 @needs_launch_ros
@@ -170,8 +170,8 @@ def test_start_loss_check_fails_without_the_start_barrier(node_processes, rclpy_
     simulator = start_launch(node_processes, "simulator.launch.py", "namespace:=/nobarrier", "mode:=fast",
                              "wait_for_drive:=false")
     assert spin_until(rclpy_node, diagnostics.running, 90), (diagnostics.values[-1:], simulator.output()[-3000:])
+    assert simulator.stop(grace_s=15) == 0, simulator.output()[-3000:]
     logged, counted = lockstep_losses(simulator.output(), diagnostics)
     assert logged[:1] == [0.0] and counted >= 1, (logged, counted)
     with pytest.raises(AssertionError):
         assert_no_loss_at_start(simulator.output(), diagnostics)
-    assert simulator.stop(grace_s=15) == 0, simulator.output()[-3000:]
