@@ -100,6 +100,12 @@ def assert_no_loss_at_start(output: str, diagnostics: SimulatorDiagnostics) -> N
     assert "simulated time starts" in output, output[-3000:]   # the start barrier was passed
 
 
+def assert_clean_exits(output: str) -> None:
+    """Every node of a launch stopped by SIGINT exited 0 (launch itself exits 0 whatever its nodes did)."""
+    assert "process has died" not in output and "Traceback" not in output, output[-3000:]
+    assert "process has finished cleanly" in output, output[-3000:]
+
+
 def test_launch_files_are_installed_with_the_package():
     installed = sorted(p.name for p in launch_dir().glob("*.launch.py"))
     assert installed == LAUNCH_FILES
@@ -132,6 +138,7 @@ def test_twin_launch_runs_the_nodes_under_the_namespace_and_records(node_process
                       90), (recorded(bag_dir), launch.output()[-3000:])
     assert spin_until(rclpy_node, diagnostics.running, 90), (diagnostics.values[-1:], launch.output()[-3000:])
     assert launch.stop(grace_s=15) == 0, launch.output()[-3000:]
+    assert_clean_exits(launch.output())
     bag = Bag(bag_dir)
     assert bag.info.custom_data["cephalopod_logger.status"] == "closed"
     assert all(recorded(bag_dir)[t] > 0 for t in wanted)
@@ -159,6 +166,7 @@ def test_per_node_launch_files_simulator_first_wait_for_the_driver(node_processe
     assert spin_until(rclpy_node, lambda: wanted <= node_names(rclpy_node), 30), node_names(rclpy_node)
     for launch in (logger, driver, simulator):
         assert launch.stop(grace_s=15) == 0, launch.output()[-3000:]
+        assert_clean_exits(launch.output())
     assert_no_loss_at_start(simulator.output(), diagnostics)
 
 

@@ -7,7 +7,9 @@ down. Differences, both deliberate:
   and SIGTERM raise KeyboardInterrupt in the node's loop, so a signal that
   arrives inside a callback cannot invalidate the context mid-publish.
   SIGINT is reinstated even where the parent left it ignored (a background
-  job of a non-interactive shell).
+  job of a non-interactive shell). A KeyboardInterrupt raised while rclpy's
+  C++ calls back into Python (converting a taken message) comes out of
+  pybind11 as a RuntimeError; after a stop signal that error is the stop.
 - A node runs its own loop (``node.run(executor)``), serving the executor in
   between (the lockstep nodes take their hot-path messages without it).
 
@@ -44,7 +46,11 @@ class LoopNode(Protocol):
     def destroy_node(self) -> None: ...
 
 
+_stop_signals: list[str] = []   # the stop signals received, by name
+
+
 def _interrupt(signum: int, frame: object) -> None:
+    _stop_signals.append(signal.Signals(signum).name)
     raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
@@ -80,6 +86,9 @@ def run_node(name: str, make_node: Callable[[], LoopNode],
                 node.destroy_node()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        if not _stop_signals:
+            raise
     return 0
 
 
