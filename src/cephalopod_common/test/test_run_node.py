@@ -7,7 +7,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from cephalopod_common.testing import ros_domain  # noqa: F401  (the fixture: a ROS_DOMAIN_ID of its own)
+from cephalopod_common.testing import ros_domain  # noqa: F401  (autouse: a ROS_DOMAIN_ID of its own)
 
 # A node whose loop takes messages of a busy topic all the time, stopped by SIGINT to its main thread.
 BUSY_TAKER = """
@@ -35,7 +35,7 @@ sys.exit(run_node("busy_taker", BusyTaker))
 """
 
 
-def test_sigint_during_a_take_is_a_clean_stop(ros_domain):
+def test_sigint_during_a_take_is_a_clean_stop():
     for _ in range(8):   # the signal lands inside a take in about 3 tries of 4 (without the fix: exit 1)
         done = subprocess.run([sys.executable, "-c", BUSY_TAKER], capture_output=True, text=True, timeout=60)
         assert done.returncode == 0, done.stderr[-3000:]
