@@ -87,7 +87,8 @@ def lockstep_losses(output: str, diagnostics: SimulatorDiagnostics) -> tuple[lis
     logged = [float(t) for t in LOSS.findall(output)]
     newest = diagnostics.values[-1]
     counted = int(newest["lockstep_losses"])
-    assert counted == sum(t <= float(newest["sim_time_s"]) for t in logged), (logged, newest)
+    # a report at simulated time T is sent before the step at T: it counts the losses at t < T
+    assert counted == sum(t < float(newest["sim_time_s"]) for t in logged), (logged, newest)
     return logged, counted
 
 
@@ -130,8 +131,8 @@ def test_twin_launch_runs_the_nodes_under_the_namespace_and_records(node_process
     rclpy_node.create_subscription(JointState, "/launched/joint_states", joints.append, 10)
     assert spin_until(rclpy_node, lambda: len(joints) >= 5, 90), launch.output()[-3000:]
     assert joints[-1].name == ["crank"]
-    wanted = {"/launched/simulator", "/launched/motor_driver", "/launched/logger"}   # as docs/ROS.md says
-    assert spin_until(rclpy_node, lambda: wanted <= node_names(rclpy_node), 30), node_names(rclpy_node)
+    nodes = {"/launched/simulator", "/launched/motor_driver", "/launched/logger"}   # as docs/ROS.md says
+    assert spin_until(rclpy_node, lambda: nodes <= node_names(rclpy_node), 30), node_names(rclpy_node)
     wanted = ("/launched/mantle/state", "/launched/joint_states")
     # the logger's metadata.yaml, rewritten as chunks complete, shows what is in the bag so far
     assert spin_until(rclpy_node, lambda: all(recorded(bag_dir).get(t, 0) > 0 for t in wanted),
@@ -162,8 +163,8 @@ def test_per_node_launch_files_simulator_first_wait_for_the_driver(node_processe
     assert spin_until(rclpy_node, diagnostics.running, 90), (diagnostics.values[-1:], simulator.output()[-3000:])
     assert spin_until(rclpy_node, lambda: recorded(bag_dir).get("/parts/mantle/state", 0) > 0, 90), \
         (recorded(bag_dir), logger.output()[-3000:])
-    wanted = {"/parts/simulator", "/parts/motor_driver", "/parts/logger"}
-    assert spin_until(rclpy_node, lambda: wanted <= node_names(rclpy_node), 30), node_names(rclpy_node)
+    nodes = {"/parts/simulator", "/parts/motor_driver", "/parts/logger"}
+    assert spin_until(rclpy_node, lambda: nodes <= node_names(rclpy_node), 30), node_names(rclpy_node)
     for launch in (logger, driver, simulator):
         assert launch.stop(grace_s=15) == 0, launch.output()[-3000:]
         assert_clean_exits(launch.output())
