@@ -251,5 +251,7 @@ def test_the_video_decodes_has_a_frame_per_twentieth_of_a_second_and_its_frames_
     # coupling step (the bag's, not the test's own subscription's: under load the logger may match late)
     motor_t, command = np.asarray(data.trace.motor["t"]), np.asarray(data.trace.motor["voltage_command"])
     assert data.start_time == pytest.approx(motor_t[np.flatnonzero(command != 0.0)[0]] - STEP, abs=1e-9)
-    changes = [np.abs(frames[i].astype(int) - frames[i + 5].astype(int)).mean() for i in range(0, len(frames) - 5, 5)]
+    # from 0.5 s on: in the first quarter second after the first command the crank only leaves its dead centre
+    # (the stroke grows as the angle squared) and the mantle barely moves, now that the bag holds the run from it
+    changes = [np.abs(frames[i].astype(int) - frames[i + 5].astype(int)).mean() for i in range(10, len(frames) - 5, 5)]
     assert min(changes) > 0.05, "frames a quarter second apart are the same"
