@@ -93,7 +93,6 @@ class Simulator(Node):
         self._rest_r = self._out.r   # m, the radii at rest: the marker's hoop strain
         self._time_base = 0.0     # simulated time accumulated before the last reset (s)
         self.reset_count = 0
-        self._tension = 0.0       # N, the last tension held (over every sub-step while the drive is silent)
         self._tensions = [0.0] * self.substeps   # N, the drive's answer: one tension per sub-step of the exchange
         self.lockstep = True      # False while the drive is silent and the last tension is held
         self.lockstep_losses = 0
@@ -175,7 +174,6 @@ class Simulator(Node):
         self.model = ShellModel(self._shell_parameters.params)
         self._out = self.model.outputs()
         self._rest_r = self._out.r
-        self._tension = 0.0
         self._tensions = [0.0] * self.substeps
         self.reset_count += 1
         self.divergence = None
@@ -228,7 +226,7 @@ class Simulator(Node):
                 self.lockstep = True   # from the next step on
                 self._last_answer_wall = time.monotonic()
                 self.get_logger().info(f"the drive answers again at t = {self.sim_time:.3f} s: lockstep restored")
-            self._tensions = [self._tension] * request.substeps
+            self._tensions = [self.held_tension] * request.substeps
             return
         start = time.monotonic()
         deadline = start + self.params.driver_timeout
@@ -242,23 +240,27 @@ class Simulator(Node):
                 self._accept(msg.tension, request.substeps)
                 return
         self.lockstep = False
-        self._tensions = [self._tension] * request.substeps
+        self._tensions = [self.held_tension] * request.substeps
         self.lockstep_losses += 1
         self.get_logger().warning(
             f"no answer on cable/tension for t = {self.sim_time:.3f} s within driver_timeout = "
-            f"{self.params.driver_timeout:g} s: holding {self._tension:g} N and running on")
+            f"{self.params.driver_timeout:g} s: holding {self.held_tension:g} N and running on")
+
+    @property
+    def held_tension(self) -> float:
+        """N: the exchange's last tension, held over every sub-step while the drive is silent."""
+        return self._tensions[-1]
 
     def _accept(self, tensions, substeps: int) -> None:
         """Take the answer's K tensions, or refuse it whole and hold the last tension over the exchange."""
         limit = self.params.max_tension
         if len(tensions) == substeps and all(math.isfinite(f) and 0.0 <= f <= limit for f in tensions):
             self._tensions = list(tensions)
-            self._tension = self._tensions[-1]
             return
-        self._tensions = [self._tension] * substeps
+        self._tensions = [self.held_tension] * substeps
         self.get_logger().warning(
             f"refused cable/tension.tension = {list(tensions)}: {substeps} value(s) expected, each in "
-            f"[0, {limit}] N (parameter max_tension); holding {self._tension:g} N", throttle_duration_sec=1.0)
+            f"[0, {limit}] N (parameter max_tension); holding {self.held_tension:g} N", throttle_duration_sec=1.0)
 
     def _coupling_step(self) -> None:
         """Publish the band at t_k (and what is due), wait for the drive's answer, integrate the K sub-steps.
@@ -347,7 +349,7 @@ class Simulator(Node):
             "answer_wait_max_us": f"{1e6 * max(waits):.1f}" if waits else "nan",
             "last_answer_age_s": f"{answer_age:.3f}" if math.isfinite(answer_age) else "never",
             "reset_count": str(self.reset_count),
-            "cable_tension_N": f"{self._tension:.3f}",
+            "cable_tension_N": f"{self.held_tension:.3f}",
             "volume_mL": f"{self._out.volume * 1e6:.2f}",
         }
         status = DiagnosticStatus(level=level, message=message, name="cephalopod simulator",
