@@ -63,6 +63,10 @@ if up_to_date kernels "$kernel_hash"; then
   step "numba kernels: up to date"
 else
   step "compiling the shell's and the coupled vehicle's numba kernels into their cache"
+  # numba checks a cached kernel against its own file only: a kernel whose callee or slot table
+  # (shell/slots.py) changed in another file would load stale code. Drop every cached kernel first.
+  find "$ROOT"/src/cephalopod_sim/cephalopod_sim "$ROOT"/src/cephalopod_driver/cephalopod_driver \
+    -path '*/__pycache__/*' -name '*.nb[ic]' -delete
   (
     set +u
     # shellcheck disable=SC1091

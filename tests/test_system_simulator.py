@@ -123,7 +123,7 @@ def _in_process_states(idle_steps: int, steps: int, voltage: float, substeps: in
                                                ("cpu hog", 10)])
 def test_the_ros_loop_computes_the_in_process_model_state_for_state(load, substeps, node_processes, rclpy_node):
     """Every mantle/state of the ROS loop equals CoupledVehicle's state at its instant, under any load, with one
-    sub-step per exchange or K (the states then come at sub-step instants inside the exchanges too)."""
+    sub-step per exchange or K (the states then come at the exchange instants, K sub-steps apart)."""
     voltage = demo_voltage()
     if load == "cpu hog":
         node_processes.start("hog", HOG)
@@ -146,20 +146,22 @@ def test_the_ros_loop_computes_the_in_process_model_state_for_state(load, subste
     assert idle % substeps == 0, f"the command took effect at {origin} s, inside an exchange"
     last = max(round(stamp_s(m.header.stamp) / STEP) for m in states)
     reference = _in_process_states(idle, last - idle, voltage, substeps)
-    inside = sum(round(stamp_s(m.header.stamp) / STEP) % substeps != 0 for m in states)
-    assert substeps == 1 or inside > 100, "no mantle/state inside an exchange"
+    inside = [m for m in states if round(stamp_s(m.header.stamp) / STEP) % substeps != 0]
+    assert not inside, f"a mantle/state inside an exchange, at {stamp_s(inside[0].header.stamp)} s"
     compared = 0
     for msg in states:
-        k = round(stamp_s(msg.header.stamp) / STEP) - idle - 1   # index of the in-process sample at the stamp
+        # the index of the in-process sample (one per exchange) at the stamp
+        k = (round(stamp_s(msg.header.stamp) / STEP) - idle) // substeps - 1
         if k < 0:
             assert msg.volume == pytest.approx(states[0].volume, rel=1e-12), "the mantle moved before the command"
             continue
-        at = f"t = {k * STEP:.3f} s after the command"
+        at = f"t = {(k + 1) * substeps * STEP:.3f} s after the command"
         assert msg.volume == pytest.approx(reference.volume[k], rel=1e-12, abs=1e-15), at
         assert msg.velocity == pytest.approx(reference.velocity[k], rel=1e-9, abs=1e-12), at
         assert msg.cable_tension == pytest.approx(reference.tension[k], rel=1e-9, abs=1e-12), at
         compared += 1
-    assert compared > 300 and np.ptp(reference.volume) > 50e-6, "too little of a pulse was compared"
+    # 2 s of states at 200 Hz, or once per exchange where the exchanges are fewer (K = 10: 100 Hz)
+    assert compared > 150 and np.ptp(reference.volume) > 50e-6, "too little of a pulse was compared"
     assert spin_until(rclpy_node, lambda: _simulator_values(diagnostics) is not None, 5.0)
     assert _simulator_values(diagnostics)["lockstep_losses"] == "0"
 
@@ -370,8 +372,8 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
     ("mode:=warp", "simulator: mode: 'warp' is not valid; valid: one of realtime, scaled, fast"),
     ("shell.material.young_modulus:=-5.0", "shell.material.young_modulus"),
     ("substeps:=0", "simulator: substeps: 0 is outside its valid range [1, 100]"),
-    ("substeps:=40", "simulator: substeps: 40 sub-steps of 0.0005 s make an exchange period of 0.02 s; the longest is "
-                     "0.01 s (substeps in [1, 20] at this coupling_step)"),
+    ("substeps:=40", "simulator: substeps: 40 sub-steps of 0.001 s make an exchange period of 0.04 s; the longest is "
+                     "0.01 s (substeps in [1, 10] at this coupling_step)"),
     ("coupling_step:=0.5", "simulator: coupling_step: 0.5 is outside its valid range [1e-05, 0.01] s"),
 ])
 def test_a_bad_start_parameter_ends_the_start_with_its_name(parameter, message):

@@ -178,7 +178,7 @@ def test_the_ros_run_reproduces_the_in_process_model_with_the_same_controller(co
     voltage, compared_commands, compared_states = 0.0, 0, 0
     for k in range(max(max(samples), max(mantle))):
         voltage = applied.get(k, voltage)
-        _, out = vehicle.step(voltage)[-1]   # one sub-step per exchange
+        _, out = vehicle.step(voltage)   # one sub-step per exchange
         end = k + 1   # the state at the end of step k
         if end in samples:
             if end == change_step:

@@ -50,8 +50,8 @@ def test_shipped_demo_config_loads():
     ("nodes: {simulator: {parameters: {substeps: 0}}}\n",
      r"nodes.simulator.parameters.substeps: 0 is outside its valid range \[1, 100\]"),
     ("nodes: {simulator: {parameters: {substeps: 30}}}\n",
-     r"nodes.simulator.parameters.substeps: 30 sub-steps of 0.0005 s make an exchange period of 0.015 s; the longest "
-     r"is 0.01 s \(substeps in \[1, 20\] at this coupling_step\)"),
+     r"nodes.simulator.parameters.substeps: 30 sub-steps of 0.001 s make an exchange period of 0.03 s; the longest "
+     r"is 0.01 s \(substeps in \[1, 10\] at this coupling_step\)"),
     ("nodes: {motor_driver: {}}\n", "nodes: the run needs a 'simulator' node"),
     ("voltage: {constant: 100}\n", r"voltage.constant: 100.0 is outside its valid range \[-48, 48\] V"),
     ("voltag: {constant: 1}\n", r"voltag: unknown parameter; did you mean 'voltage'\?"),

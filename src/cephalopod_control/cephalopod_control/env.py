@@ -221,7 +221,8 @@ class SwimEnv(gym.Env):
         for _ in range(self._steps_per_action):
             voltage = command if self._loop is None else self._loop.command(self.vehicle.t)
             try:
-                self._drive, self._shell = self.vehicle.step(voltage)[-1]   # one sub-step: K = 1
+                drives, self._shell = self.vehicle.step(voltage)   # one sub-step: K = 1
+                self._drive = drives[-1]
             except ShellDivergenceError as error:
                 self.termination = f"shell divergence: {error}"
                 terminated = True

@@ -143,18 +143,19 @@ class MotorDriver(Node):
     # --- one coupling step --------------------------------------------------
     def _band(self, msg: AttachmentState) -> BandState | None:
         """The band of the message, or None (with a warning) when a field is out of range."""
-        if not (math.isfinite(msg.displacement) and math.isfinite(msg.velocity)):
-            reason = "displacement and velocity must be finite (m, m/s)"
+        if not (math.isfinite(msg.displacement) and math.isfinite(msg.velocity) and math.isfinite(msg.acceleration)):
+            reason = "displacement, velocity and acceleration must be finite (m, m/s, m/s^2)"
         else:
             try:   # the coupling's own ranges: step as coupling_step, substeps
                 CouplingSettings(coupling_step=msg.step, substeps=msg.substeps)
             except ParameterError as error:
                 reason = str(error).replace("coupling_step", "step", 1)
             else:
-                return BandState(stamp_s(msg.header.stamp), msg.displacement, msg.velocity, msg.step, msg.substeps)
+                return BandState(stamp_s(msg.header.stamp), msg.displacement, msg.velocity, msg.acceleration,
+                                 msg.step, msg.substeps)
         self.get_logger().warning(
-            f"refused mantle/attachment (displacement {msg.displacement}, velocity {msg.velocity}, "
-            f"step {msg.step}, substeps {msg.substeps}): {reason}; no answer", throttle_duration_sec=1.0)
+            f"refused mantle/attachment (displacement {msg.displacement}, velocity {msg.velocity}, acceleration "
+            f"{msg.acceleration}, step {msg.step}, substeps {msg.substeps}): {reason}; no answer", throttle_duration_sec=1.0)
         return None
 
     def _restart_if_needed(self, msg: AttachmentState, t: float) -> None:

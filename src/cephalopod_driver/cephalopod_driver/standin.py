@@ -34,6 +34,10 @@ class BandStandIn(Parameters):
         self._dt: float | None = None
         self._transition = np.eye(3)
 
+    def acceleration(self, tension: float) -> float:
+        """d2x/dt2 (m/s^2) now, under the tension (N)."""
+        return (tension - self.damping * self.velocity - self.stiffness * self.displacement) / self.mass
+
     def advance(self, dt: float, tension: float) -> None:
         """Integrate [t, t + dt] exactly with the tension (N) held."""
         if dt != self._dt:

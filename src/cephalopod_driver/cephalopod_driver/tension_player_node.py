@@ -4,7 +4,7 @@ Takes the motor driver's place in the lockstep coupling (cephalopod_driver.coupl
 it answers each ``mantle/attachment`` message (the band at t_k, the sub-step h,
 the count K) on ``cable/tension`` (cephalopod_msgs/CableTension, same stamp)
 with the K tensions of the CSV ``csv_file`` (time_s, tension_N; see
-tension_trace.py) at the sub-step starts t_k + j h,
+tension_trace.py) at the sub-step ends t_k + (j+1) h, the knots of the shell's tension ramp,
 the trace's time counted from the first coupling instant it answers, and
 again from the start after a simulator reset or a new trace; ``loop``
 repeats the trace. A malformed CSV stops the start-up with the line and
@@ -85,7 +85,7 @@ class TensionPlayer(Node):
         if self._start is None or msg.reset_count != self._reset_count or t < self._start:
             self._start = t  # first step, new trace, simulator reset or restart
         self._reset_count = msg.reset_count
-        tensions = [self.trace.tension(t - self._start + j * msg.step, self.loop) for j in range(msg.substeps)]
+        tensions = [self.trace.tension(t - self._start + (j + 1) * msg.step, self.loop) for j in range(msg.substeps)]
         self.publisher.publish(CableTension(header=Header(stamp=msg.header.stamp, frame_id="crank"),
                                             tension=tensions))
 

@@ -55,6 +55,7 @@ class LockstepSim:
         self.resends: list[tuple[int, int, float]] = []   # (t_k in ns, copies sent, s of wall time waited)
         self._answered: dict[int, tuple[float, ...]] = {}   # t_k in ns -> its tensions
         self.reset_count = 0
+        self._tension = 0.0   # N, the last tension answered
         self.attachment = node.create_publisher(AttachmentState, f"{NS}/mantle/attachment", QOS)
         self.command_pub = node.create_publisher(Float64, f"{NS}/motor/voltage_cmd", QOS)
         self._answers = DirectSubscription(node, CableTension, f"{NS}/cable/tension", QOS)
@@ -69,14 +70,17 @@ class LockstepSim:
 
     # --- the exchange ---------------------------------------------------------
     def message(self, displacement: float | None = None, velocity: float | None = None,
-                step: float = STEP, substeps: int = 1) -> AttachmentState:
-        """The request for the present instant: the stand-in band's state unless given."""
+                acceleration: float | None = None, step: float = STEP, substeps: int = 1) -> AttachmentState:
+        """The request for the present instant: the stand-in band's state (under the last tension) unless given."""
         if displacement is None:
             displacement = self.band.displacement if self.band else 0.0
         if velocity is None:
             velocity = self.band.velocity if self.band else 0.0
+        if acceleration is None:
+            acceleration = self.band.acceleration(self._tension) if self.band else 0.0
         return AttachmentState(header=Header(stamp=ns_to_stamp(self.t_ns)), displacement=displacement,
-                               velocity=velocity, step=step, substeps=substeps, reset_count=self.reset_count)
+                               velocity=velocity, acceleration=acceleration, step=step, substeps=substeps,
+                               reset_count=self.reset_count)
 
     def step(self, **band) -> CableTension:
         """One lockstep coupling step: send the band at t_k, hold the answer for t_k, advance."""
@@ -119,11 +123,12 @@ class LockstepSim:
             if self.band is not None:
                 self.band.advance(STEP, tension)
             self.t_ns += STEP_NS
+            self._tension = tension
 
     def played(self, first: int = 0) -> list[tuple[float, float]]:
-        """(t_k in s, the answered tension) from ``sent[first]`` on (one sub-step per exchange)."""
+        """(the knot's time t_k + h in s, the answered tension) from ``sent[first]`` on (one sub-step per exchange)."""
         pairs = zip(self.sent[first:], self.answers[first:], strict=True)
-        return [(stamp_s(m.header.stamp), a.tension[0]) for m, a in pairs]
+        return [(stamp_s(m.header.stamp) + m.step, a.tension[0]) for m, a in pairs]
 
     def send_unanswered(self, msg: AttachmentState, wait_s: float = 0.3) -> list[CableTension]:
         """Send ``msg`` (not counted as a step) and return whatever answers come within ``wait_s``."""

@@ -83,9 +83,11 @@ def replay(sim: LockstepSim, params: DriveParams | None = None, changes: dict[in
             drive.set_params(changes[k])
         if k in resets:
             drive.reset()
-        # sub-step j against the band extrapolated from t_k: x_k + v_k (j h), rate v_k (docs/CONTRACTS.md)
-        outputs.append([drive.step(msg.step, voltage, msg.displacement + msg.velocity * (j * msg.step), msg.velocity)
-                        for j in range(msg.substeps)])
+        # sub-step j from the band extrapolated from t_k: x_k + v_k tau + a_k tau^2 / 2, rate v_k + a_k tau,
+        # tau = j h (docs/CONTRACTS.md)
+        taus = [j * msg.step for j in range(msg.substeps)]
+        outputs.append([drive.step(msg.step, voltage, msg.displacement + tau * (msg.velocity + 0.5 * tau * msg.acceleration),
+                                   msg.velocity + tau * msg.acceleration) for tau in taus])
     return Replay(outputs, voltages)
 
 
@@ -391,16 +393,16 @@ def test_bad_start_up_parameter_exits_with_a_clear_message(node_processes, param
 
 
 def test_malformed_attachment_states_get_no_answer_and_a_warning(node_processes, rclpy_node) -> None:
-    """A non-finite band, a step or a sub-step count outside the coupling's ranges: no answer, no step, a warning
-    that names the field and its range; good ones go on."""
+    """A non-finite band (displacement, velocity, acceleration), a step or a sub-step count outside the
+    coupling's ranges: no answer, no step, a warning that names the field and its range; good ones go on."""
     driver, sim = commanded_driver(node_processes, rclpy_node, 8.0)
     sim.run(100)
-    malformed = [dict(displacement=math.nan), dict(velocity=math.inf), dict(step=0.0),
+    malformed = [dict(displacement=math.nan), dict(velocity=math.inf), dict(acceleration=-math.inf), dict(step=0.0),
                  dict(step=-STEP), dict(step=0.5), dict(step=math.nan)]
     for fields in malformed:
         assert sim.send_unanswered(sim.message(**fields)) == [], fields
     assert wait_for_output(driver, "refused mantle/attachment (displacement nan")
-    assert "displacement and velocity must be finite (m, m/s); no answer" in driver.output()
+    assert "displacement, velocity and acceleration must be finite (m, m/s, m/s^2); no answer" in driver.output()
     for fields, reason in ((dict(substeps=0), "substeps: 0 is outside its valid range [1, 100]"),
                            (dict(substeps=11), "substeps: 11 sub-steps of 0.001 s make an exchange period of 0.011 s; "
                                                "the longest is 0.01 s (substeps in [1, 10] at this step)")):

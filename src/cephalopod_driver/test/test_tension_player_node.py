@@ -83,7 +83,8 @@ def test_without_loop_the_last_value_is_held(node_processes, rclpy_node, tmp_pat
     sim.connect(driver=False)
     sim.run(300)
     assert_plays(sim, TensionTrace.from_csv(csv), False, 0, len(sim.sent))
-    assert sim.answers[0].tension[0] == 1.0 and sim.answers[50].tension[0] == pytest.approx(2.0)
+    # the knots at 1 ms and 50 ms of the trace: 1 N + 20 N/s * t
+    assert sim.answers[0].tension[0] == pytest.approx(1.02) and sim.answers[49].tension[0] == pytest.approx(2.0)
     assert {a.tension[0] for a in sim.answers[100:]} == {3.0}
 
 
@@ -132,7 +133,7 @@ def test_a_bad_csv_at_run_time_is_rejected_and_the_old_trace_plays_on(
     assert set_csv(rclpy_node, ramp).successful   # a new trace plays from its start at the next step
     sim.run(200)
     assert_plays(sim, TensionTrace.from_csv(ramp), True, new_at, len(sim.sent))
-    assert sim.answers[new_at].tension[0] == 1.0
+    assert sim.answers[new_at].tension[0] == pytest.approx(1.02)   # the knot 1 ms into the new trace
     assert player.running()
 
 

@@ -2,12 +2,15 @@
 
 For 63, 125 and 250 nodes, with the calibrated defaults (config/prototype.yaml)
 under the nominal half-sine tension at 1.12 pps, stepped like the simulation
-node does (tension set and advance(1 ms) per coupling step):
+node does at the default exchange (cephalopod_driver.coupling.CouplingSettings: per
+exchange of K sub-steps of h, the tension ramp through the half-sine at the K
+sub-step ends, then advance(K h)):
 - real-time factor (simulated s per CPU s) of ShellModel (numba RHS, ROS34PW2
   Rosenbrock-W, banded Jacobian), advance only and advance + outputs();
 - the same for the coupled vehicle (drive train + shell, cephalopod_sim.vehicle)
-  at a constant 8.5 V: ``CoupledVehicle.run`` (the compiled coupling loop) and
-  a Python loop of ``CoupledVehicle.step`` (the rule as the ROS nodes run it);
+  at a constant 8.5 V and the default exchange: ``CoupledVehicle.run`` (the
+  compiled coupling loop) and a Python loop of ``CoupledVehicle.step`` (the rule
+  as the ROS nodes run it);
 - the same for a straightforward reference, run for a short interval: the
   same equations in plain Python/numpy (the kernels' ``.py_func``: ``pure_python``)
   with the paper's explicit second-order scheme (Heun) at its
@@ -53,9 +56,11 @@ from .shell import integrator as integ  # noqa: E402
 from .shell import kernels as k  # noqa: E402
 from .shell.drive import half_sine_pulse  # noqa: E402
 from .vehicle import CoupledVehicle  # noqa: E402
+from cephalopod_driver.coupling import CouplingSettings  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "prototype.yaml"
-COUPLING_STEP = 1e-3
+COUPLING_STEP = 1e-3   # s, the advance per step of the step breakdown and the explicit references
+EXCHANGE = CouplingSettings()   # the default exchange: K sub-steps of h
 VEHICLE_VOLTAGE = 8.5   # V, about 1.1 pulses per second
 
 
@@ -63,11 +68,13 @@ def implicit_rtf(params: ShellParams, n: int, duration: float, with_outputs: boo
     """Real-time factor of ShellModel under the nominal drive; (rtf wall, rtf CPU time, accepted steps)."""
     model = ShellModel(params, n)
     amp, rate = params.nominal_drive.tension_amplitude, params.nominal_drive.pulse_rate
-    steps = int(round(duration / COUPLING_STEP))
+    h, K = EXCHANGE.coupling_step, EXCHANGE.substeps
+    exchanges = int(round(duration / (h * K)))
     start, cpu = time.perf_counter(), time.process_time()
-    for _ in range(steps):
-        model.set_cable_tension(half_sine_pulse(model.t, amp, rate))
-        model.advance(COUPLING_STEP)
+    for _ in range(exchanges):
+        t = model.t
+        model.set_tension_ramp([half_sine_pulse(t + (j + 1) * h, amp, rate) for j in range(K)], h)
+        model.advance(K * h)
         if with_outputs:
             model.outputs()
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
@@ -78,12 +85,12 @@ def vehicle_rtf(params: ShellParams, n: int, duration: float, compiled: bool) ->
     """Real-time factor (CPU time) of CoupledVehicle at 8.5 V from rest: run(), or a loop of step()."""
     from cephalopod_driver.params import DriveParams
 
-    vehicle = CoupledVehicle(params, DriveParams(), n_nodes=n, coupling_step=COUPLING_STEP, substeps=1)
+    vehicle = CoupledVehicle(params, DriveParams(), n_nodes=n)
     cpu = time.process_time()
     if compiled:
         vehicle.run(duration, VEHICLE_VOLTAGE)
     else:
-        for _ in range(int(round(duration / COUPLING_STEP))):
+        for _ in range(int(round(duration / EXCHANGE.exchange_period))):
             vehicle.step(VEHICLE_VOLTAGE)
     return vehicle.t / (time.process_time() - cpu)
 
@@ -324,7 +331,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"machine yardstick: a Python loop of 10^7 additions takes {yardstick():.2f} s CPU time; "
           f"load average {_load()}")
     print(f"nominal drive: F0 = {params.nominal_drive.tension_amplitude:g} N half-sine at "
-          f"{params.nominal_drive.pulse_rate:g} pps, coupling step {COUPLING_STEP * 1e3:g} ms; "
+          f"{params.nominal_drive.pulse_rate:g} pps, exchanges of {EXCHANGE.substeps} x {EXCHANGE.coupling_step * 1e3:g} ms "
+          f"(the tension ramp through the sub-step ends); "
           f"implicit runs {args.duration:g} s simulated (best of {args.repeat}), "
           f"reference {args.reference_steps} explicit steps")
     head = (f"{'nodes':>5} | {'RTF impl. CPU':>13} | {'impl.+out CPU':>13} | {'(wall)':>6} | "
@@ -357,9 +365,10 @@ def main(argv: list[str] | None = None) -> None:
         print(f"cost exponent: CPU time per simulated second ~ nodes^{slope:.2f} (with outputs, {nodes})")
     print("RTF: simulated seconds per CPU second (paper's MATLAB: 1/204 = 4.9e-3 at ~63 nodes); "
           "(wall): the same with outputs, per wall second.")
-    print("vehicle run / step: CoupledVehicle.run (compiled loop) / a loop of CoupledVehicle.step, 1 ms coupling "
-          f"step, {VEHICLE_VOLTAGE:g} V.")
-    print("RTF impl.: ShellModel, advance(1 ms) per step; +out: also outputs() every step; "
+    print("vehicle run / step: CoupledVehicle.run (compiled loop) / a loop of CoupledVehicle.step, the default "
+          f"exchange, {VEHICLE_VOLTAGE:g} V.")
+    print("RTF impl.: ShellModel, set_tension_ramp + advance(K h) per exchange; +out: also outputs() every exchange; "
+          "steps/s: accepted integrator steps per simulated s; "
           "ratio: RTF impl. / RTF explicit (plain Python/numpy reference); RHS: one call; "
           "all by CPU time but (wall).")
     print_breakdown(params, nodes, 500)

@@ -263,21 +263,17 @@ class Simulator(Node):
             f"[0, {limit}] N (parameter max_tension); holding {self.held_tension:g} N", throttle_duration_sec=1.0)
 
     def _coupling_step(self) -> None:
-        """Publish the band at t_k (and what is due), wait for the drive's answer, integrate the K sub-steps.
+        """Publish the band at t_k (and what is due), wait for the drive's answer, integrate the exchange.
 
-        What is due at the sub-step instants inside the exchange is published there; the shell's outputs
-        are computed only where something is due and at the exchange's end (the next request).
+        Publications go out at the exchange instants: one that falls due inside an exchange goes out at
+        its end, stamped there (the shell does not stop inside an exchange; docs/CONTRACTS.md).
         """
         request = self._request(to_stamp(self.sim_time))
         self.pub_attachment.publish(request)
         self._publish_due(request.header.stamp, self._due())   # while the drive computes its answer
         self._await_answer(request)
         try:
-            for j, tension in enumerate(self._tensions):
-                advance_shell(self.model, tension, self.step)
-                if j + 1 < len(self._tensions) and any(due := self._due()):
-                    self._out = self.model.outputs()
-                    self._publish_due(to_stamp(self.sim_time), due)
+            advance_shell(self.model, self._tensions, self.step)
         except ShellDivergenceError as error:
             self.divergence = error
             self.get_logger().error(f"{error}; integration stopped, call ~/reset to restart")
@@ -287,7 +283,8 @@ class Simulator(Node):
         """The coupling request at ``stamp``: the attachment band now, the sub-step and the count."""
         band = band_state(self._out, self.step, self.substeps)
         return AttachmentState(header=Header(stamp=stamp), displacement=band.displacement, velocity=band.velocity,
-                               step=band.step, substeps=band.substeps, reset_count=self.reset_count)
+                               acceleration=band.acceleration, step=band.step, substeps=band.substeps,
+                               reset_count=self.reset_count)
 
     def _due(self) -> list[bool]:
         """Which of state, pose, marker, clock are due now (each schedule moves on when it says yes)."""

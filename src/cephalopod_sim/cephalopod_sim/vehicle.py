@@ -3,13 +3,13 @@
     from cephalopod_sim.vehicle import CoupledVehicle
     vehicle = CoupledVehicle(shell_params, drive_params)
     trace = vehicle.run(duration=10.0, voltage=6.0)      # or voltage=lambda t: ...
-    trace.velocity, trace.elastic_power, ...              # numpy arrays, one sample per coupling step
+    trace.velocity, trace.elastic_power, ...              # numpy arrays, one sample per exchange
 
 One exchange is the rule of :mod:`cephalopod_driver.coupling` (docs/CONTRACTS.md,
 "Coupling"): at t_k the drive advances K sub-steps of h (``coupling_step``,
-``substeps``) against the shell's attachment band at t_k, extrapolated
-linearly, and returns one bundle tension per sub-step; the shell holds tension
-j while it advances sub-step j. No ROS: over ROS the simulator and the motor
+``substeps``) against the shell's attachment band at t_k, extrapolated to
+second order, and returns one bundle tension per sub-step; the shell advances
+the exchange with the tension linear through them. No ROS: over ROS the simulator and the motor
 driver run the same rule in lockstep through ``mantle/attachment`` and
 ``cable/tension``.
 
@@ -50,10 +50,11 @@ SHELL_FIELDS = ("t", "volume", "volume_rate", "velocity", "position", "thrust_po
 
 @dataclass
 class _Trace:
-    """Time series of a coupled run, one sample per sub-step h (SI units).
+    """Time series of a coupled run, one sample per exchange (K sub-steps of h; SI units).
 
-    Sample i is the state at ``t[i]``, the end of sub-step i; ``voltage`` is the
-    terminal voltage over that sub-step. ``Trace`` adds a field for every other
+    Sample i is the state at ``t[i]``, the end of exchange i: the shell's and the
+    drive's there, ``voltage`` the terminal voltage over the exchange's last
+    sub-step and ``tension`` the bundle tension at its end. ``Trace`` adds a field for every other
     scalar output of the shell (shell/outputs.py), empty unless recorded.
     """
 
@@ -62,7 +63,7 @@ class _Trace:
     current: np.ndarray        # A
     crank_angle: np.ndarray    # rad in [0, 2 pi): 0 is the slack dead centre
     crank_speed: np.ndarray    # rad/s
-    tension: np.ndarray        # N, bundle tension the shell held over the step
+    tension: np.ndarray        # N, bundle tension at the sample's instant (the ramp's knot there)
     volume: np.ndarray         # m^3, inner volume U
     volume_rate: np.ndarray    # m^3/s
     velocity: np.ndarray       # m/s, swimming velocity V (+ apex first)
@@ -128,25 +129,24 @@ class CoupledVehicle:
         self.drive.reset()
         self._out = self.shell.outputs()
 
-    def step(self, voltage_command: float, substeps: int | None = None) -> list[tuple[DriveOutput, ShellOutputs]]:
-        """One exchange under ``voltage_command`` (V): (drive output, shell outputs) at each sub-step's end.
+    def step(self, voltage_command: float, substeps: int | None = None) -> tuple[list[DriveOutput], ShellOutputs]:
+        """One exchange under ``voltage_command`` (V): the drive's output at each sub-step's end, and the
+        shell's outputs at the exchange's end.
 
         ``substeps`` (default: the vehicle's K) shortens an exchange, as ``run`` does for its last one.
         May raise ShellDivergenceError (the drive has then taken the whole exchange).
         """
         band = band_state(self._out, self.coupling_step, self.substeps if substeps is None else substeps)
-        states = []
-        for drive in drive_answer(self.drive, voltage_command, band):
-            advance_shell(self.shell, drive.tension, self.coupling_step)
-            self._out = self.shell.outputs()
-            states.append((drive, self._out))
-        return states
+        drives = drive_answer(self.drive, voltage_command, band)
+        advance_shell(self.shell, [drive.tension for drive in drives], self.coupling_step)
+        self._out = self.shell.outputs()
+        return drives, self._out
 
     def run(self, duration: float, voltage: Voltage) -> Trace:
         """Step for ``duration`` (s) from the present state under a constant or time-dependent voltage (V).
 
         The run is n = duration / h sub-steps, exchanges of K from the present instant on, the last one
-        shorter where K does not divide n. A callable voltage is a function of the model time alone,
+        shorter where K does not divide n; the trace has a sample at the end of each. A callable voltage is a function of the model time alone,
         sampled at the exchange instants t_k. A ShellDivergenceError propagates; the vehicle keeps its
         last good state.
         """
@@ -168,7 +168,9 @@ class CoupledVehicle:
         bad = np.flatnonzero(~np.isfinite(voltages))
         if bad.size:
             raise ValueError(f"voltage_command must be finite, got {voltages[bad[0]]!r} at step {bad[0]}")
-        drive_rows, shell_rows = np.empty((n, len(drive_kernels.OUT))), np.empty((n, len(SHELL_SLOTS)))
+        exchanges = -(-n // self.substeps)
+        drive_rows = np.empty((exchanges, len(drive_kernels.OUT)))
+        shell_rows = np.empty((exchanges, len(SHELL_SLOTS)))
         state = drive_kernels.state_of(self.drive)
         phi, gamma = drive_kernels.transition(self.drive, dt)
         _, status = coupled_steps(voltages, dt, self.substeps, drive_kernels.pack(self.drive.params), state, phi, gamma,
@@ -196,30 +198,42 @@ SHELL_SLOTS = np.array([getattr(D, name) for name in SHELL_TRACE_FIELDS], dtype=
 @njit(cache=True)
 def coupled_steps(voltages, dt, substeps, drive_constants, drive_state, phi, gamma, shell_slots, drive_rows,
                   shell_rows, q, v, state, Pv, mesh, tol, ws, qn, vn, an, Gv, Dv):
-    """The coupling rule for len(voltages) sub-steps of ``dt``, in place; (sub-steps done, integrator status).
+    """The coupling rule for len(voltages) sub-steps of ``dt``, in place; (exchanges done, integrator status).
 
-    Exchanges of ``substeps`` (K) sub-steps from sub-step 0 on. Sub-step i = k K + j: the drive
-    (cephalopod_driver.kernels.drive_step) advances ``dt`` under voltages[i] (the caller holds it
-    over each exchange) against the band of t_k (the shell's outputs there) extrapolated to
-    x_k + v_k (j dt), and its tension the shell holds over its own sub-step. drive_rows[i] receives
-    the drive's output row, shell_rows[i] the shell's outputs at the sub-step's end in the slots
-    ``shell_slots``; the shell's arrays are ``ShellModel.kernel_arguments()``. On a divergence the
-    shell keeps its last good state and the loop stops (the drive has taken that sub-step; the
-    Python ``CoupledVehicle.step`` takes the whole exchange).
+    Exchanges of ``substeps`` (K) sub-steps from sub-step 0 on, the last one shorter where K does not
+    divide the count. In exchange k, sub-step j (sub-step i = k K + j overall): the drive
+    (cephalopod_driver.kernels.drive_step) advances ``dt`` under voltages[i] (the caller holds it over
+    each exchange) from the band of t_k (the shell's outputs there) extrapolated to
+    x_k + v_k tau + a_k tau^2 / 2 with rate v_k + a_k tau, tau = j dt (``BandState.at``); its tension is
+    the ramp's knot at the sub-step's end (``ShellModel.set_tension_ramp``), and the shell integrates the
+    exchange. drive_rows[k] receives the drive's output row at the exchange's end, shell_rows[k] the
+    shell's outputs there in the slots ``shell_slots``; the shell's arrays are
+    ``ShellModel.kernel_arguments()``. On a divergence the shell keeps its last good state and the loop
+    stops (the drive has taken that exchange, as the Python ``CoupledVehicle.step`` does).
     """
+    ramp = ws[8]
     fill_outputs(qn, vn, Pv, mesh, Gv, an, Dv, state)        # the band's state at t_0
-    x, rate = 0.0, 0.0
-    for i in range(voltages.shape[0]):
-        j = i % substeps
-        if j == 0:
-            x, rate = Dv[D.attachment_displacement], Dv[D.attachment_velocity]
-        drive_kernels.drive_step(drive_constants, drive_state, phi, gamma, dt, voltages[i],
-                                 x + rate * (j * dt), rate, drive_rows[i])
-        Pv[P.TENSION] = drive_rows[i, drive_kernels.OUT.tension]
-        status = integrate(q, v, state, state[ST.t] + dt, Pv, mesh, tol, ws)
+    n = voltages.shape[0]
+    i = 0
+    k = 0
+    while i < n:
+        count = min(substeps, n - i)
+        x, rate = Dv[D.attachment_displacement], Dv[D.attachment_velocity]
+        acceleration = Dv[D.attachment_acceleration]
+        ramp[0] = Pv[P.TENSION]
+        for j in range(count):
+            tau = j * dt
+            drive_kernels.drive_step(drive_constants, drive_state, phi, gamma, dt, voltages[i + j],
+                                     x + tau * (rate + 0.5 * tau * acceleration), rate + tau * acceleration,
+                                     drive_rows[k])
+            ramp[j + 1] = drive_rows[k, drive_kernels.OUT.tension]
+        state[ST.ramp_start], state[ST.ramp_step], state[ST.ramp_knots] = state[ST.t], dt, count
+        status = integrate(q, v, state, state[ST.t] + count * dt, Pv, mesh, tol, ws)
         if status != OK:
-            return i, status
+            return k, status
         fill_outputs(qn, vn, Pv, mesh, Gv, an, Dv, state)
         for m in range(shell_slots.shape[0]):
-            shell_rows[i, m] = Dv[shell_slots[m]]
-    return voltages.shape[0], OK
+            shell_rows[k, m] = Dv[shell_slots[m]]
+        i += count
+        k += 1
+    return k, OK

@@ -120,8 +120,9 @@ def test_every_declared_output_reaches_mantle_state_and_the_vehicle_trace() -> N
     from cephalopod_sim.vehicle import CoupledVehicle
 
     vehicle = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=31)
-    trace = vehicle.run(0.02, 6.0)
-    assert all(len(getattr(trace, name)) == round(0.02 / vehicle.coupling_step) for name in SCALAR_NAMES)
+    trace = vehicle.run(0.1, 6.0)   # one sample per exchange
+    exchanges = round(0.1 / (vehicle.coupling_step * vehicle.substeps))
+    assert all(len(getattr(trace, name)) == exchanges for name in SCALAR_NAMES)
     assert np.allclose(trace.cable_tension, trace.tension) and len(trace.window(5, 10).thrust) == 5
     out = vehicle.shell.outputs()
     msg = mantle_state(out, Header())

@@ -1,5 +1,5 @@
 """CoupledVehicle.run (the compiled coupling loop) equals the Python rule, CoupledVehicle.step, to 1e-12,
-with one sub-step per exchange and with K sub-steps."""
+with one sub-step per exchange and with K sub-steps (the tension ramp through K knots)."""
 from __future__ import annotations
 
 import math
@@ -33,13 +33,15 @@ def test_run_equals_the_python_rule_step_by_step(voltage, nodes, step, substeps)
         python.step(4.0, substeps=n % substeps)   # run's last, shorter exchange
     trace = compiled.run(1.0, voltage)
     rows = []
-    n = round(1.0 / step)
-    while len(rows) < n:
+    n, done = round(1.0 / step), 0
+    while done < n:   # one row per exchange: the drive's last sub-step and the shell at its end
         command = voltage(python.t) if callable(voltage) else voltage
-        for drive, out in python.step(command, substeps=min(substeps, n - len(rows))):
-            rows.append([getattr(drive, name) for name in DRIVE_FIELDS]
-                        + [getattr(out, name) for name in SHELL_TRACE_FIELDS])
+        drives, out = python.step(command, substeps=min(substeps, n - done))
+        rows.append([getattr(drives[-1], name) for name in DRIVE_FIELDS]
+                    + [getattr(out, name) for name in SHELL_TRACE_FIELDS])
+        done += len(drives)
     expected = np.array(rows)
+    assert len(trace.t) == -(-n // substeps)
     assert {f.name for f in fields(Trace)} == set(DRIVE_FIELDS) | set(SHELL_TRACE_FIELDS)
     for j, name in enumerate(DRIVE_FIELDS + SHELL_TRACE_FIELDS):
         scale = max(float(np.max(np.abs(expected[:, j]))), 1e-300)
@@ -63,13 +65,15 @@ def test_a_non_finite_voltage_is_refused_by_name() -> None:
 
 def test_k_substeps_extrapolate_the_band_and_k_one_is_one_exchange_per_step() -> None:
     """K sub-steps per exchange: the tensions follow the band extrapolated from t_k, so they differ from K = 1's
-    exchange at every sub-step, and both stay within the convergence study's reach of each other."""
+    exchange at every sub-step, and both stay within the convergence study's reach of each other. The trace
+    has a sample per exchange: K = 5's are every fifth of K = 1's."""
     one = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=21, coupling_step=1e-3, substeps=1).run(0.6, 8.0)
     five = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=21, coupling_step=1e-3, substeps=5).run(0.6, 8.0)
-    assert one.t.shape == five.t.shape and np.array_equal(one.t, five.t)
+    assert one.t.shape == (600,) and five.t.shape == (120,)
+    np.testing.assert_allclose(five.t, one.t[4::5], rtol=0.0, atol=1e-12)
     assert np.max(one.tension) > 1.0
-    assert not np.array_equal(one.tension, five.tension)
-    np.testing.assert_allclose(five.volume, one.volume, rtol=1e-3)
+    assert not np.array_equal(one.tension[4::5], five.tension)
+    np.testing.assert_allclose(five.volume, one.volume[4::5], rtol=1e-3)
 
 
 @pytest.mark.parametrize(("kwargs", "name"), [({"substeps": 0}, "substeps"), ({"substeps": 2.5}, "substeps"),

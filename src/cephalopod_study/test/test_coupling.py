@@ -19,7 +19,7 @@ def test_run_is_the_documented_coupling_loop(stiff):
     tension, volume = [], []
     for _ in range(300):
         d = train.step(1e-3, 6.0 + 10.0 * shell.t, out.attachment_displacement, out.attachment_velocity)
-        shell.set_cable_tension(d.tension)
+        shell.set_tension_ramp([d.tension], 1e-3)   # linear from the last tension to this one
         shell.advance(1e-3)
         out = shell.outputs()
         tension.append(d.tension)

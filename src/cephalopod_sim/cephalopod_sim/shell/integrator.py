@@ -35,6 +35,12 @@ Why this method:
   matrix of the nodes' 3x3 blocks, with the inverses of the diagonal blocks
   kept: each stage solve is short independent 3x3 products, multiplications only.
 
+The cable tension may run linearly between knots over the interval (``ShellModel.set_tension_ramp``,
+the coupling's first-order hold): each stage takes it at its own time t + alpha_i h, alpha_i the
+row sums of the method's a_ij. Time is then a component of the state whose row of the approximate
+Jacobian is zero (no dF/dt term); a W-method keeps its order with that matrix (Hairer & Wanner II,
+sec. IV.7), so no stage needs the tension's derivative, and the steps are not cut at the knots.
+
 The state, tolerance and diagnostics vectors are indexed by the named slots of
 slots.py (ST, TOL, D); the kernels' arrays travel as two structures, the grid's
 (``kernels.Mesh``) and the integrator's buffers (``Workspace``).
@@ -49,6 +55,7 @@ import numpy as np
 from .jit import kernel
 from .kernels import Mesh, fill_outputs, global_quantities, rhs
 from .slots import ST, TOL, D, G, R, Z
+from .slots import P as PARAMETER_SLOTS
 
 # ROS34PW2 (Rang & Angermann 2005), Hairer's convention
 GAMMA = 4.3586652150845900e-01
@@ -67,6 +74,7 @@ E_COEF = B_COEF - np.array([3.7810903145819369e-01, -9.6042292212423178e-02, 0.5
 # products with A:  (I - GAMMA h A) u_i = GAMMA h F(y + sum_j AT_ij u_j) + GAMMA sum_j CT_ij u_j,
 # y_n+1 = y_n + sum_i MT_i u_i, error = sum_i ET_i u_i.
 N_STAGES = len(B_COEF)
+ALPHA = A_COEF.sum(axis=1)          # the stages' times t + alpha_i h
 _GINV = np.linalg.inv(np.column_stack([G_COEF, np.zeros(N_STAGES)]) + GAMMA * np.eye(N_STAGES))
 AT = np.tril(np.column_stack([A_COEF, np.zeros(N_STAGES)]) @ _GINV, -1)
 CT = np.tril(np.diag(np.full(N_STAGES, 1.0 / GAMMA)) - _GINV, -1)
@@ -82,6 +90,8 @@ KQ, KV = 0, N_STAGES
 YS_Q, YS_V, GQ, GV, RQ, RV, ACC = range(2 * N_STAGES, 2 * N_STAGES + 7)
 N_WORK = ACC + 1
 HALF_BAND = 5
+TENSION = PARAMETER_SLOTS.TENSION   # the cable tension's slot of the parameter vector P
+MAX_RAMP_KNOTS = 100   # the most knots of a tension ramp after its start value (``tension_at``)
 
 
 class Workspace(NamedTuple):
@@ -99,6 +109,7 @@ class Workspace(NamedTuple):
     Gv: np.ndarray      # global quantities (slots.G), overwritten
     Dv: np.ndarray      # diagnostics (slots.D), overwritten
     scal: np.ndarray    # (N_STAGES, N_INTEGRALS) stage increments of the SCALAR_SLOTS integrals
+    ramp: np.ndarray    # (MAX_RAMP_KNOTS + 1,) the tension ramp's knot values (an input: ``tension_at``)
 
     @classmethod
     def allocate(cls, n_nodes: int, n_globals: int, n_diagnostics: int) -> Workspace:
@@ -106,10 +117,27 @@ class Workspace(NamedTuple):
         work = np.zeros((N_WORK, n3))
         return cls(np.zeros((n3, 2 * HALF_BAND + 1)), np.zeros((n3, 2 * HALF_BAND + 1)),
                    np.zeros((n_nodes, 27)), work, work.reshape(N_WORK, n_nodes, 3), np.zeros(n_globals),
-                   np.zeros(n_diagnostics), np.zeros((N_STAGES, N_INTEGRALS)))
+                   np.zeros(n_diagnostics), np.zeros((N_STAGES, N_INTEGRALS)), np.zeros(MAX_RAMP_KNOTS + 1))
 
 # status codes returned by ``integrate``
 OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME = 0, 1, 2, 3, 4, 5
+
+
+@kernel
+def tension_at(t, state, ramp, held):
+    """The cable tension at time t (N): ``held`` without a ramp; else linear between the knots,
+    ramp[0] at state[ST.ramp_start] and ramp[j] at ramp_start + j ramp_step (j = 1 .. ramp_knots),
+    the last knot's value beyond it."""
+    n = int(state[ST.ramp_knots])
+    if n == 0:
+        return held
+    s = (t - state[ST.ramp_start]) / state[ST.ramp_step]
+    if s <= 0.0:
+        return ramp[0]
+    if s >= n:
+        return ramp[n]
+    j = int(s)
+    return ramp[j] + (s - j) * (ramp[j + 1] - ramp[j])
 
 
 @kernel
@@ -274,12 +302,23 @@ def integrate(q, v, state, t_end, P, mesh, tol, ws):
     Nothing is allocated per step.
     (q, v) are only overwritten by an accepted state that passed the divergence
     guards: on a non-OK status they hold the last good state, at time state[ST.t].
+    The cable tension P[TENSION] is held, or follows the ramp in ws (``tension_at``); on return it
+    is the tension at state[ST.t].
     Returns a status code (OK, NAN, AXIS, SPEED, UNDERFLOW, VOLUME).
     """
+    held = P[TENSION]
+    status = _steps(q, v, state, t_end, P, mesh, tol, ws, held)
+    P[TENSION] = tension_at(state[ST.t], state, Workspace(*ws).ramp, held)
+    return status
+
+
+@kernel
+def _steps(q, v, state, t_end, P, mesh, tol, ws, held):
+    """``integrate``'s steps, the stages taking the tension at their times (``held`` without a ramp)."""
     mesh, ws = Mesh(*mesh), Workspace(*ws)
     n3 = q.shape[0]
     rtol = tol[TOL.rtol]
-    Kq, Kv, S, work, nodal, Gv, Dv, scal = ws
+    Kq, Kv, S, work, nodal, Gv, Dv, scal, ramp = ws
     kq = work[KQ:KQ + N_STAGES]
     kv = work[KV:KV + N_STAGES]
     ys_q, ys_v = work[YS_Q], work[YS_V]
@@ -324,6 +363,7 @@ def integrate(q, v, state, t_end, P, mesh, tol, ws):
                 ys_v[k] = sv
                 gq[k] = cq
                 gv[k] = cv
+            P[TENSION] = tension_at(t + ALPHA[i] * h, state, ramp, held)
             rhs(ys_qn, ys_vn, P, mesh, Gv, False, accn, Dv)
             for k in range(n3):
                 rq[k] = GAMMA * (h * ys_v[k] + gq[k])

@@ -140,9 +140,16 @@ def rhs(q, v, Pv, mesh, Gv, freeze, a, Dv):
 def fill_outputs(q, v, Pv, mesh, Gv, a, Dv, state):
     """Every scalar output (outputs.py) into Dv at the state (q, v; (N, 3)) at time state[0].
 
-    state is the integrator's (slots.ST): t, the position and the energy integrals.
+    state is the integrator's (slots.ST): t, the position and the energy integrals. The band's
+    acceleration, the second derivative of its mean inward displacement, is the band-weighted mean
+    of the nodes' radial accelerations a (the right-hand side's), sign reversed.
     """
-    rhs(q, v, Pv, Mesh(*mesh), Gv, False, a, Dv)
+    grid = Mesh(*mesh)
+    rhs(q, v, Pv, grid, Gv, False, a, Dv)
+    band_acceleration = 0.0
+    for i in range(q.shape[0]):
+        band_acceleration -= grid.band[i] * a[i, R]
+    Dv[D.attachment_acceleration] = band_acceleration
     Dv[D.t] = state[ST.t]
     Dv[D.volume] = Gv[G.U]
     Dv[D.volume_rate] = Gv[G.UDOT]

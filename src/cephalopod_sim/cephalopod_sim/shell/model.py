@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 import time
 from operator import attrgetter
+from collections.abc import Sequence
 from typing import Any
 
 import numba
@@ -32,6 +33,7 @@ class ShellModel:
     """The mantle as an axisymmetric Cosserat shell (paper eq. 20) with fluid and cable loads.
 
     ``set_cable_tension`` holds F until the next call (zero-order hold);
+    ``set_tension_ramp`` makes it run linearly through knots (first-order hold);
     ``advance(dt)`` integrates with error control and raises
     ``ShellDivergenceError`` on divergence. In ``actuation.mode: stroke``
     ``set_cable_stroke`` sets the cable stroke instead and the tension is
@@ -81,6 +83,7 @@ class ShellModel:
         self._tol = np.array([tol[name] for name in TOL._fields])
         ws = integ.Workspace.allocate(g.n, len(G), len(D))
         self._ws_fields = tuple(ws)
+        self._ramp = ws.ramp
         self._a, self._G, self._D = np.zeros(3 * g.n), ws.Gv, ws.Dv
         self._an = self._a.reshape(g.n, 3)
         self._scalars = self._D[:len(SCALAR_NAMES)]   # the outputs' slots of D (a view)
@@ -130,6 +133,27 @@ class ShellModel:
         if not math.isfinite(F) or F < 0.0:
             raise ParameterError("cable_tension", f"{F!r}; a finite tension >= 0 N")
         self._P[P.TENSION] = F
+        self._state[ST.ramp_knots] = 0.0
+        self._filled = False
+
+    def set_tension_ramp(self, tensions: Sequence[float], step: float) -> None:
+        """From now on the bundle tension runs linearly from its present value to tensions[j] at
+        t + (j + 1) step (N, s), and stays at the last one after t + len(tensions) step.
+
+        The integrator's steps are not cut at the knots: each stage takes the tension at its time
+        (integrator.py). Up to ``integrator.MAX_RAMP_KNOTS`` knots, each finite and >= 0 N.
+        """
+        values = np.asarray(tensions, dtype=float)
+        if not 1 <= values.size <= integ.MAX_RAMP_KNOTS:
+            raise ParameterError("cable_tension", f"{values.size} knots; 1 to {integ.MAX_RAMP_KNOTS}")
+        if not (np.all(np.isfinite(values)) and np.all(values >= 0.0)):
+            raise ParameterError("cable_tension", f"{values.tolist()!r}; finite tensions >= 0 N")
+        if not (math.isfinite(step) and step > 0.0):
+            raise ParameterError("step", f"{step!r}; a finite knot spacing > 0 s")
+        self._ramp[0] = self._P[P.TENSION]
+        self._ramp[1:values.size + 1] = values
+        self._state[ST.ramp_start], self._state[ST.ramp_step] = self.t, step
+        self._state[ST.ramp_knots] = values.size
         self._filled = False
 
     def set_cable_stroke(self, stroke: float) -> None:

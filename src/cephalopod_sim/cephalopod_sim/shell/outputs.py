@@ -36,6 +36,7 @@ SCALAR_OUTPUTS: tuple[Output, ...] = (
     Output("cable_tension", "N", "total bundle tension acting"),
     Output("attachment_displacement", "m", "mean over the band of r0 - r (inward positive)"),
     Output("attachment_velocity", "m/s", "its rate"),
+    Output("attachment_acceleration", "m/s^2", "its second derivative, from the nodal accelerations"),
     Output("elastic_energy", "J", "stored elastic energy"),
     Output("kinetic_energy", "J", "kinetic energy (with the added mass)"),
     Output("dissipation", "W", "viscous power (>= 0)"),

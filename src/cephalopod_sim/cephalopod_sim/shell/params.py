@@ -131,7 +131,7 @@ class NumericsParams(Parameters):
     atol_angle: float = param(1e-4, (1e-15, 1e3), "rad", "absolute tolerance of the angles")
     atol_velocity: float = param(1e-3, (1e-15, 1e3), "m/s", "absolute tolerance of the velocities")
     atol_rate: float = param(1e-1, (1e-15, 1e3), "rad/s", "absolute tolerance of the angular rates")
-    max_step: float = param(2e-3, (1e-8, 1.0), "s", "largest integration step")
+    max_step: float = param(1e-3, (1e-8, 1.0), "s", "largest integration step (docs/MODEL.md, \"Coupling step\")")
     min_step: float = param(1e-10, (1e-16, 1.0), "s", "smallest step (at most max_step); below it the step "
                             "size has underflowed")
     jacobian_every: int = param(64, (1, 1000), "", "accepted steps between Jacobian refreshes")

@@ -44,9 +44,11 @@ G = layout("G", ("U", "UDOT", "V", "AM", "AREF"))
 # diagnostics: every scalar output (outputs.py) and the powers the integrator turns into work
 D = layout("D", SCALAR_NAMES + ("cable_power", "axial_power"))
 # the integrator's state (integrator.py, ``integrate``): time, step, the position and energy integrals
-# (the method with A = 0 on the stage values), the Jacobian's age and counters, h of the factorised W
+# (the method with A = 0 on the stage values), the Jacobian's age and counters, h of the factorised W,
+# and the cable tension's ramp: its start time, knot spacing and knot count (0: the tension is held)
 ST = layout("ST", ("t", "h", "position", "since_jacobian", "need_jacobian", "accepted", "rejected",
-                   "jacobians", "dissipated_energy", "cable_work", "axial_load_work", "h_factored"))
+                   "jacobians", "dissipated_energy", "cable_work", "axial_load_work", "h_factored",
+                   "ramp_start", "ramp_step", "ramp_knots"))
 # the integrator's tolerances and divergence bounds (from NumericsParams)
 TOL = layout("TOL", ("rtol", "atol_position", "atol_angle", "atol_velocity", "atol_rate", "max_step",
                      "min_step", "jacobian_every", "max_speed", "min_radius"))
