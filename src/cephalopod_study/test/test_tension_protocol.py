@@ -65,8 +65,8 @@ def test_a_constant_trace_is_the_constant_tension_run(shells, drive, tmp_path):
     file = write_trace(tmp_path / "constant.csv", [0.0, 0.3], [20.0, 20.0])
     params = shells["prototype"].replace(material=STIFF, fluid={"refill_thrust_share": 1.0})
     model, reference = ShellModel(params, 21), {name: [] for _, name in FIELDS}
-    for _ in range(1500):
-        model.set_cable_tension(20.0)
+    for _ in range(1500):   # from 0 N at rest to 20 N over the first step, then 20 N
+        model.set_tension_ramp([20.0], 1e-3)
         model.advance(1e-3)
         out = model.outputs()
         for name in reference:
@@ -153,7 +153,8 @@ def test_the_vehicle_tension_replayed_is_the_vehicle_shell(shells, drive, stiff,
     """The protocols share the shell: a vehicle run's tension, replayed as a trace, is its shell run."""
     shell, drv = stiff("prototype")
     vehicle = CoupledVehicle(shell, drv, n_nodes=21, coupling_step=1e-3, substeps=1).run(2.0, 8.0)   # the study's
-    file = write_trace(tmp_path / "vehicle.csv", np.arange(len(vehicle.t)) * 1e-3, vehicle.tension)
+    # the vehicle's tension from its start (0 N at rest), a sample per step: the knots of its ramp
+    file = write_trace(tmp_path / "vehicle.csv", np.arange(len(vehicle.t) + 1) * 1e-3, np.r_[0.0, vehicle.tension])
     tension = TensionInput(file, "resample")   # at its own rate: every step reads its own sample
     spec = RunSpec("prototype", shells["prototype"], drive, (("shell.material.young_modulus", 150e3),),
                    pulse_rate=tension.own_rate, duration=1.999, settle_time=0.5, n_nodes=21,

@@ -30,10 +30,12 @@ class Recorder:
 def run_pulsed(params: ShellParams, rate: float | None = None, duration: float = 5.0, dt: float = 1e-3,
                n_nodes: int | None = None, model: ShellModel | None = None,
                tension: Callable[[float], float] | None = None) -> dict[str, np.ndarray]:
-    """The nominal drive (half-sine tension, or stroke in stroke mode) held for dt, recorded every dt.
+    """The nominal drive (half-sine tension, or stroke in stroke mode) over steps of dt, recorded every dt.
 
-    The input is sampled at the start of each dt and held (zero-order hold), as a
-    driver stepping the shell at a fixed coupling step would do. ``tension``
+    The tension is sampled at the end of each dt and runs linearly to it from the
+    value before (``ShellModel.set_tension_ramp``: the coupling's first-order hold,
+    docs/CONTRACTS.md, "Coupling"); the stroke is sampled at the start of each dt
+    and held (zero-order hold). ``tension``
     (N as a function of model time, s), if given, replaces the half-sine (tension
     mode only); ``rate`` then still sets the contraction flag's period.
     """
@@ -48,11 +50,11 @@ def run_pulsed(params: ShellParams, rate: float | None = None, duration: float =
     rec.record(model.outputs(), in_contraction(model.t, rate))
     steps = int(round(duration / dt))
     for _ in range(steps):
-        u = half_sine_pulse(model.t, amp, rate) if tension is None else tension(model.t)
         if stroke_mode:
-            model.set_cable_stroke(u)
+            model.set_cable_stroke(half_sine_pulse(model.t, amp, rate))
         else:
-            model.set_cable_tension(u)
+            end = model.t + dt
+            model.set_tension_ramp([half_sine_pulse(end, amp, rate) if tension is None else tension(end)], dt)
         model.advance(dt)
         rec.record(model.outputs(), in_contraction(model.t, rate))
     return rec.arrays()
