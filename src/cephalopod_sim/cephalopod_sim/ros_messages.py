@@ -8,14 +8,23 @@ swims along its axis: the orientation is the identity and the pose and
 twist have x components only. The profile coordinate z of the model is measured along
 e3, so a profile point (r, z) at revolution angle phi is drawn at
 (z, r cos phi, r sin phi).
+
+Publishing costs the simulator the conversion of each message to its serialized
+form, and rclpy converts a field per Python object. So the float64[] fields
+are array.array (copied as one block) and the marker, thousands of
+geometry_msgs/Point, is serialized here from numpy arrays (``mantle_marker_cdr``:
+the bytes rclpy would make, which a publisher sends as they are).
 """
 from __future__ import annotations
 
+import array
 import math
+import struct
 
 import numpy as np
-from geometry_msgs.msg import Point, PoseStamped, TransformStamped, TwistStamped
+from geometry_msgs.msg import PoseStamped, TransformStamped, TwistStamped
 from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker
 
@@ -47,10 +56,15 @@ def mantle_state(out, header: Header) -> MantleState:
         cable_tension=float(out.cable_tension),
         attachment_displacement=float(out.attachment_displacement),
         attachment_velocity=float(out.attachment_velocity),
-        r=np.asarray(out.r, dtype=float).tolist(), z=np.asarray(out.z, dtype=float).tolist(),
+        r=float64s(out.r), z=float64s(out.z),
         diagnostic_names=list(SCALAR_NAMES),
-        diagnostic_values=[float(getattr(out, name)) for name in SCALAR_NAMES],
+        diagnostic_values=float64s([getattr(out, name) for name in SCALAR_NAMES]),
     )
+
+
+def float64s(values) -> array.array:
+    """The value of a float64[] field: rclpy copies an array.array('d') at once, a list element by element."""
+    return array.array("d", np.asarray(values, dtype=np.float64).tobytes())
 
 
 def pose(out, header: Header) -> PoseStamped:
@@ -133,7 +147,15 @@ def mantle_marker(out, header: Header, namespace: str, rest_r: np.ndarray | None
     r / r_rest - 1 (``hoop_strain_colour``; ``rest_r``: the radii at rest, white where it is
     None). ``wireframe``: a LINE_LIST of meridians and hoops. Points are relative to the
     profile's mean axial coordinate, the origin of the body frame; the marker's pose is the identity.
+    The message is ``mantle_marker_cdr``'s bytes decoded.
     """
+    return deserialize_message(mantle_marker_cdr(out, header, namespace, rest_r, style), Marker)
+
+
+def mantle_marker_cdr(out, header: Header, namespace: str, rest_r: np.ndarray | None = None,
+                      style: str = "surface") -> bytes:
+    """``mantle_marker`` serialized (CDR, what a publisher of bytes sends): built from numpy arrays,
+    about a hundredth of the CPU of building and serializing its Point and ColorRGBA objects."""
     if style not in MARKER_STYLES:
         raise ValueError(f"marker style {style!r}: must be one of {', '.join(MARKER_STYLES)}")
     r = np.asarray(out.r, dtype=float)
@@ -145,37 +167,86 @@ def mantle_marker(out, header: Header, namespace: str, rest_r: np.ndarray | None
         marker.type = Marker.LINE_LIST
         marker.scale.x = 0.0015
         marker.color = ColorRGBA(r=0.95, g=0.55, b=0.3, a=0.9)
-        marker.points = _wireframe_points(r, z)
-        return marker
+        return marker_cdr(marker, _wireframe_points(r, z), np.zeros((0, 4), np.float32))
     rings = surface_rings(len(r))
     marker.type = Marker.TRIANGLE_LIST
     marker.scale.x = marker.scale.y = marker.scale.z = 1.0
     marker.color = ColorRGBA(r=1.0, g=1.0, b=1.0, a=1.0)
-    # One Point per vertex and one colour per ring, referenced by every triangle that shares them.
-    vertices = [Point(x=x, y=y, z=w) for x, y, w in surface_grid(r[rings], z[rings]).reshape(-1, 3).tolist()]
+    vertices = surface_grid(r[rings], z[rings]).reshape(-1, 3)
     strain = r[rings] / np.asarray(rest_r, dtype=float)[rings] - 1.0 if rest_r is not None \
         else np.zeros(len(rings))
-    colours = [ColorRGBA(r=cr, g=cg, b=cb, a=SURFACE_ALPHA)
-               for cr, cg, cb in hoop_strain_colour(strain).tolist()]
-    index = np.arange(len(vertices)).reshape(len(rings), SURFACE_SEGMENTS, 1)
-    order = grid_triangles(index).reshape(-1).tolist()
-    marker.points = [vertices[i] for i in order]
-    marker.colors = [colours[i // SURFACE_SEGMENTS] for i in order]
-    return marker
+    ring_colours = np.column_stack([hoop_strain_colour(strain), np.full(len(rings), SURFACE_ALPHA)])
+    order = grid_triangles(np.arange(len(vertices)).reshape(len(rings), SURFACE_SEGMENTS, 1)).reshape(-1)
+    return marker_cdr(marker, vertices[order], ring_colours[order // SURFACE_SEGMENTS])
 
 
-def _wireframe_points(r: np.ndarray, z: np.ndarray) -> list[Point]:
-    points: list[Point] = []
-    for phi in np.linspace(0.0, 2.0 * math.pi, MERIDIANS, endpoint=False):
-        c, s = math.cos(phi), math.sin(phi)
-        xs, ys, zs = z.tolist(), (r * c).tolist(), (r * s).tolist()
-        for k in range(len(xs) - 1):
-            points.append(Point(x=xs[k], y=ys[k], z=zs[k]))
-            points.append(Point(x=xs[k + 1], y=ys[k + 1], z=zs[k + 1]))
-    ring_phi = np.linspace(0.0, 2.0 * math.pi, HOOP_SEGMENTS + 1)
-    for k in np.linspace(0, len(r) - 1, HOOPS).round().astype(int):
-        ys, zs = (r[k] * np.cos(ring_phi)).tolist(), (r[k] * np.sin(ring_phi)).tolist()
-        for j in range(HOOP_SEGMENTS):
-            points.append(Point(x=float(z[k]), y=ys[j], z=zs[j]))
-            points.append(Point(x=float(z[k]), y=ys[j + 1], z=zs[j + 1]))
-    return points
+def _wireframe_points(r: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """The LINE_LIST's points, (n, xyz): MERIDIANS meridians, then HOOPS hoops of HOOP_SEGMENTS segments."""
+    meridians = surface_grid(r, z, MERIDIANS).transpose(1, 0, 2)         # (meridian, node, xyz)
+    hoops = surface_grid(r, z, HOOP_SEGMENTS)[np.linspace(0, len(r) - 1, HOOPS).round().astype(int)]
+    segments = [np.stack([meridians[:, :-1], meridians[:, 1:]], axis=2),
+                np.stack([hoops, np.roll(hoops, -1, axis=1)], axis=2)]   # (line, segment, end, xyz)
+    return np.concatenate([s.reshape(-1, 3) for s in segments])
+
+
+class _Cdr:
+    """A little-endian CDR buffer as rmw_fastrtps writes it (XCDR1): each primitive aligned to its
+    size, counted from the end of the 4-byte encapsulation header."""
+
+    def __init__(self) -> None:
+        self.data = bytearray(b"\x00\x01\x00\x00")
+
+    def _align(self, size: int) -> None:
+        self.data += bytes(-(len(self.data) - 4) % size)
+
+    def put(self, codes: str, *values) -> None:
+        """Primitives of one size (struct codes, e.g. 'ddd')."""
+        self._align(struct.calcsize(codes[0]))
+        self.data += struct.pack("<" + codes, *values)
+
+    def string(self, text: str) -> None:
+        self.octets(text.encode() + b"\0")
+
+    def octets(self, data: bytes) -> None:
+        self.put("I", len(data))
+        self.data += data
+
+    def structs(self, rows: np.ndarray) -> None:
+        """A sequence of structs of primitives of one type, one row each (a (n, k) array)."""
+        self.put("I", len(rows))
+        if len(rows):
+            self._align(rows.itemsize)
+            self.data += np.ascontiguousarray(rows).tobytes()
+
+    def header(self, header: Header) -> None:
+        self.put("iI", header.stamp.sec, header.stamp.nanosec)
+        self.string(header.frame_id)
+
+
+def marker_cdr(marker: Marker, points: np.ndarray, colours: np.ndarray) -> bytes:
+    """visualization_msgs/Marker serialized, with its ``points`` given as an (n, xyz) array and its
+    ``colors`` as an (n or 0, rgba) array (``marker.points`` and ``marker.colors`` are not read)."""
+    cdr = _Cdr()
+    cdr.header(marker.header)
+    cdr.string(marker.ns)
+    cdr.put("iii", marker.id, marker.type, marker.action)
+    position, orientation, scale, colour = marker.pose.position, marker.pose.orientation, marker.scale, marker.color
+    cdr.put("ddddddd", position.x, position.y, position.z, orientation.x, orientation.y, orientation.z,
+            orientation.w)
+    cdr.put("ddd", scale.x, scale.y, scale.z)
+    cdr.put("ffff", colour.r, colour.g, colour.b, colour.a)
+    cdr.put("iI", marker.lifetime.sec, marker.lifetime.nanosec)
+    cdr.put("?", marker.frame_locked)
+    cdr.structs(np.asarray(points, dtype="<f8"))
+    cdr.structs(np.asarray(colours, dtype="<f4"))
+    cdr.string(marker.texture_resource)
+    cdr.header(marker.texture.header)
+    cdr.string(marker.texture.format)
+    cdr.octets(bytes(marker.texture.data))
+    cdr.structs(np.array([(uv.u, uv.v) for uv in marker.uv_coordinates], dtype="<f4").reshape(-1, 2))
+    cdr.string(marker.text)
+    cdr.string(marker.mesh_resource)
+    cdr.string(marker.mesh_file.filename)
+    cdr.octets(bytes(marker.mesh_file.data))
+    cdr.put("?", marker.mesh_use_embedded_materials)
+    return bytes(cdr.data)

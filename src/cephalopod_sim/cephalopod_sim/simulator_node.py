@@ -308,8 +308,8 @@ class Simulator(Node):
                 self.pub_tf.publish(TFMessage(transforms=[ros_messages.odom_transform(self._out, header, child)]))
         if due["marker"]:
             body = Header(stamp=stamp, frame_id=self.params.child_frame_id)
-            self.pub_marker.publish(ros_messages.mantle_marker(self._out, body, self.get_namespace(),
-                                                               self._rest_r, self.params.marker_style))
+            self.pub_marker.publish(ros_messages.mantle_marker_cdr(self._out, body, self.get_namespace(),
+                                                                   self._rest_r, self.params.marker_style))
         if due["clock"]:
             self.pub_clock.publish(Clock(clock=stamp))
 
