@@ -11,6 +11,9 @@ import yaml
 METADATA_FILE = "metadata.yaml"
 METADATA_VERSION = 9
 STATUS_KEY = "cephalopod_logger.status"  # in custom_data: recording, closed, write error: ...
+# libyaml's emitter where PyYAML has it (its wheels do): the same text as yaml.safe_dump in about a
+# fifth of the CPU; the recording bag's metadata.yaml is rewritten every second.
+SAFE_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 
 @dataclass
@@ -99,13 +102,13 @@ def to_dict(info: BagInfo) -> dict[str, Any]:
 
 def to_yaml(info: BagInfo) -> str:
     """The metadata.yaml text."""
-    return yaml.safe_dump(to_dict(info), sort_keys=False)
+    return yaml.dump(to_dict(info), Dumper=SAFE_DUMPER, sort_keys=False)
 
 
 def to_serialized_metadata(info: BagInfo) -> str:
     """The MCAP ``rosbag2`` metadata record's ``serialized_metadata``: the same fields without
     the ``rosbag2_bagfile_information`` root, as rosbag2's MCAP plugin writes and reads it."""
-    return yaml.safe_dump(to_dict(info)["rosbag2_bagfile_information"], sort_keys=False)
+    return yaml.dump(to_dict(info)["rosbag2_bagfile_information"], Dumper=SAFE_DUMPER, sort_keys=False)
 
 
 def write(bag_dir: Path, info: BagInfo) -> None:

@@ -11,7 +11,8 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReaderError
 
-from cephalopod_logger.bag_metadata import STATUS_KEY
+from cephalopod_logger import bag_metadata
+from cephalopod_logger.bag_metadata import STATUS_KEY, BagInfo, FileInfo, TopicInfo
 from cephalopod_logger.bag_reader import Bag, BagError, unfinished
 from cephalopod_logger.bag_recover import recover
 from cephalopod_logger.bag_writer import BagWriteError, BagWriter
@@ -79,6 +80,20 @@ def test_bag_reads_back_with_mcap_and_decodes_with_mcap_ros2_and_rosbags(write_b
     mantle_rb = independent["/cephalopod/mantle/state"]
     assert [m.velocity for m in mantle_rb] == [m.velocity for m in mantle_msgs]
     assert mantle_rb[7].header.stamp.sec == 7 and list(mantle_rb[0].r) == list(mantle_msgs[0].r)
+
+
+def test_metadata_yaml_is_the_text_pyyaml_itself_writes():
+    """metadata.yaml comes from libyaml's emitter where PyYAML has it: the same text as PyYAML's own."""
+    from rclpy.qos import QoSProfile
+
+    from cephalopod_logger.qos_profiles import qos_to_dict
+
+    info = BagInfo([TopicInfo("/cephalopod/mantle/state", "cephalopod_msgs/msg/MantleState",
+                              [qos_to_dict(QoSProfile(depth=10))] * 2, "RIHS01_" + "ab" * 32, 3)],
+                   [FileInfo("b_0.mcap", T0, T0 + 5, 3)], {STATUS_KEY: "write error: No space left on device"})
+    assert bag_metadata.to_yaml(info) == yaml.safe_dump(bag_metadata.to_dict(info), sort_keys=False)
+    assert bag_metadata.to_serialized_metadata(info) == yaml.safe_dump(
+        bag_metadata.to_dict(info)["rosbag2_bagfile_information"], sort_keys=False)
 
 
 def test_split_by_size_and_by_duration(write_bag, rosbags):
