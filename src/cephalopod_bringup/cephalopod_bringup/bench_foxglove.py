@@ -7,10 +7,9 @@ passed (the loop's real-time factor, from /clock taken here over ROS), in three
 cases: without the server, with ``foxglove_live`` and a client on /clock only,
 and with a client (``foxglove_probe``) subscribed to every channel and reading
 as fast as it can (without decoding: the client's CPU is this process's).
-First it times the simulator's ``mantle/marker``
-(``ros_messages.mantle_marker``) in both styles: building the message and
-serializing it (what ``publish`` costs), by CPU time. It prints the figures;
-it asserts nothing.
+First it times the simulator's ``mantle/marker`` in both styles, built and
+published (:mod:`cephalopod_bringup.bench_publish`), by CPU time. It prints
+the figures; it asserts nothing.
 
     python -m cephalopod_bringup.bench_foxglove [--duration 20]
 """
@@ -29,11 +28,11 @@ import rclpy
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 
+from cephalopod_bringup.bench_publish import publication_costs
 from cephalopod_bringup.foxglove_probe import FoxgloveProbe
 from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.nodes import stamp_s
 from cephalopod_common.processes import ProcessGroup
-from cephalopod_sim.simulator_params import MARKER_STYLES
 
 NS = "/cephalopod"
 CASES = ("no server", "server, a client on /clock", "server, a client on every channel")
@@ -74,35 +73,6 @@ class SimClock:
     def close(self) -> None:
         self.node.destroy_node()
         rclpy.shutdown()
-
-
-def marker_cost(repeats: int = 100) -> list[str]:
-    """CPU per mantle/marker message, surface and wireframe, of a contracted prototype mantle."""
-    from rclpy.serialization import serialize_message
-    from std_msgs.msg import Header
-
-    from cephalopod_sim import ros_messages
-    from cephalopod_sim.shell import ShellModel, ShellParams
-
-    model = ShellModel(ShellParams())
-    rest = model.outputs()
-    model.set_cable_tension(20.0)
-    model.advance(0.3)
-    out = model.outputs()
-    lines = []
-    for style in MARKER_STYLES:
-        cpu0 = time.process_time()
-        for _ in range(repeats):
-            marker = ros_messages.mantle_marker(out, Header(frame_id="odom"), NS, rest.r, style)
-        cpu1 = time.process_time()
-        for _ in range(repeats):
-            data = serialize_message(marker)
-        cpu2 = time.process_time()
-        build, serialize = (cpu1 - cpu0) / repeats, (cpu2 - cpu1) / repeats
-        lines.append(f"mantle/marker {style:<9} {len(marker.points)} points, {len(data)} bytes: build "
-                     f"{build * 1e3:.2f} ms, serialize {serialize * 1e3:.2f} ms of CPU "
-                     f"({(build + serialize) * 1e3:.1f} % of a core at the default 10 Hz)")
-    return lines
 
 
 def run_case(case: str, duration: float, log_dir: Path, sim: SimClock) -> str:
@@ -160,7 +130,7 @@ def main(argv: list[str] | None = None) -> None:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"CPU per process (share of one core) over {args.duration:g} s; load average before "
           f"{os.getloadavg()[0]:.1f}, {psutil.cpu_count()} cores")
-    for line in marker_cost():
+    for line in publication_costs(only="mantle/marker"):
         print(line, flush=True)
     sim = SimClock()
     try:

@@ -16,6 +16,10 @@ run: for one exchange per 1 ms step (h = 1 ms, K = 1) and for the defaults
 real-time factor) and in ``realtime`` mode (the CPU of each process at real
 time, from /proc through psutil, and the whole bring-up's total).
 
+``--publish`` prints the CPU per message of each of the simulator's
+publications, built and published in this process
+(:mod:`cephalopod_bringup.bench_publish`), and nothing else.
+
 ``--soak`` runs the whole system for an hour of wall time (``--soak-duration``)
 with the recording split by size, and reports each process's memory at the
 start and at the end and its growth per hour (a fit over the run), the lockstep losses, and whether the bag holds every
@@ -24,6 +28,7 @@ start and at the end and its growth per hour (a fit over the run), the lockstep 
     python -m cephalopod_bringup.bench_system [--duration 25] [--cases quiet,hog1,hog2,flood]
     python -m cephalopod_bringup.bench_system --exchange [--duration 25]
     python -m cephalopod_bringup.bench_system --soak [--soak-duration 3600]
+    python -m cephalopod_bringup.bench_system --publish
 """
 from __future__ import annotations
 
@@ -370,11 +375,20 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--soak", action="store_true", help="the one-hour soak instead of the cases")
     parser.add_argument("--exchange", action="store_true",
                         help="K = 1 and the default exchange side by side instead of the cases")
+    parser.add_argument("--publish", action="store_true",
+                        help="the CPU per message of the simulator's publications instead of the cases")
     parser.add_argument("--soak-duration", type=float, default=3600.0, help="wall seconds of the soak")
     parser.add_argument("--max-bag-size", type=int, default=100_000_000, help="soak: bytes per bag file")
     parser.add_argument("--output-dir", type=Path, default=None, help="where the runs go (default: a temp dir)")
     args = parser.parse_args(argv)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    if args.publish:
+        from cephalopod_bringup.bench_publish import publication_costs
+
+        print(f"load average {os.getloadavg()[0]:.2f}; machine yardstick: a Python loop of 10^7 additions takes "
+              f"{yardstick():.2f} s CPU time")
+        print("\n".join(publication_costs()))
+        return
     base = args.config or shipped_file("cephalopod_bringup", "config/demo.yaml")
     out_dir = args.output_dir or Path(tempfile.mkdtemp(prefix="bench_system_"))
     out_dir.mkdir(parents=True, exist_ok=True)

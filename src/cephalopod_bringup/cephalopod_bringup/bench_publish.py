@@ -1,0 +1,100 @@
+"""CPU per message of the simulator's publications: each built as the node builds it and published.
+
+A contracted prototype mantle (20 N for 0.3 s); every message built from
+``cephalopod_sim.ros_messages`` and published by a publisher of this process
+(no subscriber: the serialization, not the transport), timed by CPU time
+(``time.process_time``), each ``repeats`` times. Printed per topic: the CPU
+of building, of building and publishing, the serialized size, and the share
+of one core at the simulator's default rate. ``mantle/attachment``, the
+coupling's request, and ``/diagnostics`` (1 Hz) are left out. It prints
+figures; it asserts nothing.
+
+    python -m cephalopod_bringup.bench_system --publish
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+from rclpy.serialization import serialize_message
+
+
+def _publications(out, rest_r) -> list[tuple[str, type, str, Callable[[Any], Any]]]:
+    """(topic, type, rate parameter, builder of the message from a header) as simulator_node publishes them."""
+    from geometry_msgs.msg import PoseStamped, TwistStamped
+    from nav_msgs.msg import Odometry
+    from rosgraph_msgs.msg import Clock
+    from visualization_msgs.msg import Marker
+
+    from cephalopod_msgs.msg import MantleState
+    from cephalopod_sim import ros_messages as rm
+
+    publications: list[tuple[str, type, str, Callable[[Any], Any]]] = [
+        ("mantle/state", MantleState, "state_rate", lambda h: rm.mantle_state(out, h)),
+        ("pose", PoseStamped, "pose_rate", lambda h: rm.pose(out, h)),
+        ("velocity", TwistStamped, "pose_rate", lambda h: rm.velocity(out, h)),
+        ("odom", Odometry, "pose_rate", lambda h: rm.odometry(out, h, "base_link")),
+    ]
+    try:
+        from tf2_msgs.msg import TFMessage
+        publications.append(("/tf", TFMessage, "pose_rate",
+                             lambda h: TFMessage(transforms=[rm.odom_transform(out, h, "base_link")])))
+    except ImportError:
+        pass   # no tf2_msgs wheel: the simulator publishes no /tf either
+    for style in ("surface", "wireframe"):
+        publications.append((f"mantle/marker ({style})", Marker, "marker_rate",
+                             lambda h, s=style: rm.mantle_marker_cdr(out, h, "/cephalopod", rest_r, s)))
+    publications.append(("/clock", Clock, "clock_rate", lambda h: Clock(clock=h.stamp)))
+    return publications
+
+
+def _cpu_per_call(call: Callable[[], Any], repeats: int) -> float:
+    start = time.process_time()
+    for _ in range(repeats):
+        call()
+    return (time.process_time() - start) / repeats
+
+
+def publication_costs(repeats: int = 200, only: str = "") -> list[str]:
+    """One line per publication (those whose topic starts with ``only``): CPU to build, to build and
+    publish, size, share of a core at its default rate."""
+    import rclpy
+    from std_msgs.msg import Header
+
+    from cephalopod_sim.shell import ShellModel, ShellParams
+    from cephalopod_sim.simulator_params import SimulatorParams
+
+    model = ShellModel(ShellParams())
+    rest = model.outputs()
+    model.set_cable_tension(20.0)
+    model.advance(0.3)
+    out = model.outputs()
+    defaults = SimulatorParams()
+    header = Header(frame_id="odom")
+    header.stamp.sec, header.stamp.nanosec = 12, 345_000_000
+    lines = [f"  {'topic':<26}{'build':>10}{'+ publish':>11}{'bytes':>8}   at the default rate"]
+    total = 0.0
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("bench_publish", context=context)
+    try:
+        for topic, msg_type, rate_name, build in _publications(out, rest.r):
+            if not topic.startswith(only):
+                continue
+            name = topic.split(" ")[0].lstrip("/").replace("/", "_")
+            publisher = node.create_publisher(msg_type, f"bench_publish/{name}", 10)
+            message = build(header)
+            size = len(message) if isinstance(message, bytes) else len(serialize_message(message))
+            build_s = _cpu_per_call(lambda b=build: b(header), repeats)
+            both_s = _cpu_per_call(lambda b=build, p=publisher: p.publish(b(header)), repeats)
+            rate = getattr(defaults, rate_name)
+            if "wireframe" not in topic:
+                total += rate * both_s
+            lines.append(f"  {topic:<26}{build_s * 1e6:>8.1f} us{both_s * 1e6:>8.1f} us{size:>8}   "
+                         f"{rate:g} Hz: {rate * both_s * 100:.2f} % of a core")
+    finally:
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+    lines.append(f"  these at the default rates (the surface marker): {total * 100:.2f} % of a core")
+    return lines
