@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 from rclpy.serialization import serialize_message
@@ -44,9 +45,19 @@ def _publications(out, rest_r) -> list[tuple[str, type, str, Callable[[Any], Any
         pass   # no tf2_msgs wheel: the simulator publishes no /tf either
     for style in ("surface", "wireframe"):
         publications.append((f"mantle/marker ({style})", Marker, "marker_rate",
-                             lambda h, s=style: rm.mantle_marker_cdr(out, h, "/cephalopod", rest_r, s)))
+                             partial(_marker, out=out, rest_r=rest_r, style=style)))
     publications.append(("/clock", Clock, "clock_rate", lambda h: Clock(clock=h.stamp)))
     return publications
+
+
+def _marker(header, out, rest_r, style: str) -> bytes:
+    from cephalopod_sim import ros_messages
+
+    return ros_messages.mantle_marker_cdr(out, header, "/cephalopod", rest_r, style)
+
+
+def _build_and_publish(publisher, build: Callable[[Any], Any], header) -> None:
+    publisher.publish(build(header))
 
 
 def _cpu_per_call(call: Callable[[], Any], repeats: int) -> float:
@@ -86,8 +97,8 @@ def publication_costs(repeats: int = 200, only: str = "") -> list[str]:
             publisher = node.create_publisher(msg_type, f"bench_publish/{name}", 10)
             message = build(header)
             size = len(message) if isinstance(message, bytes) else len(serialize_message(message))
-            build_s = _cpu_per_call(lambda b=build: b(header), repeats)
-            both_s = _cpu_per_call(lambda b=build, p=publisher: p.publish(b(header)), repeats)
+            build_s = _cpu_per_call(partial(build, header), repeats)
+            both_s = _cpu_per_call(partial(_build_and_publish, publisher, build, header), repeats)
             rate = getattr(defaults, rate_name)
             if "wireframe" not in topic:
                 total += rate * both_s
