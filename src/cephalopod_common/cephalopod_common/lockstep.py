@@ -36,7 +36,9 @@ LOCKSTEP_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
 # and a lost command is replaced by the next one.
 LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 # s of wall time: a lockstep loop turns its node's executor (parameters, services, timers) this often.
-SERVICE_PERIOD = 0.02
+# A turn costs about a millisecond of CPU in a node with its parameter services (rclpy rebuilds the
+# wait set from every entity): at 50 ms, 2 % of a core, against 5 % at 20 ms (py-spy, issue 22).
+SERVICE_PERIOD = 0.05
 
 
 class _TakenDirectly(CallbackGroup):

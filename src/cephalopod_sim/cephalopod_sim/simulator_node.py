@@ -7,7 +7,7 @@ with it. At each exchange instant t_k it publishes the attachment band on
 ``mantle/attachment`` (with the sub-step h, ``coupling_step``, and the count K,
 ``substeps``), takes the drive's answer for t_k from ``cable/tension`` (the
 motor driver's or the tension player's: K tensions), and only then integrates
-its K sub-steps, holding tension j over [t_k + j h, t_k + (j+1) h] (lockstep). The physics is
+the exchange, its tension running linearly through the K values (lockstep). The physics is
 therefore the in-process ``CoupledVehicle``'s whatever the machine's load;
 when the machine cannot keep the requested pace, simulated time runs slower
 and ``/diagnostics`` reports the achieved real-time factor.
