@@ -188,34 +188,37 @@ def factor(Kq, Kv, gh, S):
     """Block LU (no pivoting) of W = I - gh Kv - gh^2 Kq, block tridiagonal in the nodes' 3x3 blocks.
 
     With D_i, L_i, U_i the diagonal, lower and upper blocks of node i: D'_0 = D_0,
-    D'_i = D_i - (L_i D'_{i-1}^-1) U_{i-1}. S[i] keeps L_i D'_{i-1}^-1 (entries 0-8),
-    D'_i^-1 (9-17) and U_i (18-26), row-major. False if a block is singular.
+    D'_i = D_i - L_i (D'_{i-1}^-1 U_{i-1}). S[i] keeps L_i D'_{i-1}^-1 (entries 0-8),
+    D'_i^-1 (9-17) and D'_i^-1 U_i (18-26), row-major. False if a block is singular.
     """
     n = Kq.shape[0] // 3
     Dp = np.empty((3, 3))
     Lb = np.empty((3, 3))
+    Ub = np.empty((3, 3))
     for i in range(n):
         for r in range(3):
             for c in range(3):
                 Dp[r, c] = _entry(Kq, Kv, gh, i, 0, r, c)
-                S[i, 18 + 3 * r + c] = _entry(Kq, Kv, gh, i, 1, r, c) if i < n - 1 else 0.0
+                Ub[r, c] = _entry(Kq, Kv, gh, i, 1, r, c) if i < n - 1 else 0.0
                 Lb[r, c] = _entry(Kq, Kv, gh, i, -1, r, c) if i > 0 else 0.0
         for r in range(3):
             for c in range(3):
                 acc = 0.0
+                red = 0.0
                 if i > 0:
                     for m in range(3):
                         acc += Lb[r, m] * S[i - 1, 9 + 3 * m + c]
+                        red += Lb[r, m] * S[i - 1, 18 + 3 * m + c]
                 S[i, 3 * r + c] = acc
-        if i > 0:
-            for r in range(3):
-                for c in range(3):
-                    acc = 0.0
-                    for m in range(3):
-                        acc += S[i, 3 * r + m] * S[i - 1, 18 + 3 * m + c]
-                    Dp[r, c] -= acc
+                Dp[r, c] -= red
         if not _inverse3(Dp, S[i, 9:18]):
             return False
+        for r in range(3):
+            for c in range(3):
+                acc = 0.0
+                for m in range(3):
+                    acc += S[i, 9 + 3 * r + m] * Ub[m, c]
+                S[i, 18 + 3 * r + c] = acc
     return True
 
 
@@ -223,45 +226,53 @@ def factor(Kq, Kv, gh, S):
 def _stage(Kq, S, gh, rq, rv, kq, kv):
     """k = (I - gh A)^-1 (rq, rv) for A = [[0, I], [Kq, Kv]]: kv = W^-1 (rv + gh Kq rq), kq = rq + gh kv.
 
-    Three passes: the right-hand side rv + gh Kq rq (band storage, fixed-length loops on the
-    interior rows: independent rows, vectorised), the forward block substitution
-    y_i = b_i - (L_i D'_{i-1}^-1) y_{i-1} and the backward one x_i = D'_i^-1 (y_i - U_i x_{i+1})
-    (factors of ``factor``). The substitutions carry the neighbour node's three values in
-    registers, so that their sequential chains wait on arithmetic only, not on memory.
+    Two passes over the nodes, with the factors of ``factor``. Forward: node i's right-hand side
+    b_i = rv_i + gh (Kq rq)_i (node i's rows of the band reach the nodes i-1..i+1: nine columns),
+    y_i = b_i - (L_i D'_{i-1}^-1) y_{i-1} and z_i = D'_i^-1 y_i, into kv. Backward:
+    x_i = z_i - (D'_i^-1 U_i) x_{i+1}, into kv, and kq_i = rq_i + gh x_i. Each substitution's
+    sequential chain is one 3x3 product a node, carried in registers; the band product is off
+    the chain, in fixed-length loops on the interior nodes (the two end nodes' shorter rows
+    first, into kq, which the backward pass then overwrites).
     """
     n3 = rq.shape[0]
     n = n3 // 3
     p = HALF_BAND
-    for row in range(n3):
-        acc = 0.0
-        if p <= row < n3 - p:
-            for d in range(2 * p + 1):
-                acc += Kq[row, d] * rq[row - p + d]
-        else:
-            for j in range(max(0, row - p), min(n3, row + p + 1)):
+    for i in (0, n - 1):
+        for row in range(3 * i, 3 * i + 3):
+            acc = 0.0
+            for j in range(max(0, 3 * i - 3), min(n3, 3 * i + 6)):
                 acc += Kq[row, p + j - row] * rq[j]
-        kv[row] = rv[row] + gh * acc
-    y0, y1, y2 = kv[0], kv[1], kv[2]
-    for i in range(1, n):
+            kq[row] = acc
+    y0 = y1 = y2 = 0.0
+    for i in range(n):
         k0 = 3 * i
+        if 0 < i < n - 1:
+            b0 = b1 = b2 = 0.0
+            for m in range(9):
+                x = rq[k0 - 3 + m]
+                b0 += Kq[k0, p - 3 + m] * x
+                b1 += Kq[k0 + 1, p - 4 + m] * x
+                b2 += Kq[k0 + 2, p - 5 + m] * x
+        else:
+            b0, b1, b2 = kq[k0], kq[k0 + 1], kq[k0 + 2]
         s = S[i]
-        y0, y1, y2 = (kv[k0] - (s[0] * y0 + s[1] * y1 + s[2] * y2),
-                      kv[k0 + 1] - (s[3] * y0 + s[4] * y1 + s[5] * y2),
-                      kv[k0 + 2] - (s[6] * y0 + s[7] * y1 + s[8] * y2))
-        kv[k0], kv[k0 + 1], kv[k0 + 2] = y0, y1, y2
+        y0, y1, y2 = (rv[k0] + gh * b0 - (s[0] * y0 + s[1] * y1 + s[2] * y2),
+                      rv[k0 + 1] + gh * b1 - (s[3] * y0 + s[4] * y1 + s[5] * y2),
+                      rv[k0 + 2] + gh * b2 - (s[6] * y0 + s[7] * y1 + s[8] * y2))
+        kv[k0] = s[9] * y0 + s[10] * y1 + s[11] * y2
+        kv[k0 + 1] = s[12] * y0 + s[13] * y1 + s[14] * y2
+        kv[k0 + 2] = s[15] * y0 + s[16] * y1 + s[17] * y2
     x0 = x1 = x2 = 0.0
     for i in range(n - 1, -1, -1):
         k0 = 3 * i
         s = S[i]
-        y0 = kv[k0] - (s[18] * x0 + s[19] * x1 + s[20] * x2)
-        y1 = kv[k0 + 1] - (s[21] * x0 + s[22] * x1 + s[23] * x2)
-        y2 = kv[k0 + 2] - (s[24] * x0 + s[25] * x1 + s[26] * x2)
-        x0 = s[9] * y0 + s[10] * y1 + s[11] * y2
-        x1 = s[12] * y0 + s[13] * y1 + s[14] * y2
-        x2 = s[15] * y0 + s[16] * y1 + s[17] * y2
+        x0, x1, x2 = (kv[k0] - (s[18] * x0 + s[19] * x1 + s[20] * x2),
+                      kv[k0 + 1] - (s[21] * x0 + s[22] * x1 + s[23] * x2),
+                      kv[k0 + 2] - (s[24] * x0 + s[25] * x1 + s[26] * x2))
         kv[k0], kv[k0 + 1], kv[k0 + 2] = x0, x1, x2
-    for k in range(n3):
-        kq[k] = rq[k] + gh * kv[k]
+        kq[k0] = rq[k0] + gh * x0
+        kq[k0 + 1] = rq[k0 + 1] + gh * x1
+        kq[k0 + 2] = rq[k0 + 2] + gh * x2
 
 
 @kernel
