@@ -77,9 +77,9 @@ ET = E_COEF @ _GINV
 SCALAR_SLOTS = (ST.position, ST.dissipated_energy, ST.cable_work, ST.axial_load_work)
 N_INTEGRALS = len(SCALAR_SLOTS)
 # rows of Workspace.work: the stage increments kq, kv (N_STAGES each), then the stage state, the
-# transformed-form corrections, the stage right-hand sides and the accelerations (3N each)
+# transformed-form correction of the velocities, the stage right-hand sides and the accelerations (3N each)
 KQ, KV = 0, N_STAGES
-YS_Q, YS_V, GQ, GV, RQ, RV, ACC = range(2 * N_STAGES, 2 * N_STAGES + 7)
+YS_Q, YS_V, GV, RQ, RV, ACC = range(2 * N_STAGES, 2 * N_STAGES + 6)
 N_WORK = ACC + 1
 HALF_BAND = 5
 
@@ -290,11 +290,13 @@ def integrate(q, v, state, t_end, P, mesh, tol, ws):
     mesh, ws = Mesh(*mesh), Workspace(*ws)
     n3 = q.shape[0]
     rtol = tol[TOL.rtol]
+    atol_position, atol_angle = tol[TOL.atol_position], tol[TOL.atol_angle]
+    atol_velocity, atol_rate = tol[TOL.atol_velocity], tol[TOL.atol_rate]
     Kq, Kv, S, work, nodal, Gv, Dv, scal = ws
     kq = work[KQ:KQ + N_STAGES]
     kv = work[KV:KV + N_STAGES]
     ys_q, ys_v = work[YS_Q], work[YS_V]
-    gq, gv = work[GQ], work[GV]
+    gv = work[GV]
     rq, rv = work[RQ], work[RV]
     acc = work[ACC]
     ys_qn, ys_vn, accn = nodal[YS_Q], nodal[YS_V], nodal[ACC]
@@ -333,11 +335,10 @@ def integrate(q, v, state, t_end, P, mesh, tol, ws):
                     cv += CT[i, j] * kv[j, k]
                 ys_q[k] = sq
                 ys_v[k] = sv
-                gq[k] = cq
+                rq[k] = GAMMA * (h * sv + cq)
                 gv[k] = cv
             rhs(ys_qn, ys_vn, P, mesh, Gv, False, accn, Dv)
             for k in range(n3):
-                rq[k] = GAMMA * (h * ys_v[k] + gq[k])
                 rv[k] = GAMMA * (h * acc[k] + gv[k])
             _stage(Kq, S, ghf, rq, rv, kq[i], kv[i])
             src = (Gv[G.V], Dv[D.dissipation], Dv[D.cable_power], Dv[D.axial_power])
@@ -348,26 +349,26 @@ def integrate(q, v, state, t_end, P, mesh, tol, ws):
                 scal[i, m] = u
         err = 0.0
         finite = True
-        for k in range(n3):
-            dq = 0.0
-            dv = 0.0
-            qn = q[k]
-            vn = v[k]
-            for i in range(N_STAGES):
-                qn += MT[i] * kq[i, k]
-                vn += MT[i] * kv[i, k]
-                dq += ET[i] * kq[i, k]
-                dv += ET[i] * kv[i, k]
-            if not (math.isfinite(qn) and math.isfinite(vn)):
-                finite = False
-            dof = k % 3
-            aq = tol[TOL.atol_angle] if dof == 2 else tol[TOL.atol_position]
-            av = tol[TOL.atol_rate] if dof == 2 else tol[TOL.atol_velocity]
-            sq = aq + rtol * max(abs(q[k]), abs(qn))
-            sv = av + rtol * max(abs(v[k]), abs(vn))
-            err = max(err, abs(dq) / sq, abs(dv) / sv)
-            ys_q[k] = qn
-            ys_v[k] = vn
+        for node in range(n3 // 3):
+            for dof in range(3):            # unrolled: the scales of r, z and of theta
+                k = 3 * node + dof
+                dq = 0.0
+                dv = 0.0
+                qn = q[k]
+                vn = v[k]
+                for i in range(N_STAGES):
+                    qn += MT[i] * kq[i, k]
+                    vn += MT[i] * kv[i, k]
+                    dq += ET[i] * kq[i, k]
+                    dv += ET[i] * kv[i, k]
+                finite &= math.isfinite(qn) & math.isfinite(vn)
+                aq = atol_angle if dof == 2 else atol_position
+                av = atol_rate if dof == 2 else atol_velocity
+                sq = aq + rtol * max(abs(q[k]), abs(qn))
+                sv = av + rtol * max(abs(v[k]), abs(vn))
+                err = max(err, abs(dq) / sq, abs(dv) / sv)
+                ys_q[k] = qn
+                ys_v[k] = vn
         if not finite:
             err = 1e10
         if err <= 1.0:
