@@ -54,7 +54,7 @@ from .terms import (
 
 
 class Mesh(NamedTuple):
-    """The grid's arrays the kernels read (geometry.Grid and the lumped masses): one argument.
+    """The grid's arrays the kernels read (geometry.Grid and the lumped masses) and one scratch: one argument.
 
     The kernels called from Python once per step (``fill_outputs``, ``integrator.integrate``) take
     it as a Mesh or as the plain tuple of its fields (``tuple(mesh)``, what ShellModel passes):
@@ -70,6 +70,7 @@ class Mesh(NamedTuple):
     sin0: np.ndarray    # (N - 1,) sin(theta0) at element midpoints
     band: np.ndarray    # (N,) band weights, summing to 1
     minv: np.ndarray    # (N, 3) inverse lumped masses of r, z (with the added mass) and theta
+    trig: np.ndarray    # (2, N - 1) scratch of terms.internal_resultants: cos, sin of the element angles
     dX: float           # node spacing (m)
 
 

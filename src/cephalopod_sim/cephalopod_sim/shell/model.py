@@ -74,7 +74,7 @@ class ShellModel:
         minv[:, R] = 1.0 / ((1.0 + f.added_mass_coefficient) * shell_mass)
         minv[:, Z] = minv[:, R]
         minv[:, TH] = 1.0 / (shell_mass * Pv[P.J])
-        self._mesh = k.Mesh(g.r0, g.r0e, g.lam0, g.bet0, g.mu0, g.sin0, g.band, minv, g.dX)
+        self._mesh = k.Mesh(g.r0, g.r0e, g.lam0, g.bet0, g.mu0, g.sin0, g.band, minv, np.zeros((2, g.n - 1)), g.dX)
         self._mesh_fields = tuple(self._mesh)     # the kernels' faster argument (kernels.Mesh)
         tol = {name: float(getattr(nm, name)) for name in TOL._fields if name != "min_radius"}
         tol["min_radius"] = nm.min_radius_fraction * float(g.r0.max())

@@ -13,6 +13,7 @@ import math
 
 from .jit import kernel
 from .slots import TH, D, G, P, R, Z
+from .trig import sincos
 
 
 @kernel
@@ -31,6 +32,9 @@ def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
     """
     n = q.shape[0]
     r0e, lam0, bet0, mu0, sin0, dX = mesh.r0e, mesh.lam0, mesh.bet0, mesh.mu0, mesh.sin0, mesh.dX
+    trig = mesh.trig
+    for e in range(n - 1):   # the element angles' cos and sin first: short independent iterations overlap
+        trig[1, e], trig[0, e] = sincos(0.5 * (q[e, TH] + q[e + 1, TH]))
     C, Cv, nu, J = Pv[P.C], Pv[P.CV], Pv[P.poisson_ratio], Pv[P.J]
     g2h, v2h = Pv[P.G2H], Pv[P.V2H]
     biot = Pv[P.HOOP] > 0.5
@@ -42,9 +46,8 @@ def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
         b = e + 1
         rp = (q[b, R] - q[e, R]) * idX
         zp = (q[b, Z] - q[e, Z]) * idX
-        th = 0.5 * (q[e, TH] + q[b, TH])
-        c = math.cos(th)
-        s = math.sin(th)
+        c = trig[0, e]                            # of the midpoint director angle
+        s = trig[1, e]
         lam = c * rp + s * zp                     # eq. 2
         bet = c * zp - s * rp
         mu = (q[b, TH] - q[e, TH]) * idX
