@@ -147,9 +147,9 @@ def reference_rtf(params: ShellParams, n: int, n_steps: int) -> tuple[float, flo
     start = time.process_time()
     for _ in range(n_steps):
         P[slots.P.TENSION] = half_sine_pulse(t, amp, rate)
-        f(q, v, P, mesh, G, False, a1, D)
+        f(q, v, P, mesh, G, k.FULL, a1, D)
         q1, v1 = q + h * v, v + h * a1
-        f(q1, v1, P, mesh, G, False, a2, D)
+        f(q1, v1, P, mesh, G, k.FULL, a2, D)
         q, v = q + 0.5 * h * (v + v1), v + 0.5 * h * (a1 + a2)
         t += h
     cpu = time.process_time() - start
@@ -159,10 +159,10 @@ def reference_rtf(params: ShellParams, n: int, n_steps: int) -> tuple[float, flo
 
 
 @njit(cache=True)
-def _rhs_loop(calls, q, v, P, mesh, G, a, D):
+def _rhs_loop(calls, q, v, P, mesh, G, a, D, mode=k.FULL):
     acc = 0.0
     for _ in range(calls):
-        k.rhs(q, v, P, mesh, G, False, a, D)
+        k.rhs(q, v, P, mesh, G, mode, a, D)
         acc += a[0, 0]
     return acc
 
@@ -176,9 +176,9 @@ def _heun_loop(n_steps, h, amp, rate, q, v, P, mesh):
     for _ in range(n_steps):
         phase = (t * rate) % 1.0
         P[slots.P.TENSION] = amp * np.sin(2.0 * np.pi * phase) if phase < 0.5 else 0.0
-        k.rhs(q, v, P, mesh, G, False, a1, D)
+        k.rhs(q, v, P, mesh, G, k.FULL, a1, D)
         q1, v1 = q + h * v, v + h * a1
-        k.rhs(q1, v1, P, mesh, G, False, a2, D)
+        k.rhs(q1, v1, P, mesh, G, k.FULL, a2, D)
         q, v = q + 0.5 * h * (v + v1), v + 0.5 * h * (a1 + a2)
         t += h
     return t
@@ -210,7 +210,7 @@ def rhs_cost(params: ShellParams, n: int, calls: int, python: bool) -> float:
     f = pure_python(k.rhs)
     start = time.process_time()
     for _ in range(calls):
-        f(q, v, model._P, model._mesh, G, False, a, D)
+        f(q, v, model._P, model._mesh, G, k.FULL, a, D)
     return (time.process_time() - start) / calls
 
 
@@ -275,7 +275,7 @@ def step_breakdown(params: ShellParams, n: int, steps: int) -> dict[str, float]:
     n3 = 3 * n
     rq, rv, kq, kv = np.linspace(0.0, 1e-3, n3), np.linspace(1e-3, 0.0, n3), np.zeros(n3), np.zeros(n3)
     per_step = {
-        "rhs": integ.N_STAGES * _per_call(_rhs_loop, 2000, qn, vn, P, mesh, G, an, D),
+        "rhs": integ.N_STAGES * _per_call(_rhs_loop, 2000, qn, vn, P, mesh, G, an, D, k.STAGE),
         "outputs": _per_call(_rhs_loop, 2000, qn, vn, P, mesh, G, an, D),
         "jacobian": _per_call(_jacobian_loop, 100, q.copy(), v.copy(), P, mesh, ws) / every,
         "factor": _per_call(_factor_loop, 500, ws.Kq, ws.Kv, integ.GAMMA * COUPLING_STEP, ws.S) / every,

@@ -47,7 +47,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .jit import kernel
-from .kernels import Mesh, fill_outputs, global_quantities, rhs
+from .kernels import FROZEN, STAGE, Mesh, fill_outputs, global_quantities, rhs
 from .slots import ST, TOL, D, G, R, Z
 
 # ROS34PW2 (Rang & Angermann 2005), Hairer's convention
@@ -126,7 +126,7 @@ def jacobian(q, v, P, mesh, ws):
     a0n, a1n, qpn = ws.nodal[ACC], ws.nodal[RQ], ws.nodal[YS_Q]
     qn, vn = q.reshape((n3 // 3, 3)), v.reshape((n3 // 3, 3))
     global_quantities(qn, vn, Gv)
-    rhs(qn, vn, P, mesh, Gv, True, a0n, Dv)
+    rhs(qn, vn, P, mesh, Gv, FROZEN, a0n, Dv)
     for which in range(2):
         base = q if which == 0 else v
         K = ws.Kq if which == 0 else ws.Kv
@@ -138,9 +138,9 @@ def jacobian(q, v, P, mesh, ws):
                 col = 3 * j + dof
                 qp[col] += 1e-7 * max(abs(base[col]), 1e-2)
             if which == 0:
-                rhs(qpn, vn, P, mesh, Gv, True, a1n, Dv)
+                rhs(qpn, vn, P, mesh, Gv, FROZEN, a1n, Dv)
             else:
-                rhs(qn, qpn, P, mesh, Gv, True, a1n, Dv)
+                rhs(qn, qpn, P, mesh, Gv, FROZEN, a1n, Dv)
             for j in range(node0, n3 // 3, 3):
                 col = 3 * j + dof
                 inv = 1.0 / (qp[col] - base[col])
@@ -337,7 +337,7 @@ def integrate(q, v, state, t_end, P, mesh, tol, ws):
                 ys_v[k] = sv
                 rq[k] = GAMMA * (h * sv + cq)
                 gv[k] = cv
-            rhs(ys_qn, ys_vn, P, mesh, Gv, False, accn, Dv)
+            rhs(ys_qn, ys_vn, P, mesh, Gv, STAGE, accn, Dv)
             for k in range(n3):
                 rv[k] = GAMMA * (h * acc[k] + gv[k])
             _stage(Kq, S, ghf, rq, rv, kq[i], kv[i])

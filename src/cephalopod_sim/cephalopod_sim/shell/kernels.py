@@ -48,6 +48,7 @@ from .terms import (
     drag_force,
     internal_resultants,
     jet_thrust,
+    kinetic_energy,
     nozzle_laminar_force,
     spread_axial_load,
 )
@@ -110,19 +111,24 @@ def global_quantities(q, v, Gv):
     Gv[G.AREF] = math.pi * rmax * rmax
 
 
+# what ``rhs`` computes besides the accelerations (its argument ``mode``): FROZEN, for the banded
+# Jacobian, takes the global couplings G as given and writes no diagnostics; STAGE, for the integrator's
+# stages, computes G and the diagnostics the step integrates (the powers) or reads (the fluid forces);
+# FULL, for the outputs, every diagnostic (with the kinetic energy and the added-mass force)
+FROZEN, STAGE, FULL = 0, 1, 2
+
+
 @kernel
-def rhs(q, v, Pv, mesh, Gv, freeze, a, Dv):
+def rhs(q, v, Pv, mesh, Gv, mode, a, Dv):
     """Accelerations a of the discrete eq. 10/20, the sum of the load terms; q, v, a: (N, 3).
 
-    With ``freeze`` the global couplings G (U_dot, V, A_m, A_ref) are taken as
-    given and the energy and added-mass diagnostics are skipped (for the banded Jacobian);
-    otherwise G is computed from (q, v). Dv receives the diagnostics the
-    terms write (slots.D).
+    ``mode`` (FROZEN, STAGE or FULL, above) says whether the global couplings G (U_dot, V, A_m,
+    A_ref) are computed from (q, v) and which diagnostics the terms write into Dv (slots.D).
     """
-    if not freeze:
+    if mode != FROZEN:
         global_quantities(q, v, Gv)
     a[:, :] = 0.0
-    internal_resultants(q, v, Pv, mesh, a, Dv, not freeze)
+    internal_resultants(q, v, Pv, mesh, a, Dv, mode != FROZEN)
     cable_load(q, v, Pv, mesh, a, Dv)
     thrust = jet_thrust(Gv, Pv)
     drag = drag_force(Gv, Pv)
@@ -132,8 +138,10 @@ def rhs(q, v, Pv, mesh, Gv, freeze, a, Dv):
     Dv[D.nozzle_laminar_force] = laminar
     Dv[D.axial_power] = spread_axial_load(q, v, thrust + drag + laminar + Pv[P.FAXIAL], Gv, a)
     boundary_loads(q, Pv, mesh, a)
-    apply_masses(v, mesh, a, Dv)
-    if not freeze:
+    if mode == FULL:
+        Dv[D.kinetic_energy] = kinetic_energy(v, mesh)
+    apply_masses(mesh, a)
+    if mode == FULL:
         Dv[D.added_mass_force] = added_mass_force(q, a, Gv, Pv)
 
 
@@ -143,7 +151,7 @@ def fill_outputs(q, v, Pv, mesh, Gv, a, Dv, state):
 
     state is the integrator's (slots.ST): t, the position and the energy integrals.
     """
-    rhs(q, v, Pv, Mesh(*mesh), Gv, False, a, Dv)
+    rhs(q, v, Pv, Mesh(*mesh), Gv, FULL, a, Dv)
     Dv[D.t] = state[ST.t]
     Dv[D.volume] = Gv[G.U]
     Dv[D.volume_rate] = Gv[G.UDOT]

@@ -179,7 +179,7 @@ class ShellModel:
     # --- outputs ------------------------------------------------------------------------
     def evaluate(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(accelerations, global quantities G, diagnostics D) at the current state (views of buffers)."""
-        k.rhs(self._qn, self._vn, self._P, self._mesh, self._G, False, self._an, self._D)
+        k.rhs(self._qn, self._vn, self._P, self._mesh, self._G, k.FULL, self._an, self._D)
         return self._a, self._G, self._D
 
     def outputs(self) -> ShellOutputs:

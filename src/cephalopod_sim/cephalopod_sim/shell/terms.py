@@ -217,19 +217,27 @@ def boundary_loads(q, Pv, mesh, a):
 
 
 @kernel
-def apply_masses(v, mesh, a, Dv):
-    """Loads to accelerations by the lumped masses; writes the kinetic energy.
+def kinetic_energy(v, mesh):
+    """Kinetic energy of the lumped masses (with the added mass, ``apply_masses``), J."""
+    minv = mesh.minv
+    kin = 0.0
+    for i in range(v.shape[0]):
+        for c in range(3):
+            kin += 0.5 * v[i, c] * v[i, c] / minv[i, c]
+    return kin
+
+
+@kernel
+def apply_masses(mesh, a):
+    """Loads to accelerations by the lumped masses.
 
     The translational masses carry the added mass of eq. 17, (1 + B) m_i (model.py, _setup); the
     rotational ones 2 rho h J per area (docs/MODEL.md, D1).
     """
     minv = mesh.minv
-    kin = 0.0
     for i in range(a.shape[0]):
         for c in range(3):
-            kin += 0.5 * v[i, c] * v[i, c] / minv[i, c]
             a[i, c] *= minv[i, c]
-    Dv[D.kinetic_energy] = kin
 
 
 @kernel
