@@ -111,10 +111,10 @@ def global_quantities(q, v, Gv):
     Gv[G.AREF] = math.pi * rmax * rmax
 
 
-# what ``rhs`` computes besides the accelerations (its argument ``mode``): FROZEN, for the banded
-# Jacobian, takes the global couplings G as given and writes no diagnostics; STAGE, for the integrator's
-# stages, computes G and the diagnostics the step integrates (the powers) or reads (the fluid forces);
-# FULL, for the outputs, every diagnostic (with the kinetic energy and the added-mass force)
+# what ``rhs`` computes besides the accelerations (its argument ``mode``): FROZEN (the banded Jacobian)
+# takes the global couplings G as given and skips the energy diagnostics; STAGE (the integrator's stages)
+# computes G and every diagnostic but the kinetic energy and the added-mass force, which only the
+# outputs report; FULL (the outputs) every diagnostic
 FROZEN, STAGE, FULL = 0, 1, 2
 
 
