@@ -366,7 +366,10 @@ def integrate(q, v, state, t_end, P, mesh, tol, ws):
                 av = atol_rate if dof == 2 else atol_velocity
                 sq = aq + rtol * max(abs(q[k]), abs(qn))
                 sv = av + rtol * max(abs(v[k]), abs(vn))
-                err = max(err, abs(dq) / sq, abs(dv) / sv)
+                if abs(dq) > err * sq:      # err = max(err, |dq| / sq, |dv| / sv), dividing only for a new max
+                    err = abs(dq) / sq
+                if abs(dv) > err * sv:
+                    err = abs(dv) / sv
                 ys_q[k] = qn
                 ys_v[k] = vn
         if not finite:

@@ -112,9 +112,9 @@ def global_quantities(q, v, Gv):
 
 
 # what ``rhs`` computes besides the accelerations (its argument ``mode``): FROZEN (the banded Jacobian)
-# takes the global couplings G as given and skips the energy diagnostics; STAGE (the integrator's stages)
-# computes G and every diagnostic but the kinetic energy and the added-mass force, which only the
-# outputs report; FULL (the outputs) every diagnostic
+# takes the global couplings G as given; STAGE (the integrator's stages) computes G and the diagnostics
+# but the energies (elastic, kinetic), the elastic power and the added-mass force, which only the outputs
+# report; FULL (the outputs) computes G and every diagnostic
 FROZEN, STAGE, FULL = 0, 1, 2
 
 
@@ -128,7 +128,7 @@ def rhs(q, v, Pv, mesh, Gv, mode, a, Dv):
     if mode != FROZEN:
         global_quantities(q, v, Gv)
     a[:, :] = 0.0
-    internal_resultants(q, v, Pv, mesh, a, Dv, mode != FROZEN)
+    internal_resultants(q, v, Pv, mesh, a, Dv, mode == FULL)
     cable_load(q, v, Pv, mesh, a, Dv)
     thrust = jet_thrust(Gv, Pv)
     drag = drag_force(Gv, Pv)

@@ -27,8 +27,8 @@ def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
     N22, M11 = 2CJ(d11 + nu d22) + ..., M22 likewise, H = 2hG (beta - beta0) + 2h upsilon beta_dot.
     The nodal loads are the exact gradient of the discrete St Venant-Kirchhoff energy (and of the
     Kelvin-Voigt dissipation function): N_X = dpsi/dlambda, H = dpsi/dbeta, M_X = dpsi/dmu,
-    N_phi/r0 = dpsi/dr, cos(theta) M_phi/r0 = dpsi/dtheta. With ``diagnostics`` it writes the
-    elastic energy, the elastic power W_e and the viscous dissipation to Dv.
+    N_phi/r0 = dpsi/dr, cos(theta) M_phi/r0 = dpsi/dtheta. It writes the viscous dissipation to Dv,
+    with ``diagnostics`` also the elastic energy and the elastic power W_e.
     """
     n = q.shape[0]
     r0e, lam0, bet0, mu0, sin0, dX = mesh.r0e, mesh.lam0, mesh.bet0, mesh.mu0, mesh.sin0, mesh.dX
@@ -105,16 +105,16 @@ def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
         a[b, Z] -= fz
         a[e, TH] += w * p_mu * idX - 0.5 * w * p_th
         a[b, TH] += -w * p_mu * idX - 0.5 * w * p_th
+        diss += w * (n11v * e11d + n22v * e22d + m11v * d11d + m22v * d22d + v2h * betd * betd)
         if diagnostics:
             psi = C * (e11 * e11 + 2.0 * nu * e11 * e22 + e22 * e22
                        + J * (d11 * d11 + 2.0 * nu * d11 * d22 + d22 * d22)) + 0.5 * g2h * sh * sh
             energy += w * psi
             power += w * (n11e * e11d + n22e * e22d + m11e * d11d + m22e * d22d + g2h * sh * betd)
-            diss += w * (n11v * e11d + n22v * e22d + m11v * d11d + m22v * d22d + v2h * betd * betd)
+    Dv[D.dissipation] = diss
     if diagnostics:
         Dv[D.elastic_energy] = energy
         Dv[D.elastic_power] = power
-        Dv[D.dissipation] = diss
 
 
 @kernel
