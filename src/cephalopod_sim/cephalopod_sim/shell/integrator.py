@@ -53,7 +53,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .jit import kernel
-from .kernels import Mesh, fill_outputs, global_quantities, rhs
+from .kernels import FROZEN, STAGE, Mesh, fill_outputs, global_quantities, rhs
 from .slots import ST, TOL, D, G, R, Z
 from .slots import P as PARAMETER_SLOTS
 
@@ -85,9 +85,9 @@ ET = E_COEF @ _GINV
 SCALAR_SLOTS = (ST.position, ST.dissipated_energy, ST.cable_work, ST.axial_load_work)
 N_INTEGRALS = len(SCALAR_SLOTS)
 # rows of Workspace.work: the stage increments kq, kv (N_STAGES each), then the stage state, the
-# transformed-form corrections, the stage right-hand sides and the accelerations (3N each)
+# transformed-form correction of the velocities, the stage right-hand sides and the accelerations (3N each)
 KQ, KV = 0, N_STAGES
-YS_Q, YS_V, GQ, GV, RQ, RV, ACC = range(2 * N_STAGES, 2 * N_STAGES + 7)
+YS_Q, YS_V, GV, RQ, RV, ACC = range(2 * N_STAGES, 2 * N_STAGES + 6)
 N_WORK = ACC + 1
 HALF_BAND = 5
 TENSION = PARAMETER_SLOTS.TENSION   # the cable tension's slot of the parameter vector P
@@ -154,7 +154,7 @@ def jacobian(q, v, P, mesh, ws):
     a0n, a1n, qpn = ws.nodal[ACC], ws.nodal[RQ], ws.nodal[YS_Q]
     qn, vn = q.reshape((n3 // 3, 3)), v.reshape((n3 // 3, 3))
     global_quantities(qn, vn, Gv)
-    rhs(qn, vn, P, mesh, Gv, True, a0n, Dv)
+    rhs(qn, vn, P, mesh, Gv, FROZEN, a0n, Dv)
     for which in range(2):
         base = q if which == 0 else v
         K = ws.Kq if which == 0 else ws.Kv
@@ -166,9 +166,9 @@ def jacobian(q, v, P, mesh, ws):
                 col = 3 * j + dof
                 qp[col] += 1e-7 * max(abs(base[col]), 1e-2)
             if which == 0:
-                rhs(qpn, vn, P, mesh, Gv, True, a1n, Dv)
+                rhs(qpn, vn, P, mesh, Gv, FROZEN, a1n, Dv)
             else:
-                rhs(qn, qpn, P, mesh, Gv, True, a1n, Dv)
+                rhs(qn, qpn, P, mesh, Gv, FROZEN, a1n, Dv)
             for j in range(node0, n3 // 3, 3):
                 col = 3 * j + dof
                 inv = 1.0 / (qp[col] - base[col])
@@ -216,34 +216,37 @@ def factor(Kq, Kv, gh, S):
     """Block LU (no pivoting) of W = I - gh Kv - gh^2 Kq, block tridiagonal in the nodes' 3x3 blocks.
 
     With D_i, L_i, U_i the diagonal, lower and upper blocks of node i: D'_0 = D_0,
-    D'_i = D_i - (L_i D'_{i-1}^-1) U_{i-1}. S[i] keeps L_i D'_{i-1}^-1 (entries 0-8),
-    D'_i^-1 (9-17) and U_i (18-26), row-major. False if a block is singular.
+    D'_i = D_i - L_i (D'_{i-1}^-1 U_{i-1}). S[i] keeps L_i D'_{i-1}^-1 (entries 0-8),
+    D'_i^-1 (9-17) and D'_i^-1 U_i (18-26), row-major. False if a block is singular.
     """
     n = Kq.shape[0] // 3
     Dp = np.empty((3, 3))
     Lb = np.empty((3, 3))
+    Ub = np.empty((3, 3))
     for i in range(n):
         for r in range(3):
             for c in range(3):
                 Dp[r, c] = _entry(Kq, Kv, gh, i, 0, r, c)
-                S[i, 18 + 3 * r + c] = _entry(Kq, Kv, gh, i, 1, r, c) if i < n - 1 else 0.0
+                Ub[r, c] = _entry(Kq, Kv, gh, i, 1, r, c) if i < n - 1 else 0.0
                 Lb[r, c] = _entry(Kq, Kv, gh, i, -1, r, c) if i > 0 else 0.0
         for r in range(3):
             for c in range(3):
                 acc = 0.0
+                red = 0.0
                 if i > 0:
                     for m in range(3):
                         acc += Lb[r, m] * S[i - 1, 9 + 3 * m + c]
+                        red += Lb[r, m] * S[i - 1, 18 + 3 * m + c]
                 S[i, 3 * r + c] = acc
-        if i > 0:
-            for r in range(3):
-                for c in range(3):
-                    acc = 0.0
-                    for m in range(3):
-                        acc += S[i, 3 * r + m] * S[i - 1, 18 + 3 * m + c]
-                    Dp[r, c] -= acc
+                Dp[r, c] -= red
         if not _inverse3(Dp, S[i, 9:18]):
             return False
+        for r in range(3):
+            for c in range(3):
+                acc = 0.0
+                for m in range(3):
+                    acc += S[i, 9 + 3 * r + m] * Ub[m, c]
+                S[i, 18 + 3 * r + c] = acc
     return True
 
 
@@ -251,45 +254,53 @@ def factor(Kq, Kv, gh, S):
 def _stage(Kq, S, gh, rq, rv, kq, kv):
     """k = (I - gh A)^-1 (rq, rv) for A = [[0, I], [Kq, Kv]]: kv = W^-1 (rv + gh Kq rq), kq = rq + gh kv.
 
-    Three passes: the right-hand side rv + gh Kq rq (band storage, fixed-length loops on the
-    interior rows: independent rows, vectorised), the forward block substitution
-    y_i = b_i - (L_i D'_{i-1}^-1) y_{i-1} and the backward one x_i = D'_i^-1 (y_i - U_i x_{i+1})
-    (factors of ``factor``). The substitutions carry the neighbour node's three values in
-    registers, so that their sequential chains wait on arithmetic only, not on memory.
+    Two passes over the nodes, with the factors of ``factor``. Forward: node i's right-hand side
+    b_i = rv_i + gh (Kq rq)_i (node i's rows of the band reach the nodes i-1..i+1: nine columns),
+    y_i = b_i - (L_i D'_{i-1}^-1) y_{i-1} and z_i = D'_i^-1 y_i, into kv. Backward:
+    x_i = z_i - (D'_i^-1 U_i) x_{i+1}, into kv, and kq_i = rq_i + gh x_i. Each substitution's
+    sequential chain is one 3x3 product a node, carried in registers; the band product is off
+    the chain, in fixed-length loops on the interior nodes (the two end nodes' shorter rows
+    first, into kq, which the backward pass then overwrites).
     """
     n3 = rq.shape[0]
     n = n3 // 3
     p = HALF_BAND
-    for row in range(n3):
-        acc = 0.0
-        if p <= row < n3 - p:
-            for d in range(2 * p + 1):
-                acc += Kq[row, d] * rq[row - p + d]
-        else:
-            for j in range(max(0, row - p), min(n3, row + p + 1)):
+    for i in (0, n - 1):
+        for row in range(3 * i, 3 * i + 3):
+            acc = 0.0
+            for j in range(max(0, 3 * i - 3), min(n3, 3 * i + 6)):
                 acc += Kq[row, p + j - row] * rq[j]
-        kv[row] = rv[row] + gh * acc
-    y0, y1, y2 = kv[0], kv[1], kv[2]
-    for i in range(1, n):
+            kq[row] = acc
+    y0 = y1 = y2 = 0.0
+    for i in range(n):
         k0 = 3 * i
+        if 0 < i < n - 1:
+            b0 = b1 = b2 = 0.0
+            for m in range(9):
+                x = rq[k0 - 3 + m]
+                b0 += Kq[k0, p - 3 + m] * x
+                b1 += Kq[k0 + 1, p - 4 + m] * x
+                b2 += Kq[k0 + 2, p - 5 + m] * x
+        else:
+            b0, b1, b2 = kq[k0], kq[k0 + 1], kq[k0 + 2]
         s = S[i]
-        y0, y1, y2 = (kv[k0] - (s[0] * y0 + s[1] * y1 + s[2] * y2),
-                      kv[k0 + 1] - (s[3] * y0 + s[4] * y1 + s[5] * y2),
-                      kv[k0 + 2] - (s[6] * y0 + s[7] * y1 + s[8] * y2))
-        kv[k0], kv[k0 + 1], kv[k0 + 2] = y0, y1, y2
+        y0, y1, y2 = (rv[k0] + gh * b0 - (s[0] * y0 + s[1] * y1 + s[2] * y2),
+                      rv[k0 + 1] + gh * b1 - (s[3] * y0 + s[4] * y1 + s[5] * y2),
+                      rv[k0 + 2] + gh * b2 - (s[6] * y0 + s[7] * y1 + s[8] * y2))
+        kv[k0] = s[9] * y0 + s[10] * y1 + s[11] * y2
+        kv[k0 + 1] = s[12] * y0 + s[13] * y1 + s[14] * y2
+        kv[k0 + 2] = s[15] * y0 + s[16] * y1 + s[17] * y2
     x0 = x1 = x2 = 0.0
     for i in range(n - 1, -1, -1):
         k0 = 3 * i
         s = S[i]
-        y0 = kv[k0] - (s[18] * x0 + s[19] * x1 + s[20] * x2)
-        y1 = kv[k0 + 1] - (s[21] * x0 + s[22] * x1 + s[23] * x2)
-        y2 = kv[k0 + 2] - (s[24] * x0 + s[25] * x1 + s[26] * x2)
-        x0 = s[9] * y0 + s[10] * y1 + s[11] * y2
-        x1 = s[12] * y0 + s[13] * y1 + s[14] * y2
-        x2 = s[15] * y0 + s[16] * y1 + s[17] * y2
+        x0, x1, x2 = (kv[k0] - (s[18] * x0 + s[19] * x1 + s[20] * x2),
+                      kv[k0 + 1] - (s[21] * x0 + s[22] * x1 + s[23] * x2),
+                      kv[k0 + 2] - (s[24] * x0 + s[25] * x1 + s[26] * x2))
         kv[k0], kv[k0 + 1], kv[k0 + 2] = x0, x1, x2
-    for k in range(n3):
-        kq[k] = rq[k] + gh * kv[k]
+        kq[k0] = rq[k0] + gh * x0
+        kq[k0 + 1] = rq[k0 + 1] + gh * x1
+        kq[k0 + 2] = rq[k0 + 2] + gh * x2
 
 
 @kernel
@@ -318,11 +329,13 @@ def _steps(q, v, state, t_end, P, mesh, tol, ws, held):
     mesh, ws = Mesh(*mesh), Workspace(*ws)
     n3 = q.shape[0]
     rtol = tol[TOL.rtol]
+    atol_position, atol_angle = tol[TOL.atol_position], tol[TOL.atol_angle]
+    atol_velocity, atol_rate = tol[TOL.atol_velocity], tol[TOL.atol_rate]
     Kq, Kv, S, work, nodal, Gv, Dv, scal, ramp = ws
     kq = work[KQ:KQ + N_STAGES]
     kv = work[KV:KV + N_STAGES]
     ys_q, ys_v = work[YS_Q], work[YS_V]
-    gq, gv = work[GQ], work[GV]
+    gv = work[GV]
     rq, rv = work[RQ], work[RV]
     acc = work[ACC]
     ys_qn, ys_vn, accn = nodal[YS_Q], nodal[YS_V], nodal[ACC]
@@ -361,12 +374,11 @@ def _steps(q, v, state, t_end, P, mesh, tol, ws, held):
                     cv += CT[i, j] * kv[j, k]
                 ys_q[k] = sq
                 ys_v[k] = sv
-                gq[k] = cq
+                rq[k] = GAMMA * (h * sv + cq)
                 gv[k] = cv
             P[TENSION] = tension_at(t + ALPHA[i] * h, state, ramp, held)
-            rhs(ys_qn, ys_vn, P, mesh, Gv, False, accn, Dv)
+            rhs(ys_qn, ys_vn, P, mesh, Gv, STAGE, accn, Dv)
             for k in range(n3):
-                rq[k] = GAMMA * (h * ys_v[k] + gq[k])
                 rv[k] = GAMMA * (h * acc[k] + gv[k])
             _stage(Kq, S, ghf, rq, rv, kq[i], kv[i])
             src = (Gv[G.V], Dv[D.dissipation], Dv[D.cable_power], Dv[D.axial_power])
@@ -377,26 +389,29 @@ def _steps(q, v, state, t_end, P, mesh, tol, ws, held):
                 scal[i, m] = u
         err = 0.0
         finite = True
-        for k in range(n3):
-            dq = 0.0
-            dv = 0.0
-            qn = q[k]
-            vn = v[k]
-            for i in range(N_STAGES):
-                qn += MT[i] * kq[i, k]
-                vn += MT[i] * kv[i, k]
-                dq += ET[i] * kq[i, k]
-                dv += ET[i] * kv[i, k]
-            if not (math.isfinite(qn) and math.isfinite(vn)):
-                finite = False
-            dof = k % 3
-            aq = tol[TOL.atol_angle] if dof == 2 else tol[TOL.atol_position]
-            av = tol[TOL.atol_rate] if dof == 2 else tol[TOL.atol_velocity]
-            sq = aq + rtol * max(abs(q[k]), abs(qn))
-            sv = av + rtol * max(abs(v[k]), abs(vn))
-            err = max(err, abs(dq) / sq, abs(dv) / sv)
-            ys_q[k] = qn
-            ys_v[k] = vn
+        for node in range(n3 // 3):
+            for dof in range(3):            # unrolled: the scales of r, z and of theta
+                k = 3 * node + dof
+                dq = 0.0
+                dv = 0.0
+                qn = q[k]
+                vn = v[k]
+                for i in range(N_STAGES):
+                    qn += MT[i] * kq[i, k]
+                    vn += MT[i] * kv[i, k]
+                    dq += ET[i] * kq[i, k]
+                    dv += ET[i] * kv[i, k]
+                finite &= math.isfinite(qn) & math.isfinite(vn)
+                aq = atol_angle if dof == 2 else atol_position
+                av = atol_rate if dof == 2 else atol_velocity
+                sq = aq + rtol * max(abs(q[k]), abs(qn))
+                sv = av + rtol * max(abs(v[k]), abs(vn))
+                if abs(dq) > err * sq:      # err = max(err, |dq| / sq, |dv| / sv), dividing only for a new max
+                    err = abs(dq) / sq
+                if abs(dv) > err * sv:
+                    err = abs(dv) / sv
+                ys_q[k] = qn
+                ys_v[k] = vn
         if not finite:
             err = 1e10
         if err <= 1.0:

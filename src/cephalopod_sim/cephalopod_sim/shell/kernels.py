@@ -48,13 +48,14 @@ from .terms import (
     drag_force,
     internal_resultants,
     jet_thrust,
+    kinetic_energy,
     nozzle_laminar_force,
     spread_axial_load,
 )
 
 
 class Mesh(NamedTuple):
-    """The grid's arrays the kernels read (geometry.Grid and the lumped masses): one argument.
+    """The grid's arrays the kernels read (geometry.Grid and the lumped masses) and one scratch: one argument.
 
     The kernels called from Python once per step (``fill_outputs``, ``integrator.integrate``) take
     it as a Mesh or as the plain tuple of its fields (``tuple(mesh)``, what ShellModel passes):
@@ -70,6 +71,7 @@ class Mesh(NamedTuple):
     sin0: np.ndarray    # (N - 1,) sin(theta0) at element midpoints
     band: np.ndarray    # (N,) band weights, summing to 1
     minv: np.ndarray    # (N, 3) inverse lumped masses of r, z (with the added mass) and theta
+    trig: np.ndarray    # (2, N - 1) scratch of terms.internal_resultants: cos, sin of the element angles
     dX: float           # node spacing (m)
 
 
@@ -109,19 +111,24 @@ def global_quantities(q, v, Gv):
     Gv[G.AREF] = math.pi * rmax * rmax
 
 
+# what ``rhs`` computes besides the accelerations (its argument ``mode``): FROZEN (the banded Jacobian)
+# takes the global couplings G as given; STAGE (the integrator's stages) computes G and the diagnostics
+# but the energies (elastic, kinetic), the elastic power and the added-mass force, which only the outputs
+# report; FULL (the outputs) computes G and every diagnostic
+FROZEN, STAGE, FULL = 0, 1, 2
+
+
 @kernel
-def rhs(q, v, Pv, mesh, Gv, freeze, a, Dv):
+def rhs(q, v, Pv, mesh, Gv, mode, a, Dv):
     """Accelerations a of the discrete eq. 10/20, the sum of the load terms; q, v, a: (N, 3).
 
-    With ``freeze`` the global couplings G (U_dot, V, A_m, A_ref) are taken as
-    given and the energy and added-mass diagnostics are skipped (for the banded Jacobian);
-    otherwise G is computed from (q, v). Dv receives the diagnostics the
-    terms write (slots.D).
+    ``mode`` (FROZEN, STAGE or FULL, above) says whether the global couplings G (U_dot, V, A_m,
+    A_ref) are computed from (q, v) and which diagnostics the terms write into Dv (slots.D).
     """
-    if not freeze:
+    if mode != FROZEN:
         global_quantities(q, v, Gv)
     a[:, :] = 0.0
-    internal_resultants(q, v, Pv, mesh, a, Dv, not freeze)
+    internal_resultants(q, v, Pv, mesh, a, Dv, mode == FULL)
     cable_load(q, v, Pv, mesh, a, Dv)
     thrust = jet_thrust(Gv, Pv)
     drag = drag_force(Gv, Pv)
@@ -131,8 +138,10 @@ def rhs(q, v, Pv, mesh, Gv, freeze, a, Dv):
     Dv[D.nozzle_laminar_force] = laminar
     Dv[D.axial_power] = spread_axial_load(q, v, thrust + drag + laminar + Pv[P.FAXIAL], Gv, a)
     boundary_loads(q, Pv, mesh, a)
-    apply_masses(v, mesh, a, Dv)
-    if not freeze:
+    if mode == FULL:
+        Dv[D.kinetic_energy] = kinetic_energy(v, mesh)
+    apply_masses(mesh, a)
+    if mode == FULL:
         Dv[D.added_mass_force] = added_mass_force(q, a, Gv, Pv)
 
 
@@ -145,7 +154,7 @@ def fill_outputs(q, v, Pv, mesh, Gv, a, Dv, state):
     of the nodes' radial accelerations a (the right-hand side's), sign reversed.
     """
     grid = Mesh(*mesh)
-    rhs(q, v, Pv, grid, Gv, False, a, Dv)
+    rhs(q, v, Pv, grid, Gv, FULL, a, Dv)
     band_acceleration = 0.0
     for i in range(q.shape[0]):
         band_acceleration -= grid.band[i] * a[i, R]

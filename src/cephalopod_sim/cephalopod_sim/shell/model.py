@@ -76,7 +76,7 @@ class ShellModel:
         minv[:, R] = 1.0 / ((1.0 + f.added_mass_coefficient) * shell_mass)
         minv[:, Z] = minv[:, R]
         minv[:, TH] = 1.0 / (shell_mass * Pv[P.J])
-        self._mesh = k.Mesh(g.r0, g.r0e, g.lam0, g.bet0, g.mu0, g.sin0, g.band, minv, g.dX)
+        self._mesh = k.Mesh(g.r0, g.r0e, g.lam0, g.bet0, g.mu0, g.sin0, g.band, minv, np.zeros((2, g.n - 1)), g.dX)
         self._mesh_fields = tuple(self._mesh)     # the kernels' faster argument (kernels.Mesh)
         tol = {name: float(getattr(nm, name)) for name in TOL._fields if name != "min_radius"}
         tol["min_radius"] = nm.min_radius_fraction * float(g.r0.max())
@@ -203,7 +203,7 @@ class ShellModel:
     # --- outputs ------------------------------------------------------------------------
     def evaluate(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(accelerations, global quantities G, diagnostics D) at the current state (views of buffers)."""
-        k.rhs(self._qn, self._vn, self._P, self._mesh, self._G, False, self._an, self._D)
+        k.rhs(self._qn, self._vn, self._P, self._mesh, self._G, k.FULL, self._an, self._D)
         return self._a, self._G, self._D
 
     def outputs(self) -> ShellOutputs:

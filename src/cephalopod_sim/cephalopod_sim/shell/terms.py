@@ -13,6 +13,7 @@ import math
 
 from .jit import kernel
 from .slots import TH, D, G, P, R, Z
+from .trig import sincos
 
 
 @kernel
@@ -26,11 +27,14 @@ def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
     N22, M11 = 2CJ(d11 + nu d22) + ..., M22 likewise, H = 2hG (beta - beta0) + 2h upsilon beta_dot.
     The nodal loads are the exact gradient of the discrete St Venant-Kirchhoff energy (and of the
     Kelvin-Voigt dissipation function): N_X = dpsi/dlambda, H = dpsi/dbeta, M_X = dpsi/dmu,
-    N_phi/r0 = dpsi/dr, cos(theta) M_phi/r0 = dpsi/dtheta. With ``diagnostics`` it writes the
-    elastic energy, the elastic power W_e and the viscous dissipation to Dv.
+    N_phi/r0 = dpsi/dr, cos(theta) M_phi/r0 = dpsi/dtheta. It writes the viscous dissipation to Dv,
+    with ``diagnostics`` also the elastic energy and the elastic power W_e.
     """
     n = q.shape[0]
     r0e, lam0, bet0, mu0, sin0, dX = mesh.r0e, mesh.lam0, mesh.bet0, mesh.mu0, mesh.sin0, mesh.dX
+    trig = mesh.trig
+    for e in range(n - 1):   # the element angles' cos and sin first: short independent iterations overlap
+        trig[1, e], trig[0, e] = sincos(0.5 * (q[e, TH] + q[e + 1, TH]))
     C, Cv, nu, J = Pv[P.C], Pv[P.CV], Pv[P.poisson_ratio], Pv[P.J]
     g2h, v2h = Pv[P.G2H], Pv[P.V2H]
     biot = Pv[P.HOOP] > 0.5
@@ -42,9 +46,8 @@ def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
         b = e + 1
         rp = (q[b, R] - q[e, R]) * idX
         zp = (q[b, Z] - q[e, Z]) * idX
-        th = 0.5 * (q[e, TH] + q[b, TH])
-        c = math.cos(th)
-        s = math.sin(th)
+        c = trig[0, e]                            # of the midpoint director angle
+        s = trig[1, e]
         lam = c * rp + s * zp                     # eq. 2
         bet = c * zp - s * rp
         mu = (q[b, TH] - q[e, TH]) * idX
@@ -102,16 +105,16 @@ def internal_resultants(q, v, Pv, mesh, a, Dv, diagnostics):
         a[b, Z] -= fz
         a[e, TH] += w * p_mu * idX - 0.5 * w * p_th
         a[b, TH] += -w * p_mu * idX - 0.5 * w * p_th
+        diss += w * (n11v * e11d + n22v * e22d + m11v * d11d + m22v * d22d + v2h * betd * betd)
         if diagnostics:
             psi = C * (e11 * e11 + 2.0 * nu * e11 * e22 + e22 * e22
                        + J * (d11 * d11 + 2.0 * nu * d11 * d22 + d22 * d22)) + 0.5 * g2h * sh * sh
             energy += w * psi
             power += w * (n11e * e11d + n22e * e22d + m11e * d11d + m22e * d22d + g2h * sh * betd)
-            diss += w * (n11v * e11d + n22v * e22d + m11v * d11d + m22v * d22d + v2h * betd * betd)
+    Dv[D.dissipation] = diss
     if diagnostics:
         Dv[D.elastic_energy] = energy
         Dv[D.elastic_power] = power
-        Dv[D.dissipation] = diss
 
 
 @kernel
@@ -214,19 +217,27 @@ def boundary_loads(q, Pv, mesh, a):
 
 
 @kernel
-def apply_masses(v, mesh, a, Dv):
-    """Loads to accelerations by the lumped masses; writes the kinetic energy.
+def kinetic_energy(v, mesh):
+    """Kinetic energy of the lumped masses (with the added mass, ``apply_masses``), J."""
+    minv = mesh.minv
+    kin = 0.0
+    for i in range(v.shape[0]):
+        for c in range(3):
+            kin += 0.5 * v[i, c] * v[i, c] / minv[i, c]
+    return kin
+
+
+@kernel
+def apply_masses(mesh, a):
+    """Loads to accelerations by the lumped masses.
 
     The translational masses carry the added mass of eq. 17, (1 + B) m_i (model.py, _setup); the
     rotational ones 2 rho h J per area (docs/MODEL.md, D1).
     """
     minv = mesh.minv
-    kin = 0.0
     for i in range(a.shape[0]):
         for c in range(3):
-            kin += 0.5 * v[i, c] * v[i, c] / minv[i, c]
             a[i, c] *= minv[i, c]
-    Dv[D.kinetic_energy] = kin
 
 
 @kernel
