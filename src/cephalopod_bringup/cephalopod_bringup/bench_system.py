@@ -11,8 +11,8 @@ over the run), the achieved real-time factor, and the lag of the
 ``mantle/state`` stamps behind the wall clock as a probe here receives them.
 
 ``--exchange`` compares the coupling's exchange settings side by side in one
-run: for one exchange per 1 ms step (h = 1 ms, K = 1) and for the defaults
-(``CouplingSettings``), the bring-up in ``fast`` mode (its achieved
+run (``--exchange-cases``; by default one exchange per 1 ms step, h = 1 ms,
+K = 1, and the defaults, ``CouplingSettings``): the bring-up in ``fast`` mode (its achieved
 real-time factor) and in ``realtime`` mode (the CPU of each process at real
 time, from /proc through psutil, and the whole bring-up's total).
 
@@ -26,7 +26,7 @@ start and at the end and its growth per hour (a fit over the run), the lockstep 
 ``mantle/state`` of the run (its stamps lie on a fixed grid of simulated time).
 
     python -m cephalopod_bringup.bench_system [--duration 25] [--cases quiet,hog1,hog2,flood]
-    python -m cephalopod_bringup.bench_system --exchange [--duration 25]
+    python -m cephalopod_bringup.bench_system --exchange [--duration 25] [--exchange-cases 1x1,default,1x10]
     python -m cephalopod_bringup.bench_system --soak [--soak-duration 3600]
     python -m cephalopod_bringup.bench_system --publish
 """
@@ -328,20 +328,26 @@ def soak(base: Path, out_dir: Path, duration: float, max_bag_size: int) -> None:
     print(f"  bag: {bag_completeness(result.bag_dir, 1.0 / 200.0)}")
 
 
-def exchange(base: Path, out_dir: Path, changes: dict) -> None:
-    """K = 1 and the default exchange side by side: fast mode's real-time factor, CPU per process at real time."""
+def exchange(base: Path, out_dir: Path, changes: dict, cases: str) -> None:
+    """Exchange settings side by side (``cases``: "HxK,...", h in ms; "default": CouplingSettings'): fast mode's
+    real-time factor, CPU per process at real time."""
     from cephalopod_driver.coupling import CouplingSettings
+    from cephalopod_study.coupling_convergence import parse_cases
 
     default = CouplingSettings()
-    settings: dict[str, dict[str, float | int]] = {
-        "1 ms x 1 (one exchange per 1 ms step)": {"coupling_step": 1e-3, "substeps": 1},
-        f"{default.coupling_step * 1e3:g} ms x {default.substeps} (the default)":
-            {"coupling_step": default.coupling_step, "substeps": default.substeps}}
+    settings: dict[str, dict[str, float | int]] = {}
+    for item in cases.split(","):
+        if item.strip() == "default":
+            settings[f"{default.coupling_step * 1e3:g} ms x {default.substeps} (the default)"] = {
+                "coupling_step": default.coupling_step, "substeps": default.substeps}
+        else:
+            (h, k), = parse_cases(item)
+            settings[f"{h * 1e3:g} ms x {k}"] = {"coupling_step": h, "substeps": k}
     rows: list[tuple[str, float, dict[str, tuple[CaseResult, float]]]] = []   # label, period, mode -> run, load
     for label, coupling in settings.items():
         runs: dict[str, tuple[CaseResult, float]] = {}
         for mode in ("fast", "realtime"):
-            name = f"K{coupling['substeps']}_{mode}"
+            name = f"h{coupling['coupling_step'] * 1e3:g}ms_K{coupling['substeps']}_{mode}"
             config_file = write_config(base, out_dir, changes, {**coupling, "mode": mode}, name)
             load_before = os.getloadavg()[0]
             result = run_case(name, config_file, load_run_config(config_file), out_dir, 0, False)
@@ -374,7 +380,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--cases", default=",".join(CASES), help=f"comma-separated, of {', '.join(CASES)}")
     parser.add_argument("--soak", action="store_true", help="the one-hour soak instead of the cases")
     parser.add_argument("--exchange", action="store_true",
-                        help="K = 1 and the default exchange side by side instead of the cases")
+                        help="exchange settings side by side (--exchange-cases) instead of the cases")
+    parser.add_argument("--exchange-cases", default="1x1,default",
+                        help="--exchange: comma-separated HxK (sub-step h in ms, K sub-steps) or 'default'")
     parser.add_argument("--publish", action="store_true",
                         help="the CPU per message of the simulator's publications instead of the cases")
     parser.add_argument("--soak-duration", type=float, default=3600.0, help="wall seconds of the soak")
@@ -399,7 +407,7 @@ def main(argv: list[str] | None = None) -> None:
         return
     changes = {"duration": args.duration} if args.duration else {}
     if args.exchange:
-        exchange(base, out_dir, changes)
+        exchange(base, out_dir, changes, args.exchange_cases)
         return
     config_file = write_config(base, out_dir, changes)
     config = load_run_config(config_file)
