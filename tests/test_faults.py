@@ -41,7 +41,7 @@ from cephalopod_msgs.msg import MantleState
 NS = "/cephalopod"
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 CLOCK_PERIOD = 0.01    # s of simulated time: the simulator's default clock_rate, 100 Hz
-STATE_PERIOD = 0.005   # s of simulated time: its default state_rate, 200 Hz
+STATE_PERIOD = 0.01    # s of simulated time: its default state_rate, 100 Hz
 START_S = 120.0        # s of wall time a loaded machine may take to start a node or match it
 SIM_START = 1e6        # s: log times below this are simulated time (the wall clock is ~1.8e9 s)
 

@@ -160,7 +160,7 @@ def test_the_ros_loop_computes_the_in_process_model_state_for_state(load, subste
         assert msg.velocity == pytest.approx(reference.velocity[k], rel=1e-9, abs=1e-12), at
         assert msg.cable_tension == pytest.approx(reference.tension[k], rel=1e-9, abs=1e-12), at
         compared += 1
-    # 2 s of states at 200 Hz, or once per exchange where the exchanges are fewer (K = 10: 100 Hz)
+    # 2 s of states at the default 100 Hz: about 200
     assert compared > 150 and np.ptp(reference.volume) > 50e-6, "too little of a pulse was compared"
     assert spin_until(rclpy_node, lambda: _simulator_values(diagnostics) is not None, 5.0)
     assert _simulator_values(diagnostics)["lockstep_losses"] == "0"

@@ -53,6 +53,7 @@ from cephalopod_bringup.config import RunConfig, load_run_config
 from cephalopod_common.nodes import shipped_file
 from cephalopod_common.processes import ProcessGroup
 from cephalopod_common.yardstick import yardstick
+from cephalopod_sim.simulator_params import SimulatorParams
 from cephalopod_study.metrics import declared
 
 CASES = {  # name -> (busy cores, command flood)
@@ -325,7 +326,7 @@ def soak(base: Path, out_dir: Path, duration: float, max_bag_size: int) -> None:
             print(f"  memory {name:<13} {start:7.1f} MiB at the start, {end:7.1f} MiB at the end "
                   f"({end - start:+.1f} MiB); growth {result.growth.get(name, math.nan):+.1f} MiB/h")
     print("  CPU: " + ", ".join(f"{n} {s * 100:.1f} %" for n, s in result.cpu.items()))
-    print(f"  bag: {bag_completeness(result.bag_dir, 1.0 / 200.0)}")
+    print(f"  bag: {bag_completeness(result.bag_dir, 1.0 / SimulatorParams().state_rate)}")
 
 
 def exchange(base: Path, out_dir: Path, changes: dict, cases: str) -> None:

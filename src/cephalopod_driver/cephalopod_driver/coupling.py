@@ -66,7 +66,7 @@ class CouplingSettings(Parameters):
 
     coupling_step: float = param(1e-3, (1e-5, 0.01), "s", "sub-step h: the drive steps this long and answers "
                                  "one tension per sub-step, a knot of the shell's tension ramp", read_only=True)
-    substeps: int = param(5, (1, 100), "", "sub-steps K per exchange: the drive and the shell exchange the band's "
+    substeps: int = param(10, (1, 100), "", "sub-steps K per exchange: the drive and the shell exchange the band's "
                           "state and K tensions every K h", read_only=True)
 
     def check(self) -> None:

@@ -27,7 +27,8 @@ class SimulatorParams(CouplingSettings):
                       "or fast", read_only=True)
     rate_factor: float = param(1.0, (0.01, 1000.0), "", "simulated seconds per wall second in scaled mode",
                                read_only=True)
-    state_rate: float = param(200.0, (0.0, 1000.0), "Hz", "mantle/state publication rate, simulated time")
+    state_rate: float = param(100.0, (0.0, 1000.0), "Hz", "mantle/state publication rate, simulated time "
+                              "(at most one per exchange: 1 / (coupling_step substeps))")
     pose_rate: float = param(100.0, (0.0, 1000.0), "Hz", "pose and velocity publication rate, simulated time")
     marker_rate: float = param(10.0, (0.0, 100.0), "Hz", "mantle/marker publication rate, simulated time")
     marker_style: str = param("surface", MARKER_STYLES, "", "mantle/marker: surface (triangles coloured by "
