@@ -23,8 +23,8 @@ once per K sub-steps of length h (``CouplingSettings``: ``coupling_step`` h,
 With K = 1 this is one exchange per step h, the band extrapolated inside
 ``DriveTrain.step`` alone. The second-order term keeps long exchanges exact
 where a linear extrapolation does not (docs/MODEL.md, "Coupling step": at K h
-= 5 ms the linear one moved eta_E by 0.35 %, the second-order one by 0.03 %). ``cephalopod_sim.vehicle.CoupledVehicle`` runs the
-three in one process. Over ROS the simulator publishes step 1 on
+= 5 ms the linear one moved eta_E by 0.35 %, the second-order one by 0.03 %).
+``cephalopod_sim.vehicle.CoupledVehicle`` runs the three in one process. Over ROS the simulator publishes step 1 on
 ``mantle/attachment``, the motor driver (or the tension player) answers step 2
 on ``cable/tension`` with the same stamp, and the simulator does not integrate
 past t_k before it holds that answer (lockstep): both compute the same
@@ -32,8 +32,8 @@ physics, whatever the machine's load. No rclpy here.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Protocol
 
 from cephalopod_common.parameters import ParameterError, Parameters, param

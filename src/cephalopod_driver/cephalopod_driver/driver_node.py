@@ -155,7 +155,8 @@ class MotorDriver(Node):
                                  msg.step, msg.substeps)
         self.get_logger().warning(
             f"refused mantle/attachment (displacement {msg.displacement}, velocity {msg.velocity}, acceleration "
-            f"{msg.acceleration}, step {msg.step}, substeps {msg.substeps}): {reason}; no answer", throttle_duration_sec=1.0)
+            f"{msg.acceleration}, step {msg.step}, substeps {msg.substeps}): {reason}; no answer",
+            throttle_duration_sec=1.0)
         return None
 
     def _restart_if_needed(self, msg: AttachmentState, t: float) -> None:

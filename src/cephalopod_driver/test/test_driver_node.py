@@ -86,8 +86,9 @@ def replay(sim: LockstepSim, params: DriveParams | None = None, changes: dict[in
         # sub-step j from the band extrapolated from t_k: x_k + v_k tau + a_k tau^2 / 2, rate v_k + a_k tau,
         # tau = j h (docs/CONTRACTS.md)
         taus = [j * msg.step for j in range(msg.substeps)]
-        outputs.append([drive.step(msg.step, voltage, msg.displacement + tau * (msg.velocity + 0.5 * tau * msg.acceleration),
-                                   msg.velocity + tau * msg.acceleration) for tau in taus])
+        a = msg.acceleration
+        outputs.append([drive.step(msg.step, voltage, msg.displacement + tau * (msg.velocity + 0.5 * tau * a),
+                                   msg.velocity + tau * a) for tau in taus])
     return Replay(outputs, voltages)
 
 

@@ -46,6 +46,7 @@ import numpy as np  # noqa: E402
 from numba import njit  # noqa: E402
 
 from cephalopod_common.yardstick import yardstick  # noqa: E402
+from cephalopod_driver.coupling import CouplingSettings  # noqa: E402
 
 from .shell import (  # noqa: E402
     ShellModel,
@@ -56,7 +57,6 @@ from .shell import integrator as integ  # noqa: E402
 from .shell import kernels as k  # noqa: E402
 from .shell.drive import half_sine_pulse  # noqa: E402
 from .vehicle import CoupledVehicle  # noqa: E402
-from cephalopod_driver.coupling import CouplingSettings  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "prototype.yaml"
 COUPLING_STEP = 1e-3   # s, the advance per step of the step breakdown and the explicit references
@@ -331,7 +331,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"machine yardstick: a Python loop of 10^7 additions takes {yardstick():.2f} s CPU time; "
           f"load average {_load()}")
     print(f"nominal drive: F0 = {params.nominal_drive.tension_amplitude:g} N half-sine at "
-          f"{params.nominal_drive.pulse_rate:g} pps, exchanges of {EXCHANGE.substeps} x {EXCHANGE.coupling_step * 1e3:g} ms "
+          f"{params.nominal_drive.pulse_rate:g} pps, exchanges of {EXCHANGE.substeps} x "
+          f"{EXCHANGE.coupling_step * 1e3:g} ms "
           f"(the tension ramp through the sub-step ends); "
           f"implicit runs {args.duration:g} s simulated (best of {args.repeat}), "
           f"reference {args.reference_steps} explicit steps")

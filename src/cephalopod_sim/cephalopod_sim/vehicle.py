@@ -9,8 +9,8 @@ One exchange is the rule of :mod:`cephalopod_driver.coupling` (docs/CONTRACTS.md
 "Coupling"): at t_k the drive advances K sub-steps of h (``coupling_step``,
 ``substeps``) against the shell's attachment band at t_k, extrapolated to
 second order, and returns one bundle tension per sub-step; the shell advances
-the exchange with the tension linear through them. No ROS: over ROS the simulator and the motor
-driver run the same rule in lockstep through ``mantle/attachment`` and
+the exchange with the tension linear through them. No ROS: over ROS the
+simulator and the motor driver run the same rule in lockstep through ``mantle/attachment`` and
 ``cable/tension``.
 
 ``step`` runs one exchange in Python, through the objects the ROS nodes use
@@ -37,7 +37,7 @@ from cephalopod_driver.model import DriveOutput, DriveTrain
 from cephalopod_driver.params import DriveParams
 
 from .shell import ShellModel, ShellOutputs, ShellParams
-from .shell.integrator import OK, integrate
+from .shell.integrator import OK, Workspace, integrate
 from .shell.kernels import fill_outputs
 from .shell.outputs import SCALAR_NAMES
 from .shell.slots import ST, D, P
@@ -146,9 +146,9 @@ class CoupledVehicle:
         """Step for ``duration`` (s) from the present state under a constant or time-dependent voltage (V).
 
         The run is n = duration / h sub-steps, exchanges of K from the present instant on, the last one
-        shorter where K does not divide n; the trace has a sample at the end of each. A callable voltage is a function of the model time alone,
-        sampled at the exchange instants t_k. A ShellDivergenceError propagates; the vehicle keeps its
-        last good state.
+        shorter where K does not divide n; the trace has a sample at the end of each. A callable voltage
+        is a function of the model time alone, sampled at the exchange instants t_k. A ShellDivergenceError
+        propagates; the vehicle keeps its last good state.
         """
         n = int(round(duration / self.coupling_step))
         if n < 1:
@@ -211,7 +211,7 @@ def coupled_steps(voltages, dt, substeps, drive_constants, drive_state, phi, gam
     ``ShellModel.kernel_arguments()``. On a divergence the shell keeps its last good state and the loop
     stops (the drive has taken that exchange, as the Python ``CoupledVehicle.step`` does).
     """
-    ramp = ws[8]
+    ramp = Workspace(*ws).ramp
     fill_outputs(qn, vn, Pv, mesh, Gv, an, Dv, state)        # the band's state at t_0
     n = voltages.shape[0]
     i = 0

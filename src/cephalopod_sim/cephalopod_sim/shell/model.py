@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import math
 import time
-from operator import attrgetter
 from collections.abc import Sequence
+from operator import attrgetter
 from typing import Any
 
 import numba
