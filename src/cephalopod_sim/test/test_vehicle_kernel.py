@@ -58,8 +58,9 @@ def test_run_equals_the_python_rule_step_by_step(voltage, nodes, step, substeps)
 
 def test_a_non_finite_voltage_is_refused_by_name() -> None:
     vehicle = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=21)
+    period = vehicle.coupling_step * vehicle.substeps
     with pytest.raises(ValueError, match="voltage_command must be finite"):
-        vehicle.run(0.01, lambda t: math.nan if t > 0.004 else 3.0)   # the second exchange, at 5 ms
+        vehicle.run(2 * period, lambda t: math.nan if t > 0.5 * period else 3.0)   # at the second exchange
     assert vehicle.t == 0.0
 
 

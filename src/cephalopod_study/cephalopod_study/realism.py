@@ -46,13 +46,16 @@ class Motion:
 
 def model_motion(shell: ShellParams, drive: DriveParams, truth: dict[str, float], voltage: float, on: float,
                  rest_after: float = 0.0, n_nodes: int | None = None) -> Motion:
-    """The coupled model at the ``truth`` overrides, ``voltage`` for ``on`` s, then 0 V for ``rest_after`` s."""
+    """The coupled model at the ``truth`` overrides, ``voltage`` for ``on`` s, then 0 V for ``rest_after`` s.
+
+    One exchange per 1 ms step, a sample every 1 ms (what the identification's model runs), whatever the
+    coupling's default exchange."""
     shell, drive = apply_overrides(shell, drive, dict[str, Value](truth))
     points: tuple[tuple[float, float], ...] = ((0.0, voltage), (on, voltage))
     if rest_after > 0:
         points += ((on + 1e-3, 0.0),)
     table = np.array(points, float)
-    trace = CoupledVehicle(shell, drive, n_nodes=n_nodes).run(
+    trace = CoupledVehicle(shell, drive, n_nodes=n_nodes, coupling_step=1e-3, substeps=1).run(
         on + rest_after, lambda t: float(np.interp(t, table[:, 0], table[:, 1])))
     t = np.concatenate([[0.0], trace.t])
     return Motion(t, np.concatenate([[0.0], trace.position]), np.concatenate([[0.0], trace.current]), points)
