@@ -248,7 +248,7 @@ class Simulator(Node):
 
     @property
     def held_tension(self) -> float:
-        """N: the exchange's last tension, held over every sub-step while the drive is silent."""
+        """N: the exchange's last tension, held over the next exchange while the drive is silent."""
         return self._tensions[-1]
 
     def _accept(self, tensions, substeps: int) -> None:
