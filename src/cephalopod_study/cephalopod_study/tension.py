@@ -20,10 +20,11 @@ input is either
 
 The run is ``cephalopod_sim.shell.run.run_pulsed`` (the tension sampled at each
 coupling step's end and ramped to it, as the coupling's knots), recorded as a
-``cephalopod_sim.vehicle.Trace`` so that the study's metrics apply unchanged: the pulse phase 2 pi (t / T mod 1) stands in
-the crank angle (one pulse per revolution, contraction over its first half
-turn, as the crank's pull half turn), there is no motor (voltage and current
-NaN), ``tension`` is the tension at each sample's instant.
+``cephalopod_sim.vehicle.Trace`` so that the study's metrics apply unchanged:
+the pulse phase 2 pi (t / T mod 1) stands in the crank angle (one pulse per
+revolution, contraction over its first half turn, as the crank's pull half
+turn), there is no motor (voltage and current NaN), ``tension`` is the
+tension at each sample's instant.
 """
 from __future__ import annotations
 
