@@ -6,8 +6,10 @@ A contracted prototype mantle (20 N for 0.3 s); every message built from
 (``time.process_time``), each ``repeats`` times. Printed per topic: the CPU
 of building, of building and publishing, the serialized size, and the share
 of one core at the simulator's default rate. ``mantle/attachment``, the
-coupling's request, and ``/diagnostics`` (1 Hz) are left out. It prints
-figures; it asserts nothing.
+coupling's request, and ``/diagnostics`` (1 Hz) are left out of that table;
+``wake_up_cost`` times the request published back to back and published once
+per period by a process that sleeps in between, as the lockstep loop does. It
+prints figures; it asserts nothing.
 
     python -m cephalopod_bringup.bench_system --publish
 """
@@ -109,3 +111,32 @@ def publication_costs(repeats: int = 200, only: str = "") -> list[str]:
         rclpy.shutdown(context=context)
     lines.append(f"  these at the default rates (the surface marker): {total * 100:.2f} % of a core")
     return lines
+
+
+def wake_up_cost(repeats: int = 500, period: float = 0.005) -> list[str]:
+    """CPU per publication of a ``mantle/attachment`` request, back to back and one per ``period`` (s) of
+    sleep: what a process pays for publishing after a wake-up (no subscriber)."""
+    import rclpy
+
+    from cephalopod_msgs.msg import AttachmentState
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("bench_wake_up", context=context)
+    try:
+        publisher = node.create_publisher(AttachmentState, "bench_publish/attachment", 10)
+        message = AttachmentState(step=1e-3, substeps=10)
+        burst = _cpu_per_call(partial(publisher.publish, message), repeats)
+
+        def after_sleep() -> None:
+            time.sleep(period)
+            publisher.publish(message)
+
+        slept = _cpu_per_call(after_sleep, repeats)
+        idle = _cpu_per_call(partial(time.sleep, period), repeats)
+    finally:
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+    return [f"  mantle/attachment back to back: {burst * 1e6:.1f} us of CPU per publication; after each "
+            f"{period * 1e3:g} ms sleep: {(slept - idle) * 1e6:.1f} us ({slept * 1e6:.1f} us per period, less "
+            f"{idle * 1e6:.1f} us of the process's CPU over a sleep without a publication)"]

@@ -392,11 +392,11 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     if args.publish:
-        from cephalopod_bringup.bench_publish import publication_costs
+        from cephalopod_bringup.bench_publish import publication_costs, wake_up_cost
 
         print(f"load average {os.getloadavg()[0]:.2f}; machine yardstick: a Python loop of 10^7 additions takes "
               f"{yardstick():.2f} s CPU time")
-        print("\n".join(publication_costs()))
+        print("\n".join(publication_costs() + wake_up_cost()))
         return
     base = args.config or shipped_file("cephalopod_bringup", "config/demo.yaml")
     out_dir = args.output_dir or Path(tempfile.mkdtemp(prefix="bench_system_"))
