@@ -382,3 +382,16 @@ def test_a_bad_start_parameter_ends_the_start_with_its_name(parameter, message):
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 2, run.stdout + run.stderr
     assert message in run.stderr and "Traceback" not in run.stderr, run.stderr
+
+
+def test_a_publication_rate_above_the_exchange_rate_is_one_per_exchange_and_said(node_processes, rclpy_node):
+    """mantle/state at 250 Hz with an exchange every 10 ms: a warning that names the rate, and one state
+    per exchange, 10 ms apart in simulated time."""
+    sim = node_processes.start("simulator", ["simulator", *_args(mode="fast", wait_for_drive="false",
+                                                                 driver_timeout=0.05, state_rate=250.0)])
+    states = _collect(rclpy_node, MantleState, f"{NS}/mantle/state")
+    assert spin_until(rclpy_node, lambda: len(states) > 30, 60.0), sim.output()
+    assert "state_rate = 250 Hz is above the exchange rate 100 Hz" in sim.output(), sim.output()
+    stamps = np.array([stamp_s(m.header.stamp) for m in states])
+    np.testing.assert_allclose(np.diff(stamps[-20:]), 0.01, rtol=0.0, atol=1e-9)
+    assert sim.running()

@@ -118,6 +118,7 @@ class Simulator(Node):
 
         self.schedules = {name: Schedule(getattr(self.params, f"{name}_rate"))
                           for name in ("state", "pose", "marker", "clock")}
+        self._warn_of_rates_above_the_exchange(list(self.schedules))
         self._next_diagnostics_wall = 0.0
         self._window = (time.monotonic(), self.sim_time)  # for the achieved real-time factor
         self.real_time_factor = 0.0
@@ -132,9 +133,20 @@ class Simulator(Node):
         return self._node_parameters.params
 
     def _on_node_change(self, params: SimulatorParams, names: list[str]) -> None:
+        changed = [name[:-5] for name in names if name.endswith("_rate") and name[:-5] in self.schedules]
+        for name in changed:
+            self.schedules[name] = Schedule(getattr(params, f"{name}_rate"), self.model.t)
+        self._warn_of_rates_above_the_exchange(changed)
+
+    def _warn_of_rates_above_the_exchange(self, names: list[str]) -> None:
+        """Publications go out at the exchange instants: a rate above the exchange rate gets one per exchange."""
+        exchange_rate = 1.0 / (self.step * self.substeps)
         for name in names:
-            if name.endswith("_rate") and name[:-5] in self.schedules:
-                self.schedules[name[:-5]] = Schedule(getattr(params, name), self.model.t)
+            rate = self.schedules[name].rate_hz
+            if rate > exchange_rate * (1.0 + 1e-9):
+                self.get_logger().warning(
+                    f"{name}_rate = {rate:g} Hz is above the exchange rate {exchange_rate:g} Hz (1 / (coupling_step "
+                    f"substeps)): one publication per exchange, {exchange_rate:g} Hz")
 
     def _on_shell_change(self, params: ShellParams, names: list[str]) -> None:
         self.get_logger().info(f"shell parameters {names} take effect at the next reset")
