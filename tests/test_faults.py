@@ -286,7 +286,8 @@ def test_a_bad_start_parameter_is_one_line_naming_it_once_with_its_unit(argv, me
 
 def test_the_logger_reports_what_it_has_matched_from_its_side(node_processes, rclpy_node, tmp_path):
     """The logger's latched report on /recorder/matched follows the publishers its subscriptions have
-    matched; a publisher it cannot match (best effort, to its reliable subscription) is not waited for."""
+    matched and the topics it has heard on; a publisher it cannot match (best effort, to its reliable
+    subscription) is not waited for."""
     from rclpy.qos import QoSProfile as Qos
     from std_msgs.msg import Float64
 
@@ -298,10 +299,15 @@ def test_the_logger_reports_what_it_has_matched_from_its_side(node_processes, rc
         recorders.unmatched([topic])
     ((name, counts),) = recorders.matched.values()
     assert name == "/logger" and counts == {topic: 0}
-    rclpy_node.create_publisher(Float64, topic, QOS)
+    publisher = rclpy_node.create_publisher(Float64, topic, QOS)
     assert recorders.unmatched([topic]) == [f"/logger matched 0 of 1 publishers of {topic} on its side"]
     assert wait_for(lambda: not recorders.unmatched([topic]), START_S), recorders.unmatched([topic])
     assert list(recorders.matched.values()) == [("/logger", {topic: 1})]
+    assert recorders.unheard([topic]) == [f"/logger heard nothing on {topic}"]
+    # a message received (this side may match later: sent again until one is) proves both sides matched
+    assert wait_for(lambda: publisher.publish(Float64(data=1.0)) or not recorders.unheard([topic]), START_S), \
+        recorders.unheard([topic])
+    assert recorders.unheard([f"{NS}/not/recorded"]) == []
     rclpy_node.create_publisher(Float64, topic, Qos(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
     assert wait_for(lambda: rclpy_node.count_publishers(topic) == 2, START_S)
     assert recorders.unmatched([topic]) == [] and list(recorders.matched.values()) == [("/logger", {topic: 1})]

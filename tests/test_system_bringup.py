@@ -21,7 +21,7 @@ def test_the_bringup_summary_is_the_in_process_models(tmp_path):
     """A short demo run in fast mode: its summary figures are CoupledVehicle's within 1 %, lockstep held.
 
     The states themselves agree to 1e-12 (test_system_simulator.py); the summary's figures differ only
-    by its 5 ms sampling of the pulse boundaries (up to 2 x 5 ms over a few pulses) and window.
+    by its 10 ms sampling of the pulse boundaries (up to 2 x 10 ms over a few pulses) and window.
     """
     from cephalopod_bringup.bench_system import in_process_reference
     from cephalopod_bringup.config import load_run_config
@@ -47,8 +47,8 @@ def test_the_bringup_summary_is_the_in_process_models(tmp_path):
     assert re.search(r"^lockstep +held throughout", run.stdout, re.MULTILINE)
     assert (run_dir / "bag" / "metadata.yaml").exists()
 
-    # the run started once the logger had matched the drive from its side: the bag holds the motor
-    # states from before the first command on, with no gap
+    # the run started once the logger had matched the drive from its side and heard its states: the bag
+    # holds the motor states from before the first command on, with no gap
     from cephalopod_logger.testing import read_with_rosbags
     motor = read_with_rosbags(run_dir / "bag")["/cephalopod/motor/state"]
     commands = [m.voltage_command for m in motor]

@@ -130,14 +130,16 @@ class RunMonitor:
         """Wait for the first mantle states (and motor states, where a motor driver runs: the loop runs),
         the command's match, and the logger's subscriptions.
 
-        The run starts only once the logger's subscriptions to the states the summary is made of have
-        matched their publishers on the logger's own side (its report, :class:`RecorderMatches`), so that
-        the bag holds the run from its first command.
+        The run starts only once the logger's subscriptions to the command and the states the summary is
+        made of have matched their publishers on the logger's own side, and the logger has heard each
+        state (its report, :class:`RecorderMatches`: a state received proves that its publisher's side
+        has matched the logger too), so that the bag holds the run from before its first command.
         """
         deadline = time.monotonic() + START_TIMEOUT_S
         logger = "logger" in {p.name for p in group.processes}
         drive = any((node.command or name) == "motor_driver" for name, node in self.config.nodes.items())
-        recorded = [self.node.resolve_topic_name(t) for t in ("motor/voltage_cmd", "mantle/state", "motor/state")]
+        states = [self.node.resolve_topic_name(t) for t in ("mantle/state", "motor/state")[:1 + drive]]
+        recorded = [self.node.resolve_topic_name("motor/voltage_cmd"), *states]
         # the graph's subscriptions on the command: the driver's and the logger's
         command_subscribers = int(drive) + int(logger)
         missing: list[str] = []
@@ -153,7 +155,7 @@ class RunMonitor:
                                               >= command_subscribers)) if not ok]
             missing += unmatched(self.node, self.voltage_pub, [])    # no command lost to discovery
             if logger:
-                missing += self.recorders.unmatched(recorded)
+                missing += self.recorders.unmatched(recorded) or self.recorders.unheard(states)
             if not missing:
                 return
         raise RuntimeError(f"the nodes did not come up within {START_TIMEOUT_S:.0f} s: still waiting for "

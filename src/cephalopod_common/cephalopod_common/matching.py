@@ -14,6 +14,13 @@ logger) reports, from its side, how many publishers each of its subscriptions
 has matched, latched on ``/recorder/matched`` (:func:`matches_status`), and
 whoever must not lose a message to it waits on that report too
 (:class:`RecorderMatches`).
+
+A recorder's side is not the publisher's either: a recorder may have matched
+a publisher in another process whose side has not yet matched the recorder,
+and then receives nothing. Only a message received proves both sides, so the
+report also says which topics the recorder has heard on; whoever needs a
+recording of states published elsewhere from a given instant on waits until
+the recorder has heard each of them (:meth:`RecorderMatches.unheard`).
 """
 from __future__ import annotations
 
@@ -69,12 +76,17 @@ def wait_for_subscribers(node: Node, publisher: Publisher, node_names: Sequence[
     return missing
 
 
-def matches_status(node: Node, recorder_id: str, matched: dict[str, int]) -> DiagnosticStatus:
+HEARD = "heard"   # the flag after a topic's matched count in a report: a message has arrived on it
+
+
+def matches_status(node: Node, recorder_id: str, matched: dict[str, int], heard: set[str]) -> DiagnosticStatus:
     """A recorder's report: ``matched`` maps each subscribed topic to the number of publishers its
-    subscription has matched on its own side (``Subscription.get_publisher_count``)."""
+    subscription has matched on its own side (``Subscription.get_publisher_count``); a topic in ``heard``
+    has received a message. Each topic's value is its count, followed by ``heard`` for those."""
     return DiagnosticStatus(level=DiagnosticStatus.OK, name=node.get_fully_qualified_name(),
                             hardware_id=recorder_id, message="matched publishers per subscription",
-                            values=[KeyValue(key=topic, value=str(count)) for topic, count in matched.items()])
+                            values=[KeyValue(key=topic, value=f"{count} {HEARD}" if topic in heard else str(count))
+                                    for topic, count in matched.items()])
 
 
 class RecorderMatches:
@@ -87,6 +99,13 @@ class RecorderMatches:
         self.node = node
         self._reports = DirectSubscription(node, DiagnosticStatus, MATCHES_TOPIC, MATCHES_SUBSCRIBER_QOS)
         self.matched: dict[str, tuple[str, dict[str, int]]] = {}   # recorder id -> (node name, topic -> count)
+        self.heard: dict[str, set[str]] = {}                        # recorder id -> the topics it has heard on
+
+    def _take_reports(self) -> None:
+        for status in self._reports.take_all():
+            fields = {kv.key: kv.value.split() for kv in status.values}
+            self.matched[status.hardware_id] = (status.name, {topic: int(f[0]) for topic, f in fields.items()})
+            self.heard[status.hardware_id] = {topic for topic, f in fields.items() if HEARD in f[1:]}
 
     def unmatched(self, topics: Sequence[str]) -> list[str]:
         """What is still missing before every recorder's subscription on ``topics`` has matched, from its
@@ -95,8 +114,7 @@ class RecorderMatches:
         A recorder is known by its report, by its report's publisher in the graph, or by its
         subscription on the topic under the logger's node name (the three are discovered apart).
         """
-        for status in self._reports.take_all():
-            self.matched[status.hardware_id] = (status.name, {kv.key: int(kv.value) for kv in status.values})
+        self._take_reports()
         recorders = self.node.count_publishers(MATCHES_TOPIC)
         missing = [f"{len(self.matched)} of {recorders} recorders' reports on {MATCHES_TOPIC}"] \
             if len(self.matched) < recorders else []
@@ -118,6 +136,17 @@ class RecorderMatches:
                     missing.append(f"{name} matched {counts[topic]} of {publishers} publishers of {topic} "
                                    "on its side")
         return missing
+
+    def unheard(self, topics: Sequence[str]) -> list[str]:
+        """The recorders that have not yet received a message on each of ``topics`` (that they record),
+        by their report: ``'<recorder> heard nothing on <topic>'``; [] when every one has.
+
+        A message received proves that the publisher's side has matched the recorder too: from then on a
+        reliable publisher's messages reach the recording. Call it once :meth:`unmatched` is empty.
+        """
+        self._take_reports()
+        return [f"{name} heard nothing on {topic}" for recorder, (name, counts) in self.matched.items()
+                for topic in topics if topic in counts and topic not in self.heard[recorder]]
 
     def _matchable_publishers(self, topic: str, recorder: str) -> int:
         """The publishers of ``topic`` in the graph whose QoS can match the recorder's subscription."""

@@ -9,9 +9,10 @@ publisher appears (the graph is polled). SIGINT and SIGTERM close the bag
 properly. With ``use_sim_time`` the log times are simulated time (the
 latest ``/clock``, :mod:`cephalopod_logger.sim_clock`); without, the
 middleware's wall-clock receive times. Whenever the number of publishers a
-subscription has matched on the logger's side changes, the logger says so,
-latched, on ``/recorder/matched`` (:mod:`cephalopod_common.matching`): a
-publisher that must lose nothing to the recording waits for that.
+subscription has matched on the logger's side changes, or a topic receives
+its first message, the logger says so, latched, on ``/recorder/matched``
+(:mod:`cephalopod_common.matching`): a publisher that must lose nothing to
+the recording waits for that.
 
 Its settings are ROS parameters (``LoggerParams``, the bag writer's under
 ``writer.``); the command line is generated from the same declaration:
@@ -333,7 +334,7 @@ class Logger(Node):
         self._matches = self.create_publisher(DiagnosticStatus, MATCHES_TOPIC,
                                               MATCHES_PUBLISHER_QOS)
         self._matches_id = f"{socket.gethostname()}:{os.getpid()}"
-        self._reported: dict[str, int] | None = None
+        self._reported: tuple[dict[str, int], set[str]] | None = None
         self.started = time.monotonic()
         self.get_logger().info(f"recording to {self.output}; log times "
                                f"{'simulated (/clock)' if clock else 'wall-clock receive times'}")
@@ -355,11 +356,11 @@ class Logger(Node):
         self.recorder.finish()
 
     def _report_matches(self) -> None:
-        """Publish the subscriptions' matched publishers when they change (latched)."""
-        matched = self.recorder.matched()
-        if matched != self._reported:
-            self._matches.publish(matches_status(self, self._matches_id, matched))
-            self._reported = matched
+        """Publish the subscriptions' matched publishers and the topics heard on when they change (latched)."""
+        report = self.recorder.matched(), {topic for topic, count in self.recorder.received.items() if count}
+        if report != self._reported:
+            self._matches.publish(matches_status(self, self._matches_id, *report))
+            self._reported = report
 
 
 def main(argv: Sequence[str] | None = None) -> int:
