@@ -35,10 +35,12 @@ LOCKSTEP_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
 # Only the newest command matters: a flood of commands neither queues nor slows the loop,
 # and a lost command is replaced by the next one.
 LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-# s of wall time: a lockstep loop turns its node's executor (parameters, services, timers) this often.
-# A turn costs about a millisecond of CPU in a node with its parameter services (rclpy rebuilds the
-# wait set from every entity): at 50 ms, 2 % of a core, against 5 % at 20 ms (py-spy, issue 22).
-SERVICE_PERIOD = 0.05
+# s of wall time: a lockstep loop turns its node's executor (parameters, services, timers) this often,
+# so a parameter or service request waits up to this long. A turn costs about a millisecond in a node
+# with its parameter services (rclpy rebuilds the wait set from every entity), and in fast mode it
+# delays the exchange: 100 ms gave fast mode 3.2-3.4x against 2.8-2.9x at 50 ms in alternating runs
+# (docs/BENCHMARKS.md, "The running system").
+SERVICE_PERIOD = 0.1
 
 
 class _TakenDirectly(CallbackGroup):

@@ -288,7 +288,7 @@ class LoggerParams(Parameters):
     qos_depth: int = param(1000, (1, 10**6), "", "subscription history depth", read_only=True)
     poll_period: float = param(0.5, (1e-3, 60.0), "s", "period of the graph poll (topics outside the contract, "
                                "publishers that cannot match)", read_only=True)
-    take_period: float = param(0.005, (1e-4, 1.0), "s", "period at which waiting messages are taken (the "
+    take_period: float = param(0.02, (1e-4, 1.0), "s", "period at which waiting messages are taken (the "
                                "subscription depth must hold what arrives meanwhile)", read_only=True)
     writer: WriterOptions = field(default_factory=WriterOptions)
 
