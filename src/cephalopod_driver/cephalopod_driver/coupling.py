@@ -32,12 +32,14 @@ physics, whatever the machine's load. No rclpy here.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
 from cephalopod_common.parameters import ParameterError, Parameters, param
 
+from . import kernels as drive_kernels
 from .model import DriveOutput, DriveTrain
 
 MAX_EXCHANGE_PERIOD = 0.01   # s: the longest K h, the longest the band is extrapolated
@@ -108,8 +110,19 @@ def band_state(outputs: ShellState, step: float, substeps: int = 1) -> BandState
 
 
 def drive_answer(drive: DriveTrain, voltage_command: float, band: BandState) -> list[DriveOutput]:
-    """Step 2: advance the drive K sub-steps from t_k; output j's ``tension`` is the shell's knot at t_k + (j+1) h."""
-    return [drive.step(band.step, voltage_command, *band.at(j)) for j in range(band.substeps)]
+    """Step 2: advance the drive K sub-steps from t_k; output j's ``tension`` is the shell's knot at t_k + (j+1) h.
+
+    Sub-step j is ``drive.step(band.step, voltage_command, *band.at(j))``, run in compiled code
+    (kernels.drive_exchange; test_drive_kernels.py holds the two equal to 1e-12).
+    """
+    for name, value in (("voltage_command", voltage_command), ("band.displacement", band.displacement),
+                        ("band.velocity", band.velocity), ("band.acceleration", band.acceleration)):
+        if not math.isfinite(value):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+    if not (band.step > 0.0 and math.isfinite(band.step)):
+        raise ValueError(f"band.step must be a finite number > 0 s, got {band.step!r}")
+    return drive_kernels.exchange(drive, voltage_command, band.displacement, band.velocity, band.acceleration,
+                                  band.step, band.substeps)
 
 
 def advance_shell(shell: Shell, tensions: Sequence[float], step: float) -> None:

@@ -64,6 +64,8 @@ class MotorDriver(Node):
         self._node_parameters = ParameterBridge(self, NodeParams.from_yaml(config), NODE_SECTION,
                                                 on_change=self._on_node_change)
         self.drive = DriveTrain(self.drive_params)
+        # the compiled exchange, from numba's cache (or compiled) now rather than at the first request
+        drive_answer(DriveTrain(self.drive_params), 0.0, BandState(0.0, 0.0, 0.0, 0.0, 1e-3))
 
         self._command = 0.0
         self._command_time: float | None = None   # simulated time of the last valid command

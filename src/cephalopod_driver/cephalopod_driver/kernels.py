@@ -6,8 +6,9 @@ where each equation is stated), line for line, on flat vectors: the constants in
 output row (layout ``OUT``, the fields of ``DriveOutput``). The motor's zero-order-hold transition
 matrices (Phi, Gamma) come from ``DCMotor.transition``, computed once per step length and inertia.
 ``test_drive_kernels.py`` holds the two equal to 1e-12 over runs through every branch (stuck shaft,
-current limit, slack and taut cable, friction stop). Used by the in-process coupled vehicle
-(cephalopod_sim.vehicle), which runs the coupling loop in compiled code.
+current limit, slack and taut cable, friction stop). ``drive_exchange`` is the coupling's step 2, an
+exchange's K sub-steps (``coupling.drive_answer``, which the driver node and ``CoupledVehicle.step``
+call through :func:`exchange`; ``CoupledVehicle.run`` calls it from its compiled coupling loop).
 """
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from .model import DriveTrain
+from .model import DriveOutput, DriveTrain
 from .params import DriveParams
 
 TWO_PI = 2.0 * math.pi
@@ -59,6 +60,25 @@ def transition(drive: DriveTrain, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """The motor's (Phi, Gamma) for steps of dt with the drive's reflected inertia (as DriveTrain.step)."""
     p = drive.params
     return drive.motor.transition(dt, p.motor.rotor_inertia + p.gearhead.reflected_inertia(p.crank.inertia))
+
+
+def output(row: np.ndarray) -> DriveOutput:
+    """The DriveOutput of an output row (layout OUT: DriveOutput's fields in order)."""
+    values = row.tolist()
+    values[OUT.current_limited] = bool(values[OUT.current_limited])
+    return DriveOutput(*values)
+
+
+def exchange(drive: DriveTrain, voltage_command: float, displacement: float, velocity: float, acceleration: float,
+             step: float, substeps: int) -> list[DriveOutput]:
+    """:func:`drive_exchange` on a DriveTrain's state (advanced in place): the outputs at the sub-step ends."""
+    state = state_of(drive)
+    phi, gamma = transition(drive, step)
+    rows = np.empty((substeps, len(OUT)))
+    drive_exchange(pack(drive.params), state, phi, gamma, step, voltage_command, displacement, velocity, acceleration,
+                   rows)
+    restore(drive, state)
+    return [output(row) for row in rows]
 
 
 def pack(params: DriveParams) -> np.ndarray:
@@ -201,3 +221,14 @@ def drive_step(k, s, phi, gamma, dt, voltage_command, displacement, velocity, ou
     out[OUT.tension] = tension
     out[OUT.stroke] = crank_stroke(k, theta)
     out[OUT.stroke_rate] = crank_lever_arm(k, theta) * crank_speed
+
+
+@njit(cache=True)
+def drive_exchange(k, s, phi, gamma, dt, voltage_command, displacement, velocity, acceleration, rows):
+    """coupling.drive_answer: rows.shape[0] sub-steps of dt under the command from the band at t_k
+    (x_k, v_k, a_k), extrapolated to the start of sub-step j as ``BandState.at``:
+    x_k + v_k tau + a_k tau^2 / 2 with rate v_k + a_k tau, tau = j dt; rows[j] the output at its end."""
+    for j in range(rows.shape[0]):
+        tau = j * dt
+        drive_step(k, s, phi, gamma, dt, voltage_command, displacement + tau * (velocity + 0.5 * tau * acceleration),
+                   velocity + tau * acceleration, rows[j])

@@ -8,6 +8,7 @@ import pytest
 
 from cephalopod_common.parameters import rebuild
 from cephalopod_driver import kernels
+from cephalopod_driver.coupling import BandState, drive_answer
 from cephalopod_driver.model import DriveOutput, DriveTrain
 from cephalopod_driver.params import DriveParams
 from cephalopod_driver.standin import BandStandIn
@@ -57,3 +58,45 @@ def test_the_compiled_step_equals_drive_train_step(changes, dt) -> None:
     kernels.restore(drive_end, s)
     assert drive_end.crank_angle == pytest.approx(outs[-1].crank_angle, rel=1e-12)
     assert drive_end.t == pytest.approx(len(outs) * dt, rel=1e-12)
+
+
+@pytest.mark.parametrize("substeps", [1, 7, 10])
+def test_drive_answer_is_the_python_step_at_each_extrapolated_band(substeps) -> None:
+    """coupling.drive_answer (compiled: kernels.drive_exchange) equals DriveTrain.step from BandState.at(j)
+    for each sub-step j, exchange after exchange through every branch, state included, to 1e-12."""
+    dt = 1e-3
+    params = DriveParams()
+    compiled, python, band_model = DriveTrain(params), DriveTrain(params), BandStandIn()
+    voltages = _voltages(dt)[::substeps]
+    tension = 0.0
+    for k, voltage in enumerate(voltages):
+        # the band with its acceleration, as the shell reports it: the stand-in's under the last tension
+        band = BandState(k * substeps * dt, band_model.displacement, band_model.velocity,
+                         band_model.acceleration(tension), dt, substeps)
+        answer = drive_answer(compiled, voltage, band)
+        expected = [python.step(dt, voltage, *band.at(j)) for j in range(substeps)]
+        assert len(answer) == substeps
+        for got, want in zip(answer, expected, strict=True):
+            assert got.current_limited == want.current_limited
+            np.testing.assert_allclose([getattr(got, f.name) for f in fields(DriveOutput)],
+                                       [float(getattr(want, f.name)) for f in fields(DriveOutput)],
+                                       rtol=1e-12, atol=1e-15)
+        tension = answer[-1].tension
+        band_model.advance(substeps * dt, tension)
+    assert (compiled.t, compiled.crank_angle) == pytest.approx((python.t, python.crank_angle), rel=1e-12)
+    assert (compiled.motor.current, compiled.motor.speed) == pytest.approx(
+        (python.motor.current, python.motor.speed), rel=1e-12, abs=1e-15)
+
+
+@pytest.mark.parametrize(("field", "band", "voltage"), [
+    ("voltage_command", BandState(0.0, 0.0, 0.0, 0.0, 1e-3, 5), float("nan")),
+    ("band.velocity", BandState(0.0, 0.0, float("inf"), 0.0, 1e-3, 5), 5.0),
+    ("band.acceleration", BandState(0.0, 0.0, 0.0, float("nan"), 1e-3, 5), 5.0),
+    ("band.step", BandState(0.0, 0.0, 0.0, 0.0, 0.0, 5), 5.0)])
+def test_drive_answer_refuses_a_bad_input_by_name_and_keeps_the_state(field, band, voltage) -> None:
+    drive = DriveTrain(DriveParams())
+    drive_answer(drive, 6.0, BandState(0.0, 0.0, 0.0, 0.0, 1e-3, 5))
+    before = kernels.state_of(drive)
+    with pytest.raises(ValueError, match=rf"^{field.replace('.', '[.]')} must be"):
+        drive_answer(drive, voltage, band)
+    np.testing.assert_array_equal(kernels.state_of(drive), before)

@@ -13,10 +13,10 @@ the exchange with the tension linear through them. No ROS: over ROS the
 simulator and the motor driver run the same rule in lockstep through ``mantle/attachment`` and
 ``cable/tension``.
 
-``step`` runs one exchange in Python, through the objects the ROS nodes use
-(``DriveTrain``, ``ShellModel``); ``run`` runs it for the whole duration in one
-compiled loop (``coupled_steps``: the drive's compiled step of
-cephalopod_driver.kernels, the shell's integrator and outputs), the trace
+``step`` runs one exchange from Python, through what the ROS nodes call
+(``drive_answer`` on a ``DriveTrain``, ``ShellModel``); ``run`` runs it for the
+whole duration in one compiled loop (``coupled_steps``: the drive's compiled
+exchange of cephalopod_driver.kernels, the shell's integrator and outputs), the trace
 recorded there, with no Python crossing per step. The two give the same
 states (test_vehicle_kernel.py: 1e-12).
 """
@@ -187,7 +187,9 @@ class CoupledVehicle:
 def compile_kernels() -> float:
     """Compile the shell's and the coupled loop's kernels (or load them from numba's cache); the wall seconds."""
     start = time.monotonic()
-    CoupledVehicle(ShellParams(), DriveParams(), n_nodes=16).run(2e-3, 1.0)
+    vehicle = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=16)
+    vehicle.run(2e-3, 1.0)
+    vehicle.step(1.0)   # drive_answer's kernel, which the driver node calls
     return time.monotonic() - start
 
 
@@ -201,32 +203,31 @@ def coupled_steps(voltages, dt, substeps, drive_constants, drive_state, phi, gam
     """The coupling rule for len(voltages) sub-steps of ``dt``, in place; (exchanges done, integrator status).
 
     Exchanges of ``substeps`` (K) sub-steps from sub-step 0 on, the last one shorter where K does not
-    divide the count. In exchange k, sub-step j (sub-step i = k K + j overall): the drive
-    (cephalopod_driver.kernels.drive_step) advances ``dt`` under voltages[i] (the caller holds it over
-    each exchange) from the band of t_k (the shell's outputs there) extrapolated to
-    x_k + v_k tau + a_k tau^2 / 2 with rate v_k + a_k tau, tau = j dt (``BandState.at``); its tension is
-    the ramp's knot at the sub-step's end (``ShellModel.set_tension_ramp``), and the shell integrates the
-    exchange. drive_rows[k] receives the drive's output row at the exchange's end, shell_rows[k] the
-    shell's outputs there in the slots ``shell_slots``; the shell's arrays are
+    divide the count. In exchange k, from sub-step i = k K on: the drive
+    (cephalopod_driver.kernels.drive_exchange, as ``drive_answer``) advances the exchange's sub-steps
+    under voltages[i] (the caller holds it over each exchange) from the band of t_k (the shell's outputs
+    there); each sub-step's tension is the ramp's knot at its end (``ShellModel.set_tension_ramp``), and
+    the shell integrates the exchange. drive_rows[k] receives the drive's output row at the exchange's
+    end, shell_rows[k] the shell's outputs there in the slots ``shell_slots``; the shell's arrays are
     ``ShellModel.kernel_arguments()``. On a divergence the shell keeps its last good state and the loop
     stops (the drive has taken that exchange, as the Python ``CoupledVehicle.step`` does).
     """
     ramp = Workspace(*ws).ramp
     fill_outputs(qn, vn, Pv, mesh, Gv, an, Dv, state)        # the band's state at t_0
+    sub_rows = np.empty((substeps, drive_rows.shape[1]))
     n = voltages.shape[0]
     i = 0
     k = 0
     while i < n:
         count = min(substeps, n - i)
-        x, rate = Dv[D.attachment_displacement], Dv[D.attachment_velocity]
-        acceleration = Dv[D.attachment_acceleration]
+        rows = sub_rows[:count]
+        drive_kernels.drive_exchange(drive_constants, drive_state, phi, gamma, dt, voltages[i],
+                                     Dv[D.attachment_displacement], Dv[D.attachment_velocity],
+                                     Dv[D.attachment_acceleration], rows)
+        drive_rows[k] = rows[count - 1]
         ramp[0] = Pv[P.TENSION]
         for j in range(count):
-            tau = j * dt
-            drive_kernels.drive_step(drive_constants, drive_state, phi, gamma, dt, voltages[i + j],
-                                     x + tau * (rate + 0.5 * tau * acceleration), rate + tau * acceleration,
-                                     drive_rows[k])
-            ramp[j + 1] = drive_rows[k, drive_kernels.OUT.tension]
+            ramp[j + 1] = rows[j, drive_kernels.OUT.tension]
         state[ST.ramp_start], state[ST.ramp_step], state[ST.ramp_knots] = state[ST.t], dt, count
         status = integrate(q, v, state, state[ST.t] + count * dt, Pv, mesh, tol, ws)
         if status != OK:
