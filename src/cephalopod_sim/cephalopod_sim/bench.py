@@ -339,11 +339,12 @@ def main(argv: list[str] | None = None) -> None:
     head = (f"{'nodes':>5} | {'RTF impl. CPU':>13} | {'impl.+out CPU':>13} | {'(wall)':>6} | "
             f"{'vehicle run':>11} | {'vehicle step':>12} | "
             f"{'steps/s':>7} | {'explicit dt':>11} | {'RTF explicit':>12} | {'ratio':>8} | "
-            f"{'RHS numba':>9} | {'RHS numpy':>9} | {'RTF expl.+numba':>15}")
+            f"{'RHS numba':>9} | {'RHS numpy':>9} | {'RTF expl.+numba':>15} | {'yardstick':>9}")
     print(head)
     print("-" * len(head))
     cost = []
     for n in nodes:
+        row_yardstick = yardstick()   # the host's speed swings within minutes: measured beside each row
         runs = [implicit_rtf(params, n, args.duration, False) for _ in range(args.repeat)]
         rtf_cpu = max(r[1] for r in runs)
         accepted = runs[0][2]
@@ -359,7 +360,8 @@ def main(argv: list[str] | None = None) -> None:
         print(f"{n:>5} | {rtf_cpu:>13.1f} | {rtf_out_cpu:>13.1f} | {rtf_out_wall:>6.1f} | "
               f"{rtf_run:>11.1f} | {rtf_step:>12.1f} | "
               f"{accepted / args.duration:>7.0f} | {h_ref:>9.2e} s | {rtf_ref:>12.2e} | "
-              f"{rtf_cpu / rtf_ref:>8.0f} | {c_nb * 1e6:>6.1f} us | {c_py * 1e6:>6.0f} us | {rtf_cx:>15.2e}",
+              f"{rtf_cpu / rtf_ref:>8.0f} | {c_nb * 1e6:>6.1f} us | {c_py * 1e6:>6.0f} us | {rtf_cx:>15.2e} | "
+              f"{row_yardstick:>7.2f} s",
               flush=True)
     if len(nodes) > 1:
         slope = np.polyfit(np.log(nodes), np.log(cost), 1)[0]
@@ -371,7 +373,7 @@ def main(argv: list[str] | None = None) -> None:
     print("RTF impl.: ShellModel, set_tension_ramp + advance(K h) per exchange; +out: also outputs() every exchange; "
           "steps/s: accepted integrator steps per simulated s; "
           "ratio: RTF impl. / RTF explicit (plain Python/numpy reference); RHS: one call; "
-          "all by CPU time but (wall).")
+          "all by CPU time but (wall); yardstick: the 10^7-addition loop's CPU s just before the row.")
     print_breakdown(params, nodes, 500)
     print(f"load average at the end {_load()}")
 
