@@ -134,6 +134,7 @@ class Recorder:
         self.writer = writer
         self.depth = depth
         self.received: dict[str, int] = {}
+        self.published: set[str] = set()   # the wanted topics that have had a publisher in the graph
         self._subs: dict[str, Any] = {}
         self._types: dict[str, str] = {}
         self._declared: set[str] = set()
@@ -176,6 +177,8 @@ class Recorder:
             if topic not in types:
                 continue
             publishers = self.node.get_publishers_info_by_topic(topic)
+            if publishers:
+                self.published.add(topic)
             sub = self._subs.get(topic)
             if sub is not None:
                 for pub in publishers:
@@ -397,8 +400,13 @@ def _close(logger: Logger) -> int:
           f"largest writer backlog {writer.max_backlog}; CPU {time.process_time():.2f} s "
           f"in {wall:.1f} s ({100 * time.process_time() / max(wall, 1e-9):.1f} % of one core)", flush=True)
     missing = [t for t in logger.topics if not received.get(t)]
-    if missing:
-        print(f"logger: warning: no message on {missing}: not in the bag", flush=True)
+    lost = [t for t in missing if t in logger.recorder.published]
+    if lost:
+        print(f"logger: warning: no message on {lost} although a publisher was in the graph: not in the bag",
+              flush=True)
+    if len(lost) < len(missing):
+        print(f"logger: no publisher seen on {[t for t in missing if t not in lost]}: not in the bag",
+              flush=True)
     if writer.error is not None:
         print(f"logger: error: {writer.error}", file=sys.stderr)
         return 1

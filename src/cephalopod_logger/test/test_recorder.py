@@ -15,6 +15,7 @@ from cephalopod_common.topics import DEFAULT_TOPICS, resolve
 from cephalopod_logger.bag_metadata import STATUS_KEY
 from cephalopod_logger.bag_reader import Bag
 from cephalopod_logger.testing import published_counts, traffic
+from cephalopod_msgs.msg import SpeedControllerState
 
 
 def start_logger(node_processes, bag_dir, *extra):
@@ -158,7 +159,18 @@ def test_contract_topics_are_subscribed_before_any_publisher_and_a_late_one_lose
         1.95, "--only", topic, "--rate", f"{topic}=10"))
     assert wait_for(lambda: not publisher.running(), 30), publisher.output()
     assert published_counts(publisher.output()) == {topic: 20}
+    # a publisher in the graph that sends nothing: its topic is said lost, apart from those nobody published
+    silent_topic = resolve("controller/state")
+    silent = rclpy_node.create_publisher(SpeedControllerState, silent_topic, 10)
+    assert spin_until(rclpy_node, lambda: silent.get_subscription_count() >= 1, 10)
+    time.sleep(1.0)   # two of the logger's graph polls (poll_period 0.5 s)
     assert logger.stop() == 0, logger.output()
+    silent.destroy()
+    lines = logger.output().splitlines()
+    assert f"logger: warning: no message on ['{silent_topic}'] although a publisher was in the graph: " \
+           "not in the bag" in lines, lines[-5:]
+    unpublished = [resolve(t) for t in DEFAULT_TOPICS if resolve(t) not in (topic, silent_topic)]
+    assert f"logger: no publisher seen on {unpublished}: not in the bag" in lines, lines[-5:]
     bag = Bag(bag_dir)
     sent = [6.0 * math.sin(2 * math.pi * (100.0 + k / 10)) for k in range(20)]
     assert [m.decode().data for m in bag.messages([topic])] == pytest.approx(sent)
