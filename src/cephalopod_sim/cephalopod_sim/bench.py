@@ -20,9 +20,10 @@ sub-step ends, then advance(K h)):
   one timed inside a compiled loop, without Python's call overhead); and,
   to separate the gain of the method from the gain of compilation, the
   explicit scheme with the compiled right-hand side;
-- where one 1 ms step goes (``step_breakdown``): the stage right-hand sides, the
-  outputs' one, the Jacobian and W's factorisation per step, the stage solves, the
-  rest of the compiled step and the call from Python.
+- where one 1 ms integrator step goes, stepped at the default exchange
+  (``step_breakdown``): the stage right-hand sides, the outputs' one (once per
+  exchange), the Jacobian and W's factorisation, the stage solves, the rest of
+  the compiled step and the call from Python (once per exchange), per step.
 The real-time factors are by process CPU time (what one dedicated core gives;
 the machine may be shared), the wall-clock one beside them. The cost exponent
 is the least-squares slope of log(CPU s per simulated s, with outputs) against
@@ -59,7 +60,7 @@ from .shell.drive import half_sine_pulse  # noqa: E402
 from .vehicle import CoupledVehicle  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "prototype.yaml"
-COUPLING_STEP = 1e-3   # s, the advance per step of the step breakdown and the explicit references
+COUPLING_STEP = 1e-3   # s, the integrator's step in the step breakdown and the explicit references' interval
 EXCHANGE = CouplingSettings()   # the default exchange: K sub-steps of h
 VEHICLE_VOLTAGE = 8.5   # V, about 1.1 pulses per second
 
@@ -243,7 +244,8 @@ def _stage_loop(calls, Kq, S, gh, rq, rv, kq, kv):
 
 @njit(cache=True)
 def _step_loop(steps, dt, amp, rate, q, v, state, P, mesh, tol, ws, qn, vn, an):
-    """``steps`` coupling steps of ``integrate_and_fill`` under the half-sine tension, in compiled code."""
+    """``steps`` exchanges of ``dt``, each one ``integrate_and_fill``, under the half-sine tension held at its
+    value at the exchange's start, in compiled code."""
     for _ in range(steps):
         phase = (state[slots.ST.t] * rate) % 1.0
         P[slots.P.TENSION] = amp * np.sin(2.0 * np.pi * phase) if phase < 0.5 else 0.0
@@ -262,14 +264,18 @@ def _per_call(loop, calls: int, *args) -> float:
 
 
 def step_breakdown(params: ShellParams, n: int, steps: int) -> dict[str, float]:
-    """Where one 1 ms coupling step of ShellModel goes, CPU microseconds per step at n nodes, mid-pulse.
+    """Where one 1 ms integrator step of ShellModel goes, CPU microseconds per step at n nodes, mid-pulse,
+    stepped as the simulator steps it: ``integrate_and_fill`` over an exchange of K steps of 1 ms
+    (``EXCHANGE``; ``numerics.max_step`` 1 ms).
 
     Each part is timed alone in a compiled loop at the model's state and counted per step: the
-    stage right-hand sides (N_STAGES per step), the outputs' one (``fill_outputs``), the Jacobian
-    (its 19 frozen right-hand sides) and the factorisation of W (once per ``jacobian_every`` steps),
-    the stage solves (N_STAGES per step); 'step' is the whole compiled step (``integrate_and_fill``),
-    'rest' what it spends beyond the parts (stage sums, error norm, guards); 'python' what one
-    ``set_cable_tension`` + ``advance`` from Python adds to it.
+    stage right-hand sides (N_STAGES per step), the outputs' one (``fill_outputs``, once per
+    exchange: 1 / K per step), the Jacobian (its 19 frozen right-hand sides) and the factorisation
+    of W (once per ``jacobian_every`` steps), the stage solves (N_STAGES per step); 'step' is the
+    compiled exchange per step (``integrate_and_fill`` over K h, the tension held at its value at
+    the exchange's start: the ramp's interpolation is a few operations a stage), 'rest' what it
+    spends beyond the parts (stage sums, error norm, guards); 'python' what one
+    ``set_tension_ramp`` + ``advance(K h)`` from Python adds to it, per step.
     """
     model = ShellModel(params, n)
     amp, rate = params.nominal_drive.tension_amplitude, params.nominal_drive.pulse_rate
@@ -279,34 +285,38 @@ def step_breakdown(params: ShellParams, n: int, steps: int) -> dict[str, float]:
     q, v, state, P, mesh_fields, tol, wsf, qn, vn, an, G, D = model.kernel_arguments()
     mesh, ws = model._mesh, integ.Workspace(*wsf)
     every = params.numerics.jacobian_every
+    h, K = EXCHANGE.coupling_step, EXCHANGE.substeps
+    exchanges = max(1, steps // K)
     n3 = 3 * n
     rq, rv, kq, kv = np.linspace(0.0, 1e-3, n3), np.linspace(1e-3, 0.0, n3), np.zeros(n3), np.zeros(n3)
     per_step = {
         "rhs": integ.N_STAGES * _per_call(_rhs_loop, 2000, qn, vn, P, mesh, G, an, D, k.STAGE),
-        "outputs": _per_call(_rhs_loop, 2000, qn, vn, P, mesh, G, an, D),
+        "outputs": _per_call(_rhs_loop, 2000, qn, vn, P, mesh, G, an, D) / K,
         "jacobian": _per_call(_jacobian_loop, 100, q.copy(), v.copy(), P, mesh, ws) / every,
         "factor": _per_call(_factor_loop, 500, ws.Kq, ws.Kv, integ.GAMMA * COUPLING_STEP, ws.S) / every,
         "solves": integ.N_STAGES * _per_call(_stage_loop, 2000, ws.Kq, ws.S, integ.GAMMA * COUPLING_STEP,
                                              rq, rv, kq, kv),
     }
     model.advance(COUPLING_STEP)                            # W factorised again at this state
-    args = (COUPLING_STEP, amp, rate, q, v, state, P, mesh_fields, tol, wsf, qn, vn, an)
-    per_step["step"] = _per_call(_step_loop, steps, *args)
+    args = (K * h, amp, rate, q, v, state, P, mesh_fields, tol, wsf, qn, vn, an)
+    per_step["step"] = _per_call(_step_loop, exchanges, *args) / K
     per_step["rest"] = per_step["step"] - sum(per_step[key] for key in ("rhs", "outputs", "jacobian", "factor",
                                                                          "solves"))
     start = time.process_time()
-    for _ in range(steps):
-        model.set_cable_tension(half_sine_pulse(model.t, amp, rate))
-        model.advance(COUPLING_STEP)
-    per_step["python"] = (time.process_time() - start) / steps * 1e6 - per_step["step"]
+    for _ in range(exchanges):
+        t = model.t
+        model.set_tension_ramp([half_sine_pulse(t + (j + 1) * h, amp, rate) for j in range(K)], h)
+        model.advance(K * h)
+    per_step["python"] = (time.process_time() - start) / (exchanges * K) * 1e6 - per_step["step"]
     return per_step
 
 
 def print_breakdown(params: ShellParams, nodes: list[int], steps: int) -> None:
     """The table of ``step_breakdown`` for each grid."""
     parts = ("rhs", "outputs", "jacobian", "factor", "solves", "rest", "step", "python")
-    print(f"where a 1 ms step goes (CPU us per step; {integ.N_STAGES} stage right-hand sides and solves per step, "
-          f"the Jacobian and W's factorisation every {params.numerics.jacobian_every} steps):")
+    print(f"where a 1 ms integrator step goes, in exchanges of {EXCHANGE.substeps} steps (CPU us per step; "
+          f"{integ.N_STAGES} stage right-hand sides and solves per step, the outputs and the Python call once per "
+          f"exchange, the Jacobian and W's factorisation every {params.numerics.jacobian_every} steps):")
     head = f"{'nodes':>5} | " + " | ".join(f"{p:>8}" for p in parts)
     print(head)
     print("-" * len(head))
