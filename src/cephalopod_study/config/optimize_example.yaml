@@ -16,7 +16,7 @@ variables:
   shell.material.half_thickness: [0.0015, 0.003]   # m, half the wall thickness (the prototype's 2 mm)
   shell.geometry.band_end: [0.090, 0.125]      # m, arc length of the band's last attachment (109 mm)
 added_mass: coefficient            # the paper's eq. 13 (B fixed: the added mass scales with the wall). The best
-                                   # design under added_mass: budget (held in kg) gives 1.419 against 1.439
+                                   # design under added_mass: budget (held in kg) gives 1.420 against 1.441
                                    # (docs/OPTIMIZE.md, "The committed example"); optimize_full.yaml uses budget
 objectives: [cost_of_transport]    # the mean over the pulse rates
 constraints:

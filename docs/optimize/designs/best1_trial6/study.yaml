@@ -1,4 +1,4 @@
-# best1_trial6: design of trial 6 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor serial --no-progress` (2026-12-16 18:43 UTC), problem 10b6031fbb214e08
+# best1_trial6: design of trial 6 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh` (2026-12-22 07:23 UTC), problem b6c6e7e9dab4e0a0
 #   study --config study.yaml  (run in this folder)
 drive: driver.yaml
 morphologies:

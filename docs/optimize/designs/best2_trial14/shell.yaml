@@ -1,4 +1,4 @@
-# best2_trial14: design of trial 14 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --executor serial --no-progress` (2026-12-16 18:43 UTC), problem 10b6031fbb214e08
+# best2_trial14: design of trial 14 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh` (2026-12-22 07:23 UTC), problem b6c6e7e9dab4e0a0
 # Start file: prototype.yaml
 description: optimised from prototype.yaml (best2_trial14)
 geometry:
