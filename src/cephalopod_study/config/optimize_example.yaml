@@ -3,7 +3,7 @@
 #   optimize --config src/cephalopod_study/config/optimize_example.yaml
 # REDUCED to fit a shared 2-core machine: 3 variables that keep the rest profile (so the inner volume stays at
 # the prototype's 339 mL; the band below checks it), the two ends of the 0.8-1.3 pps range, 16 designs at
-# 21 nodes, the best confirmed at 63. The full-size problem is the same file with more variables (geometry),
+# 21 nodes, the best confirmed at 63, a Morris screening at 12. The full-size problem is the same file with more variables (geometry),
 # more pulse rates and search.trials: 300 (docs/OPTIMIZE.md, "Budget").
 # Paths are relative to this file; SI units.
 shell: ../../cephalopod_sim/config/prototype.yaml
@@ -25,6 +25,9 @@ constraints:
   max_tension: 80.0                # N, the cable bundle
   min_band_radius: 0.004           # m, no wall contact at maximum contraction
 search: {sampler: tpe, trials: 16, batch: 2, seed: 0, startup_trials: 6}
+sensitivity: {objective: mean_speed, trajectories: 20, levels: 4, n_nodes: 12, seed: 0}
+                                   # Morris screening of the mean speed (the cost of transport has no value
+                                   # where a design swims backwards): 80 designs at 12 nodes
 evaluation:
   n_nodes: 21                      # the search's fidelity
   confirm_nodes: 63                # the shell configs' resolution

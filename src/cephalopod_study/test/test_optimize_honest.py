@@ -82,14 +82,18 @@ def test_the_added_mass_budget_holds_the_mass_in_kg(problem_file):
 
 
 @pytest.mark.slow   # 2 trajectories of 3 designs, short runs
-def test_the_morris_screening_reports_its_indices_with_intervals(problem_file, tmp_path):
+@pytest.mark.parametrize("screened", [None, "mean_speed"])
+def test_the_morris_screening_reports_its_indices_with_intervals(problem_file, tmp_path, screened):
+    """Of the first objective, or of the metric named by sensitivity.objective."""
+    sensitivity = {"trajectories": 2, "levels": 4, "n_nodes": 10, "resamples": 200}
     config = problem_file(variables={"drive.crank.max_stroke": [0.012, 0.020], WALL: [0.0018, 0.0024]},
                           search={"trials": 2, "batch": 2, "startup_trials": 2, "seed": 3},
-                          sensitivity={"trajectories": 2, "levels": 4, "n_nodes": 10, "resamples": 200})
+                          sensitivity=sensitivity if screened is None else {**sensitivity, "objective": screened})
     assert cli.main(["--config", str(config), "--output", str(tmp_path / "opt"), "--executor", "serial",
                      "--no-progress"]) == 0
     report = (tmp_path / "opt" / "report.md").read_text()
-    assert "Morris elementary effects (SALib) of cost_of_transport: 2 trajectories, 6 designs at 10 nodes" in report
+    metric = screened or "cost_of_transport"
+    assert f"Morris elementary effects (SALib) of {metric}: 2 trajectories, 6 designs at 10 nodes" in report
     lines = report.splitlines()
     start = lines.index("| variable | mu* | interval | mu | sigma |")
     rows = [line.split("|") for line in lines[start + 2:start + 4]]
@@ -97,6 +101,11 @@ def test_the_morris_screening_reports_its_indices_with_intervals(problem_file, t
     for row in rows:
         assert float(row[2]) >= 0.0 and row[3].strip().startswith("+/- ")
     assert (tmp_path / "opt" / "sensitivity.png").stat().st_size > 10_000
+
+
+def test_the_morris_screening_of_an_unknown_metric_is_refused_by_name(problem_file):
+    with pytest.raises(ProblemError, match=r"sensitivity\.objective: 'speed'; one of cost_of_transport, eta, "):
+        load_problem(problem_file(sensitivity={"trajectories": 2, "objective": "speed"}))
 
 
 def test_the_morris_screening_refuses_without_values(problem_file, tmp_path):

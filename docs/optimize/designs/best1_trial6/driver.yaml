@@ -1,4 +1,4 @@
-# best1_trial6: design of trial 6 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh` (2026-12-22 07:23 UTC), problem b6c6e7e9dab4e0a0
+# best1_trial6: design of trial 6 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh` (2026-12-22 07:28 UTC), problem b6c6e7e9dab4e0a0
 # Start file: driver.yaml
 motor:
   terminal_resistance: 2.18

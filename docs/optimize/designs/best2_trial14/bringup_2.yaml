@@ -1,4 +1,4 @@
-# best2_trial14: design of trial 14 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh` (2026-12-22 07:23 UTC), problem b6c6e7e9dab4e0a0
+# best2_trial14: design of trial 14 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh` (2026-12-22 07:28 UTC), problem b6c6e7e9dab4e0a0
 #   bringup --config bringup_2.yaml  (pulse_rate 1.3: its voltage, root-found by the optimiser; mode: realtime for a live view)
 duration: 70.0
 duration_clock: sim

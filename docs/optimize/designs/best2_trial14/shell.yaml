@@ -1,4 +1,4 @@
-# best2_trial14: design of trial 14 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh` (2026-12-22 07:23 UTC), problem b6c6e7e9dab4e0a0
+# best2_trial14: design of trial 14 of `optimize --config src/cephalopod_study/config/optimize_example.yaml --workers 2 --fresh` (2026-12-22 07:28 UTC), problem b6c6e7e9dab4e0a0
 # Start file: prototype.yaml
 description: optimised from prototype.yaml (best2_trial14)
 geometry:

@@ -48,17 +48,26 @@ class DesignResult:
         return "; ".join(self.reasons)
 
 
-def _mean(results: Sequence[PointResult | None], name: str) -> float:
+def mean_metric(results: Sequence[PointResult | None], name: str) -> float:
+    """The mean of a Metrics field over the operating points' results; nan where one has none."""
     values = [r.metrics[name] if r is not None and r.metrics is not None else math.nan for r in results]
     if not values or any(not math.isfinite(v) for v in values):
         return math.nan
     return sum(values) / len(values)
 
 
+def swims_backwards(design: DesignResult) -> list[str]:
+    """The operating points where the design swims backwards or stalls (no cost of transport), as
+    'name=value: speed m/s'."""
+    return [f"{name}={value:g}: {r.metrics['mean_speed']:.3g} m/s"
+            for (name, value), r in zip(design.points, design.results, strict=True)
+            if r is not None and r.metrics is not None and not r.metrics["mean_speed"] > 0.0]
+
+
 def finish(problem: Problem, design: DesignResult) -> DesignResult:
     """Objectives, violations and reasons of a design whose runs are done (or were not started)."""
     runs = [r for r in design.results if r is not None]
-    design.objectives = [_mean(design.results, o) for o in problem.objectives]
+    design.objectives = [mean_metric(design.results, o) for o in problem.objectives]
     failures = [f"{name}={value:g}: {r.failure}" for (name, value), r in zip(design.points, design.results,
                                                                              strict=True)
                 if r is not None and r.failure]
@@ -68,9 +77,7 @@ def finish(problem: Problem, design: DesignResult) -> DesignResult:
     elif runs:
         design.violations["no_failure"] = 0.0
     if "cost_of_transport" in problem.objectives and not failures:
-        backwards = [f"{name}={value:g}: {r.metrics['mean_speed']:.3g} m/s"
-                     for (name, value), r in zip(design.points, design.results, strict=True)
-                     if r is not None and r.metrics is not None and not r.metrics["mean_speed"] > 0.0]
+        backwards = swims_backwards(design)
         design.violations["forward_speed"] = 1.0 if backwards else 0.0
         if backwards:
             design.reasons.append(f"swims backwards or stalls, no cost of transport ({', '.join(backwards)})")

@@ -28,7 +28,8 @@ Read from a YAML file (paths relative to it; SI units)::
     added_mass: budget                 # or coefficient (the paper's eq. 13, the default): see ADDED_MASS
     search: {sampler: tpe, trials: 300, batch: 2, seed: 0}     # search.Search
     evaluation: {n_nodes: 21, confirm_nodes: 63, ...}          # evaluate.Settings
-    sensitivity: {trajectories: 8, levels: 4, n_nodes: 12}     # sensitivity.Sensitivity (Morris, SALib)
+    sensitivity: {trajectories: 8, levels: 4, n_nodes: 12}     # sensitivity.Sensitivity (Morris, SALib; objective:
+                                                               # the metric screened, the first objective's by default)
     output: ../../../docs/optimize
 
 A divergence, an unreachable pulse rate or a run without steady pulses is
@@ -432,6 +433,8 @@ def load_problem(path: str | Path, trials: int | None = None, seed: int | None =
         sensitivity = build(Sensitivity, data.get("sensitivity") or {}, "sensitivity")
     except ValueError as exc:
         raise ProblemError(f"{path}: {exc}") from exc
+    if sensitivity.objective and sensitivity.objective not in OBJECTIVES:
+        raise ProblemError(f"{path}: sensitivity.objective: {sensitivity.objective!r}; one of {', '.join(OBJECTIVES)}")
     added_mass = str(data.get("added_mass", "coefficient"))
     if added_mass not in ADDED_MASS:
         raise ProblemError(f"{path}: added_mass: {added_mass!r}; one of {', '.join(ADDED_MASS)}")

@@ -1,4 +1,9 @@
-"""Which variables matter: Morris elementary effects (SALib) of the first objective, from a cheap design of experiments.
+"""Which variables matter: Morris elementary effects (SALib) of one metric, from a cheap design of experiments.
+
+The metric is ``objective`` (one of the objectives' names, averaged over the
+operating points as an objective is), the problem's first objective unless
+given: the cost of transport has no value where a design swims backwards,
+the mean speed has one wherever a run ends.
 
 The design of experiments is SALib's Morris sample: ``trajectories``
 one-at-a-time paths through a grid of ``levels`` values of each variable,
@@ -25,14 +30,14 @@ from SALib.sample import morris as morris_sample
 from cephalopod_common.parameters import Parameters, param
 
 from ..executors import Executor
-from .design import DesignResult, check_at_rest, evaluate_all, tasks_of
+from .design import DesignResult, check_at_rest, evaluate_all, mean_metric, swims_backwards, tasks_of
 from .evaluate import Cache
 
 if TYPE_CHECKING:
     from .problem import Problem
 
-# A design without an objective value (its trajectory is dropped).
-NO_VALUE = ("valid_parameters", "inner_volume", "no_failure", "forward_speed")
+# A design without a value (its trajectory is dropped); a backwards swimmer has no cost of transport.
+NO_VALUE = ("valid_parameters", "inner_volume", "no_failure")
 
 
 @dataclass(frozen=True)
@@ -45,11 +50,13 @@ class Sensitivity(Parameters):
     seed: int = param(0, (0, 2**31 - 1), "", "seed of the sample and of the bootstrap")
     resamples: int = param(1000, (10, 1000000), "", "bootstrap resamples of the confidence intervals")
     conf_level: float = param(0.95, (0.5, 0.999), "", "confidence level of the intervals")
+    objective: str = param("", None, "", "the metric screened, an objective's name (problem.OBJECTIVES) "
+                           "averaged over the operating points; empty: the problem's first objective")
 
 
 @dataclass
 class MorrisResult:
-    """Morris indices of the first objective per variable, and the designs they came from."""
+    """Morris indices of the screened metric per variable, and the designs they came from."""
 
     names: list[str]
     mu_star: list[float]
@@ -65,14 +72,19 @@ class MorrisResult:
     notes: list[str] = field(default_factory=list)
 
 
-def usable(design: DesignResult) -> bool:
-    return bool(design.objectives) and math.isfinite(design.objectives[0]) and all(
-        design.violations.get(name, 0.0) <= 0.0 for name in NO_VALUE)
+def value(design: DesignResult, metric: str) -> float:
+    """The design's mean of ``metric`` over its operating points, or nan where it has none."""
+    if any(design.violations.get(name, 0.0) > 0.0 for name in NO_VALUE):
+        return math.nan
+    if metric == "cost_of_transport" and swims_backwards(design):
+        return math.nan
+    return mean_metric(design.results, metric)
 
 
 def morris(problem: Problem, executor: Executor, cache: Cache) -> MorrisResult | None:
     """The Morris indices (None when no screening is asked for, or fewer than two trajectories give values)."""
     s = problem.sensitivity
+    metric = s.objective or problem.objectives[0]
     k = len(problem.variables)
     if s.trajectories == 0 or k < 2:
         return None
@@ -83,7 +95,7 @@ def morris(problem: Problem, executor: Executor, cache: Cache) -> MorrisResult |
                for row in x]
     for _ in evaluate_all(problem, designs, [tasks_of(problem, d, "morris") for d in designs], executor, cache):
         pass
-    y = np.array([d.objectives[0] if usable(d) else math.nan for d in designs])
+    y = np.array([value(d, metric) for d in designs])
     blocks = [range(t * (k + 1), (t + 1) * (k + 1)) for t in range(s.trajectories)]
     rows = [i for b in blocks if all(math.isfinite(y[i]) for i in b) for i in b]
     used = len(rows) // (k + 1)
@@ -94,7 +106,7 @@ def morris(problem: Problem, executor: Executor, cache: Cache) -> MorrisResult |
     return MorrisResult(names, [float(v) for v in result["mu_star"]],
                         [float(v) for v in result["mu_star_conf"]], [float(v) for v in result["mu"]],
                         [float(v) for v in result["sigma"]], designs, used, s.trajectories, s.n_nodes, s.conf_level,
-                        problem.objectives[0])
+                        metric)
 
 
 def ranking_is_resolved(result: MorrisResult) -> bool:
