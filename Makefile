@@ -9,8 +9,8 @@ IN_WS := source $(WS)/env.sh &&
 setup:
 	@$(WS)/bootstrap.sh
 
-demo: setup
-	@$(IN_WS) bringup --config src/cephalopod_bringup/config/demo.yaml
+demo: setup   # DEMO_ARGS="--mode fast" runs it faster than real time (bringup --help)
+	@$(IN_WS) bringup --config src/cephalopod_bringup/config/demo.yaml $(DEMO_ARGS)
 
 test: setup
 	@$(IN_WS) python -m pytest $(PYTEST_ARGS)

@@ -36,6 +36,7 @@ from cephalopod_common.parameters import ParameterError
 from cephalopod_common.processes import ProcessGroup
 from cephalopod_logger.bag_reader import BagError
 from cephalopod_msgs.msg import MantleState, MotorState
+from cephalopod_sim.pacing import MODES
 from cephalopod_study.metrics import Metrics
 
 START_TIMEOUT_S = 60.0
@@ -208,11 +209,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--config", type=Path, required=True, help="run configuration YAML")
     parser.add_argument("--duration", type=float, help="override: run length (s)")
     parser.add_argument("--output-dir", type=Path, help="override: where runs are written")
+    parser.add_argument("--mode", choices=MODES, help="override: the simulator's pacing (fast: as fast as the "
+                        "loop goes; scaled: --rate-factor simulated s per wall s)")
+    parser.add_argument("--rate-factor", type=float, help="override: simulated s per wall s in scaled mode")
     parser.add_argument("--no-record", action="store_true", help="do not start the logger")
     parser.add_argument("--video", action="store_true", help="also write run.mp4 of the recorded run (report --video)")
     args = parser.parse_args(argv)
     try:
-        config = load_run_config(args.config, {"duration": args.duration})
+        config = load_run_config(args.config, {"duration": args.duration},
+                                 {"mode": args.mode, "rate_factor": args.rate_factor})
     except ParameterError as error:
         print(f"bringup: {error}", file=sys.stderr)
         return 2

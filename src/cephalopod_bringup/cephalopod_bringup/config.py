@@ -150,8 +150,10 @@ def _files_resolved(section: Any, base: Path) -> Any:
     return {**section, "parameters": parameters}
 
 
-def load_run_config(path: Path, overrides: dict[str, Any] | None = None) -> RunConfig:
-    """Read and validate a run configuration; ``overrides`` replace top-level keys (None: kept).
+def load_run_config(path: Path, overrides: dict[str, Any] | None = None,
+                    simulator: dict[str, Any] | None = None) -> RunConfig:
+    """Read and validate a run configuration; ``overrides`` replace top-level keys and ``simulator`` the
+    simulator node's parameters (None: kept; the command line's ``--duration``, ``--mode``).
 
     The schedule path, and a node's relative YAML file in its ``config`` or
     ``config_file`` parameter, are resolved against the file's directory;
@@ -164,6 +166,10 @@ def load_run_config(path: Path, overrides: dict[str, Any] | None = None) -> RunC
     nodes = _default_nodes() if nodes is None else {
         str(name): build(NodeSection, _files_resolved(section, path.parent), f"nodes.{name}")
         for name, section in dict(nodes).items()}
+    chosen = {k: v for k, v in (simulator or {}).items() if v is not None}
+    if chosen and "simulator" in nodes:
+        section = nodes["simulator"]
+        nodes["simulator"] = NodeSection(section.command, {**section.parameters, **chosen})
     voltage = dict(data.get("voltage") or {})
     if voltage.get("schedule"):
         voltage["schedule"] = str((path.parent / str(voltage["schedule"])).resolve())

@@ -41,6 +41,15 @@ def test_shipped_demo_config_loads():
     assert list(config.nodes) == ["simulator", "motor_driver"]
 
 
+def test_the_command_line_sets_the_simulators_pacing_over_the_file():
+    config = load_run_config(CONFIG_DIR / "demo.yaml", simulator={"mode": "scaled", "rate_factor": 3.0})
+    assert (config.simulator.mode, config.simulator.rate_factor) == ("scaled", 3.0)
+    assert config.simulator.config == load_run_config(CONFIG_DIR / "demo.yaml").simulator.config   # the rest kept
+    assert load_run_config(CONFIG_DIR / "demo.yaml", simulator={"mode": None}).simulator.mode == "realtime"
+    with pytest.raises(ParameterError, match=r"nodes.simulator.parameters.rate_factor: 0.0 is outside its valid "):
+        load_run_config(CONFIG_DIR / "demo.yaml", simulator={"mode": "scaled", "rate_factor": 0.0})
+
+
 @pytest.mark.parametrize("text, message", [
     ("duration: -1\n", r"^duration: -1.0 is outside its valid range \[0.1, 86400\] s$"),
     ("nodes: {simulator: {parameters: {mode: warp}}}\n",
