@@ -12,9 +12,9 @@ r (k + 1) designs in all, each evaluated as the search evaluates a design
 search's, as the indices need ranks, not values). Each variable's mu* (the
 mean absolute elementary effect, in the objective's unit per the variable's
 whole range) comes with its bootstrap confidence interval, and sigma (the
-effects' spread: interaction or non-linearity). A design that cannot give an
-objective (invalid, outside the volume band, a failed run, a backwards
-swimmer) removes its whole trajectory: the indices say how many remain, and
+effects' spread: interaction or non-linearity). A design that cannot give a
+value (invalid, outside the volume band, a failed run; a backwards swimmer
+for the cost of transport) removes its whole trajectory: the indices say how many remain, and
 refuse (None) with fewer than two.
 """
 from __future__ import annotations
