@@ -1,12 +1,15 @@
 """System test: the speed_controller closes the loop over ROS; its run reproduces the in-process model.
 
 One run with real processes (logger, speed_controller, simulator, motor_driver; simulator and
-driver in lockstep, real-time pacing): the controller holds 1.12 pps, the test sets its
-``target_pulse_rate`` to 0.87 pps mid-run through the parameter service, and the run goes on
-until several revolutions at the new target are complete. Checked:
+driver in lockstep, real-time pacing): the controller starts with the target 0 (0 V, the crank at
+rest) until the test and the logger have heard every state, so that neither misses one of the
+controlled run; the test then sets ``target_pulse_rate`` to 1.12 pps and mid-run to 0.87 pps
+through the parameter service, and the run goes on until several revolutions at the second
+target are complete. Checked:
 
 - the pulse rate, measured by the test from ``motor/state``'s crank angle, settles within
-  SETTLE_TOLERANCE of each target from the SETTLE_PULSES-th revolution completed under it;
+  SETTLE_TOLERANCE of the second target from the SETTLE_PULSES-th revolution completed under it, and of the
+  first, set with the crank at rest, two revolutions later;
 - the run reproduces the in-process CoupledVehicle with the same controller: the controller's
   commands cross DDS outside the lockstep, so they take effect a few coupling steps after the
   motor state they answer, a delay that the machine's load sets. The in-process replay applies
@@ -35,6 +38,7 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from cephalopod_common.lockstep import DirectSubscription
+from cephalopod_common.matching import RecorderMatches
 from cephalopod_common.nodes import stamp_s
 from cephalopod_common.processes import ProcessGroup
 from cephalopod_common.testing import reserve_domain, spin_until
@@ -45,9 +49,9 @@ pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them 
 NS = "/cephalopod"
 STEP = 1e-3              # s, the simulator's coupling step here, one sub-step per exchange
 FIRST, SECOND = 1.12, 0.87   # 1/s, the targets
-CHANGE_AT = 6.0          # s of simulated time: the target changes once a controller state this late came
+CHANGE_AT = 7.0          # s of simulated time under the first target before the second
 PULSES_AFTER = 5         # revolutions completed under the second target before the run stops
-SETTLE_PULSES = 2        # the rate is within tolerance from this revolution under a target on
+SETTLE_PULSES = 2        # the rate is within tolerance from this revolution under a new target on
 SETTLE_TOLERANCE = 0.01  # relative
 QOS = QoSProfile(depth=100_000, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -91,30 +95,44 @@ def controlled_run(tmp_path_factory):
                 received[key].extend(subscription.take_all())
         bag = tmp / "bag"
         group.start("logger", ["logger", "-o", str(bag), "--namespace", NS, *_args()])
+        # Target 0 at first: the controller commands 0 V and the loop runs at rest until the test and the logger
+        # have heard every state (a message received proves that its publisher's side has matched too, which
+        # discovery can take seconds to complete), so that neither loses a state of the controlled run.
         # A generous input watchdog and driver timeout: however loaded the machine, nothing trips.
-        group.start("speed_controller", ["speed_controller", *_args(target_pulse_rate=FIRST, input_timeout=60.0)])
+        group.start("speed_controller", ["speed_controller", *_args(target_pulse_rate=0.0, input_timeout=60.0)])
         group.start("simulator", ["simulator", *_args(driver_timeout=20.0, coupling_step=STEP, substeps=1)])
         group.start("motor_driver", ["motor_driver", *_args(**{"node.watchdog_timeout": 60.0})])
+        recorders = RecorderMatches(node)
+        states = [f"{NS}/{topic}" for topic in ("motor/state", "mantle/state", "controller/state")]
 
-        def sim_time() -> float:
+        def everyone_hears() -> bool:
             take()
-            return stamp_s(received["control"][-1].header.stamp) if received["control"] else 0.0
+            return all(received.values()) and not (recorders.unmatched(states) or recorders.unheard(states))
 
-        assert spin_until(node, lambda: sim_time() >= CHANGE_AT, 300.0), "the controlled loop did not run"
+        assert spin_until(node, everyone_hears, 300.0), ("the states did not reach the test and the logger",
+                                                         recorders.unmatched(states) or recorders.unheard(states))
         client = node.create_client(SetParameters, f"{NS}/speed_controller/set_parameters")
         assert client.wait_for_service(timeout_sec=30.0)
-        future = client.call_async(SetParameters.Request(parameters=[ParameterMsg(
-            name="target_pulse_rate", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                           double_value=SECOND))]))
-        assert spin_until(node, future.done, 30.0) and future.result().results[0].successful
 
-        def changed_at() -> float | None:
-            return next((stamp_s(m.header.stamp) for m in received["control"] if m.target_pulse_rate == SECOND),
-                        None)
+        def set_target(rate: float) -> None:
+            future = client.call_async(SetParameters.Request(parameters=[ParameterMsg(
+                name="target_pulse_rate", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                               double_value=rate))]))
+            assert spin_until(node, future.done, 30.0) and future.result().results[0].successful
+
+        def changed_at(rate: float) -> float | None:
+            """The stamp of the first controller state under the target ``rate``."""
+            take()
+            return next((stamp_s(m.header.stamp) for m in received["control"] if m.target_pulse_rate == rate), None)
+
+        set_target(FIRST)
+        assert spin_until(node, lambda: (changed_at(FIRST) is not None and stamp_s(received["control"][-1].header.stamp)
+                                         - changed_at(FIRST) >= CHANGE_AT), 300.0), "the controlled loop did not run"
+        set_target(SECOND)
 
         def enough() -> bool:
             take()
-            change = changed_at()
+            change = changed_at(SECOND)
             if change is None:
                 return False
             motor = [m for m in received["motor"] if stamp_s(m.header.stamp) >= change]
@@ -126,7 +144,7 @@ def controlled_run(tmp_path_factory):
         spin_until(node, lambda: False, 0.5)   # the last messages in flight
         take()
         assert codes["logger"] == 0, (tmp / "logs" / "logger.log").read_text()
-        yield {**received, "bag": bag, "change": changed_at(), "tmp": tmp}
+        yield {**received, "bag": bag, "change": changed_at(SECOND), "tmp": tmp}
     finally:
         group.stop_all()
         node.destroy_node()
@@ -146,11 +164,15 @@ def test_the_rate_settles_at_each_target_within_the_tolerance(controlled_run):
     ends = revolution_ends(t, angle)
     rates = 1.0 / np.diff(ends)
     change = controlled_run["change"]
-    for target, window in ((FIRST, ends[1:] < change), (SECOND, ends[:-1] >= change)):
+    # Transients: under the first target, set from 0 with the crank at rest, the first two complete revolutions
+    # (the count starts at the end of the first from rest, and a new target's first revolution is measured but not
+    # integrated: controller.py) and the overshoot's answer after them; under the second, the one under way at the
+    # change.
+    for target, window, transients in ((FIRST, ends[1:] < change, SETTLE_PULSES + 1),
+                                       (SECOND, ends[:-1] >= change, SETTLE_PULSES - 1)):
         under = rates[window]
-        assert len(under) > SETTLE_PULSES, (target, rates)
-        # the first revolution from rest, and the one under way at the change, are transients
-        settled = under[SETTLE_PULSES - 1 + (target == FIRST):]
+        assert len(under) > transients + 1, (target, rates)
+        settled = under[transients:]
         assert np.all(np.abs(settled / target - 1.0) < SETTLE_TOLERANCE), (target, under)
 
 
@@ -168,25 +190,23 @@ def test_the_ros_run_reproduces_the_in_process_model_with_the_same_controller(co
     changes = np.flatnonzero(np.diff(command, prepend=0.0) != 0.0)
     applied = {round(motor_t[i] / STEP) - 1: command[i] for i in changes}
     samples = {round(stamp_s(m.header.stamp) / STEP): m for m in control}
-    change_step = round(controlled_run["change"] / STEP)
     mantle = {round(stamp_s(m.header.stamp) / STEP): m for m in controlled_run["mantle"]}
 
     vehicle = CoupledVehicle(ShellParams.from_yaml(config_path("prototype")),
                              DriveParams.from_yaml(shipped_file("cephalopod_driver", "config/driver.yaml")),
                              coupling_step=STEP, substeps=1)
-    controller = SpeedController(SpeedControllerParams(target_pulse_rate=FIRST))
+    controller = SpeedController(SpeedControllerParams(target_pulse_rate=0.0))   # the run's start, at rest
     voltage, compared_commands, compared_states = 0.0, 0, 0
     for k in range(max(max(samples), max(mantle))):
         voltage = applied.get(k, voltage)
         _, out = vehicle.step(voltage)   # one sub-step per exchange
         end = k + 1   # the state at the end of step k
         if end in samples:
-            if end == change_step:
-                controller.set_params(replace(controller.params, target_pulse_rate=SECOND))
             expected = samples[end]
+            if expected.target_pulse_rate != controller.params.target_pulse_rate:   # set between two states
+                controller.set_params(replace(controller.params, target_pulse_rate=expected.target_pulse_rate))
             assert controller.update(end * STEP, vehicle.drive.crank_angle) == pytest.approx(
                 expected.voltage_command, rel=1e-9, abs=1e-12), f"command at t = {end * STEP:.3f} s"
-            assert controller.params.target_pulse_rate == expected.target_pulse_rate
             compared_commands += 1
         if end in mantle:
             assert out.volume == pytest.approx(mantle[end].volume, rel=1e-9), f"state at t = {end * STEP:.3f} s"
