@@ -17,9 +17,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
@@ -28,7 +25,7 @@ from std_srvs.srv import Trigger
 from cephalopod_bringup.config import load_run_config
 from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.nodes import stamp_s
-from cephalopod_common.testing import spin_until
+from cephalopod_common.testing import set_parameter, spin_until
 from cephalopod_msgs.msg import AttachmentState, CableTension, MantleState, MotorState
 
 pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
@@ -312,10 +309,8 @@ def test_divergence_is_reported_and_a_reset_recovers(node_processes, rclpy_node)
 
     assert spin_until(rclpy_node, diverged, 30.0), "no ERROR diagnostic after forcing a collapse"
     tension[0] = 0.0
-    request = SetParameters.Request(parameters=[ParameterMsg(
-        name=young[0], value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=young[1]))])
-    result = _call(rclpy_node, SetParameters, f"{NS}/simulator/set_parameters", request)
-    assert result.results[0].successful, result.results[0].reason
+    result = set_parameter(rclpy_node, f"{NS}/simulator", *young)
+    assert result.successful, result.reason
     assert _call(rclpy_node, Trigger, f"{NS}/simulator/reset", Trigger.Request()).success
     count = len(states)
     assert spin_until(rclpy_node, lambda: len(states) > count + 20, 10.0), "no states after reset"
@@ -344,18 +339,13 @@ def test_bad_input_is_refused_and_the_simulator_keeps_running(node_processes, rc
     spin_until(rclpy_node, lambda: False, 0.3)
     reasons = {}
     for value in (-1.0, 0.05):   # outside the descriptor's range; inside it but thicker than 0.2 L
-        request = SetParameters.Request(parameters=[ParameterMsg(
-            name="shell.material.half_thickness",
-            value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
-        result = _call(rclpy_node, SetParameters, f"{NS}/simulator/set_parameters", request)
-        assert not result.results[0].successful
-        reasons[value] = result.results[0].reason
+        result = set_parameter(rclpy_node, f"{NS}/simulator", "shell.material.half_thickness", value)
+        assert not result.successful
+        reasons[value] = result.reason
     assert "shell.material.half_thickness out of range Min: 1e-05, Max: 1.0" in reasons[-1.0], reasons
     assert reasons[0.05].startswith("shell.material.half_thickness: 0.05 is outside its valid range "
                                     "[1e-05, 0.2 L = 0.0276] m"), reasons
-    request = SetParameters.Request(parameters=[ParameterMsg(   # the shell's own stroke mode: no drive
-        name="shell.actuation.mode", value=ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="stroke"))])
-    result = _call(rclpy_node, SetParameters, f"{NS}/simulator/set_parameters", request).results[0]
+    result = set_parameter(rclpy_node, f"{NS}/simulator", "shell.actuation.mode", "stroke")   # no drive then
     assert not result.successful and result.reason.startswith(
         "shell.actuation.mode: 'stroke'; the cable tension drives the shell here"), result.reason
 

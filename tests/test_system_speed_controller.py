@@ -32,16 +32,13 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from cephalopod_common.lockstep import DirectSubscription
 from cephalopod_common.matching import RecorderMatches
 from cephalopod_common.nodes import stamp_s
 from cephalopod_common.processes import ProcessGroup
-from cephalopod_common.testing import reserve_domain, spin_until
+from cephalopod_common.testing import reserve_domain, set_parameter, spin_until
 from cephalopod_msgs.msg import MantleState, MotorState, SpeedControllerState
 
 pytestmark = pytest.mark.slow   # whole-system runs: make test-fast leaves them out
@@ -111,14 +108,9 @@ def controlled_run(tmp_path_factory):
 
         assert spin_until(node, everyone_hears, 300.0), ("the states did not reach the test and the logger",
                                                          recorders.unmatched(states) or recorders.unheard(states))
-        client = node.create_client(SetParameters, f"{NS}/speed_controller/set_parameters")
-        assert client.wait_for_service(timeout_sec=30.0)
 
         def set_target(rate: float) -> None:
-            future = client.call_async(SetParameters.Request(parameters=[ParameterMsg(
-                name="target_pulse_rate", value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                               double_value=rate))]))
-            assert spin_until(node, future.done, 30.0) and future.result().results[0].successful
+            assert set_parameter(node, f"{NS}/speed_controller", "target_pulse_rate", rate).successful
 
         def changed_at(rate: float) -> float | None:
             """The stamp of the first controller state under the target ``rate``."""

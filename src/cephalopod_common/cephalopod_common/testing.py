@@ -95,6 +95,23 @@ def wait_for(condition: Callable[[], bool], timeout_s: float, period_s: float = 
     return condition()
 
 
+def set_parameter(node: Any, target: str, name: str, value: Any, timeout_s: float = 30.0) -> Any:
+    """Set the parameter ``name`` of the node ``target`` (its full name, e.g. ``/cephalopod/motor_driver``) to
+    ``value`` (a Python value, typed as rclpy types it) through its ``set_parameters`` service, as
+    ``ros2 param set`` does, spinning ``node``; the service's SetParametersResult."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    client = node.create_client(SetParameters, f"{target}/set_parameters")
+    try:
+        assert client.wait_for_service(timeout_sec=timeout_s), f"{target}/set_parameters is not available"
+        future = client.call_async(SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()]))
+        assert spin_until(node, future.done, timeout_s), f"{target}/set_parameters did not answer"
+        return future.result().results[0]
+    finally:
+        node.destroy_client(client)
+
+
 def spin_until(node: Any, condition: Callable[[], bool], timeout_s: float) -> bool:
     """Spin ``node`` until ``condition()`` holds or ``timeout_s`` passes; return whether it held."""
     import rclpy

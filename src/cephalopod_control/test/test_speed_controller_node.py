@@ -11,19 +11,17 @@ import subprocess
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64
 
 from cephalopod_common.nodes import to_stamp
-from cephalopod_common.testing import command, spin_until
+from cephalopod_common.testing import command, set_parameter, spin_until
 from cephalopod_msgs.msg import MotorState, SpeedControllerState
 
 pytestmark = pytest.mark.slow   # real processes over DDS
 
 NS = "/cephalopod"
+NODE = f"{NS}/speed_controller"
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -40,15 +38,6 @@ class Crank:
             msg = MotorState(crank_angle=math.fmod(2 * math.pi * self.rate * self.t, 2 * math.pi))
             msg.header.stamp = to_stamp(self.t)
             self.pub.publish(msg)
-
-
-def _set(node, name: str, value: float):
-    client = node.create_client(SetParameters, f"{NS}/speed_controller/set_parameters")
-    assert client.wait_for_service(timeout_sec=30.0)
-    future = client.call_async(SetParameters.Request(parameters=[ParameterMsg(
-        name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value))]))
-    assert spin_until(node, future.done, 30.0)
-    return future.result().results[0]
 
 
 def test_the_node_commands_per_motor_state_takes_a_new_target_and_watches_its_input(node_processes, rclpy_node):
@@ -68,11 +57,12 @@ def test_the_node_commands_per_motor_state_takes_a_new_target_and_watches_its_in
     assert states[-1].pulses >= 1 and states[-1].measured_pulse_rate == pytest.approx(0.8, rel=1e-3)
     assert states[-1].voltage_command > 7.74 and commands[-1].data == states[-1].voltage_command
 
-    refused = _set(rclpy_node, "target_pulse_rate", 9.0)
+    refused = set_parameter(rclpy_node, NODE, "target_pulse_rate", 9.0)
     assert not refused.successful and "target_pulse_rate" in refused.reason and "Max: 5.0" in refused.reason
-    refused = _set(rclpy_node, "voltage_min", 20.0)   # within its range, against the rule voltage_min < voltage_max
+    # within its range, against the rule voltage_min < voltage_max
+    refused = set_parameter(rclpy_node, NODE, "voltage_min", 20.0)
     assert not refused.successful and "voltage_min" in refused.reason and "voltage_max" in refused.reason
-    assert _set(rclpy_node, "target_pulse_rate", 0.0).successful
+    assert set_parameter(rclpy_node, NODE, "target_pulse_rate", 0.0).successful
     assert spin_until(rclpy_node, lambda: crank.publish() or states[-1].target_pulse_rate == 0.0, 30.0)
     assert states[-1].voltage_command == 0.0
 
@@ -82,7 +72,7 @@ def test_the_node_commands_per_motor_state_takes_a_new_target_and_watches_its_in
 
     diagnostics.clear()   # motor/state stops: the watchdog trips
     assert spin_until(rclpy_node, lambda: level() == DiagnosticStatus.ERROR, 30.0)
-    assert _set(rclpy_node, "target_pulse_rate", 1.0).successful
+    assert set_parameter(rclpy_node, NODE, "target_pulse_rate", 1.0).successful
     commands.clear()
     assert spin_until(rclpy_node, lambda: len(commands) > 3, 10.0) and commands[-1].data == 0.0
     diagnostics.clear()

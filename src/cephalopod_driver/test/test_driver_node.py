@@ -26,18 +26,17 @@ from itertools import pairwise
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
-from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
 from std_msgs.msg import Float64
 
 from cephalopod_common.nodes import shipped_file, stamp_ns
 from cephalopod_common.parameters import rebuild
-from cephalopod_common.testing import spin_until
+from cephalopod_common.testing import set_parameter
 from cephalopod_driver.model import DriveOutput, DriveTrain
 from cephalopod_driver.params import DriveParams
 from cephalopod_driver.standin import BandStandIn
 from cephalopod_driver.testing import DISCOVERY_S, NS, STEP, STEP_NS, T0_NS, LockstepSim, report
 
+DRIVER = f"{NS}/motor_driver"
 STATE_PERIOD_NS = 10_000_000   # node.state_rate 100 Hz of simulated time
 
 
@@ -124,19 +123,6 @@ def commanded_driver(node_processes, rclpy_node, voltage: float):
     sim.connect()
     sim.command(voltage)
     return driver, sim
-
-
-def set_parameter(node, name: str, value: ParameterValue):
-    client = node.create_client(SetParameters, f"{NS}/motor_driver/set_parameters")
-    assert client.wait_for_service(timeout_sec=DISCOVERY_S)
-    future = client.call_async(SetParameters.Request(parameters=[Parameter(name=name, value=value)]))
-    assert spin_until(node, future.done, 10.0)
-    node.destroy_client(client)
-    return future.result().results[0]
-
-
-def double(value: float) -> ParameterValue:
-    return ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
 
 
 def wait_for_output(process, text: str, timeout_s: float = 5.0) -> bool:
@@ -348,19 +334,18 @@ def test_bad_runtime_parameters_are_rejected_with_their_name_and_the_node_keeps_
     driver, sim = commanded_driver(node_processes, rclpy_node, 8.0)
     sim.run(300)
     bad = {
-        "motor.terminal_resistance": (double(-1.0), ""),
-        "crank.guide_distance": (double(0.005), "must exceed"),
-        "node.state_rate": (double(0.0), ""),
-        "node.watchdog_timeout": (double(math.inf), ""),
+        "motor.terminal_resistance": (-1.0, ""),
+        "crank.guide_distance": (0.005, "must exceed"),
+        "node.state_rate": (0.0, ""),
+        "node.watchdog_timeout": (math.inf, ""),
     }
     for name, (value, text) in bad.items():
-        result = set_parameter(rclpy_node, name, value)
+        result = set_parameter(rclpy_node, DRIVER, name, value)
         assert not result.successful and name in result.reason and text in result.reason, (name, result.reason)
-    result = set_parameter(rclpy_node, "node.state_rate",
-                           ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="fast"))
+    result = set_parameter(rclpy_node, DRIVER, "node.state_rate", "fast")
     assert not result.successful
     sim.run(200)   # the rejected values changed nothing
-    assert set_parameter(rclpy_node, "cable.stiffness", double(4000.0)).successful
+    assert set_parameter(rclpy_node, DRIVER, "cable.stiffness", 4000.0).successful
     changed_at = len(sim.sent)   # applied before the service answered: from the next step on
     sim.run(300)
     sim.drain(0.3)
@@ -377,7 +362,7 @@ def test_state_rate_changes_the_simulated_interval_of_motor_state(node_processes
     sim.run(200)
     stamps = [stamp_ns(s.header.stamp) for s in sim.states]
     assert {b - a for a, b in pairwise(stamps)} == {20_000_000}
-    assert set_parameter(rclpy_node, "node.state_rate", double(200.0)).successful
+    assert set_parameter(rclpy_node, DRIVER, "node.state_rate", 200.0).successful
     count = len(sim.states)
     sim.run(200)
     stamps = [stamp_ns(s.header.stamp) for s in sim.states[count + 1:]]   # after the one still due at 50 Hz

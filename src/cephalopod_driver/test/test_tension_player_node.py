@@ -13,13 +13,11 @@ from itertools import pairwise
 from pathlib import Path
 
 import pytest
-from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
-from rcl_interfaces.srv import SetParameters
 
 from cephalopod_common.nodes import stamp_s
-from cephalopod_common.testing import spin_until
+from cephalopod_common.testing import set_parameter
 from cephalopod_driver.tension_trace import TensionTrace
-from cephalopod_driver.testing import DISCOVERY_S, NS, LockstepSim
+from cephalopod_driver.testing import NS, LockstepSim
 
 T0_NS = 2_000_000_000         # the first coupling instant: 2.0 s of simulated time
 SQUARE = "time_s,tension_N\n0,0\n0.2,0\n0.2001,12\n0.4,12\n0.4001,0\n0.6,0\n"   # 12 N from 0.2 to 0.4 s
@@ -48,13 +46,7 @@ def start_player(node_processes, *params: str):
 
 
 def set_csv(node, path: Path):
-    client = node.create_client(SetParameters, f"{NS}/tension_player/set_parameters")
-    assert client.wait_for_service(timeout_sec=DISCOVERY_S)
-    value = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=str(path))
-    future = client.call_async(SetParameters.Request(parameters=[Parameter(name="csv_file", value=value)]))
-    assert spin_until(node, future.done, 10.0)
-    node.destroy_client(client)
-    return future.result().results[0]
+    return set_parameter(node, f"{NS}/tension_player", "csv_file", str(path))
 
 
 def test_answers_each_step_with_the_trace_at_its_time_since_the_first_instant(
