@@ -134,7 +134,7 @@ class Recorder:
         self.writer = writer
         self.depth = depth
         self.received: dict[str, int] = {}
-        self.published: set[str] = set()   # the wanted topics that have had a publisher in the graph
+        self.published: set[str] = set()   # the wanted topics that have had a publisher (graph or match)
         self._subs: dict[str, Any] = {}
         self._types: dict[str, str] = {}
         self._declared: set[str] = set()
@@ -198,8 +198,11 @@ class Recorder:
                             recording_qos([p.qos_profile for p in publishers], self.depth))
 
     def matched(self) -> dict[str, int]:
-        """Each subscription's topic and the number of publishers it has matched, on this side."""
-        return {topic: sub.get_publisher_count() for topic, sub in self._subs.items() if sub is not None}
+        """Each subscription's topic and the number of publishers it has matched, on this side (a topic with
+        one is remembered in ``published``)."""
+        counts = {topic: sub.get_publisher_count() for topic, sub in self._subs.items() if sub is not None}
+        self.published.update(topic for topic, count in counts.items() if count)
+        return counts
 
     def take_all(self) -> None:
         """Move every message waiting in the subscriptions to the writer queue (log times: receive times,

@@ -10,6 +10,7 @@ import psutil
 import pytest
 from mcap.reader import make_reader
 
+from cephalopod_common.matching import RecorderMatches
 from cephalopod_common.testing import command, spin_until, wait_for
 from cephalopod_common.topics import DEFAULT_TOPICS, resolve
 from cephalopod_logger.bag_metadata import STATUS_KEY
@@ -163,7 +164,9 @@ def test_contract_topics_are_subscribed_before_any_publisher_and_a_late_one_lose
     silent_topic = resolve("controller/state")
     silent = rclpy_node.create_publisher(SpeedControllerState, silent_topic, 10)
     assert spin_until(rclpy_node, lambda: silent.get_subscription_count() >= 1, 10)
-    time.sleep(1.0)   # two of the logger's graph polls (poll_period 0.5 s)
+    recorders = RecorderMatches(rclpy_node)   # the logger's own report that its subscription has matched it
+    assert spin_until(rclpy_node, lambda: not recorders.unmatched([silent_topic]), 30), recorders.unmatched(
+        [silent_topic])
     assert logger.stop() == 0, logger.output()
     silent.destroy()
     lines = logger.output().splitlines()
