@@ -221,6 +221,10 @@ def main(argv: list[str] | None = None) -> int:
     except ParameterError as error:
         print(f"bringup: {error}", file=sys.stderr)
         return 2
+    if args.rate_factor is not None and config.simulator.mode != "scaled":
+        print(f"bringup: --rate-factor paces only the scaled mode; the simulator's mode is {config.simulator.mode!r} "
+              "(add --mode scaled)", file=sys.stderr)
+        return 2
     output_dir = args.output_dir or Path(config.logger.output_dir)
     run_dir = output_dir / datetime.now().strftime("run_%Y%m%d_%H%M%S")
     bag_dir = None if (args.no_record or not config.logger.enabled) else run_dir / "bag"

@@ -50,6 +50,18 @@ def test_the_command_line_sets_the_simulators_pacing_over_the_file():
         load_run_config(CONFIG_DIR / "demo.yaml", simulator={"mode": "scaled", "rate_factor": 0.0})
 
 
+@pytest.mark.parametrize("argv, message", [
+    (["--rate-factor", "3"], "--rate-factor paces only the scaled mode; the simulator's mode is 'realtime'"),
+    (["--mode", "scaled", "--rate-factor", "nan"], "nodes.simulator.parameters.rate_factor: nan is not a finite"),
+])
+def test_the_command_lines_bad_pacing_is_refused_before_any_node_starts(argv, message, capsys, tmp_path: Path):
+    from cephalopod_bringup.bringup import main
+
+    assert main(["--config", str(CONFIG_DIR / "demo.yaml"), "--output-dir", str(tmp_path), *argv]) == 2
+    assert message in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())   # no run directory made
+
+
 @pytest.mark.parametrize("text, message", [
     ("duration: -1\n", r"^duration: -1.0 is outside its valid range \[0.1, 86400\] s$"),
     ("nodes: {simulator: {parameters: {mode: warp}}}\n",
