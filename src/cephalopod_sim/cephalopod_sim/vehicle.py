@@ -4,7 +4,6 @@
     vehicle = CoupledVehicle(shell_params, drive_params)
     trace = vehicle.run(duration=10.0, voltage=6.0)      # or voltage=lambda t: ...
     trace.velocity, trace.elastic_power, ...              # numpy arrays, one sample per exchange
-    held = vehicle.hold(20, 8.67)                         # 20 sub-steps under 8.67 V: the end state, the energy
 
 One exchange is the rule of :mod:`cephalopod_driver.coupling` (docs/CONTRACTS.md,
 "Coupling"): at t_k the drive advances K sub-steps of h (``coupling_step``,
@@ -19,16 +18,15 @@ simulator and the motor driver run the same rule in lockstep through ``mantle/at
 whole duration in one compiled loop (``coupled_steps``: the drive's compiled
 exchange of cephalopod_driver.kernels, the shell's integrator and outputs), the trace
 recorded there, with no Python crossing per step. The two give the same
-states (test_vehicle_kernel.py: 1e-12). ``hold`` runs the same loop for a stretch under one voltage and
-returns only its end and its electrical totals (``Held``), the Gymnasium environment's step.
+states (test_vehicle_kernel.py: 1e-12). ``vehicle_batch.VehicleBatch`` runs the same loop for many
+vehicles in one call (``kernel_arguments``, ``kernel_done``), the Gymnasium environments' step.
 """
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields, make_dataclass
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
@@ -39,7 +37,7 @@ from cephalopod_driver.coupling import CouplingSettings, advance_shell, band_sta
 from cephalopod_driver.model import DriveOutput, DriveTrain
 from cephalopod_driver.params import DriveParams
 
-from .shell import ShellDivergenceError, ShellModel, ShellOutputs, ShellParams
+from .shell import ShellModel, ShellOutputs, ShellParams
 from .shell.integrator import OK, Workspace, integrate
 from .shell.kernels import fill_outputs
 from .shell.model import entry_point
@@ -100,17 +98,6 @@ else:
 SHELL_TRACE_FIELDS = tuple(f.name for f in fields(Trace) if f.name in SCALAR_NAMES)
 
 
-class Held(NamedTuple):
-    """What ``CoupledVehicle.hold`` did: a stretch of sub-steps under one held voltage (SI units)."""
-
-    steps: int                         # sub-steps taken: all asked for, fewer where the shell diverged
-    electrical_energy: float           # J into the motor terminals, the sum of voltage * current * h over them
-    voltage_time: float                # V s, the sum of the terminal voltage * h over them
-    drive: np.ndarray | None           # the drive's output row at the end (layout drive_kernels.OUT); None: no step
-    shell: np.ndarray | None           # the shell's outputs at the end, in the order of SHELL_TRACE_FIELDS
-    error: ShellDivergenceError | None  # the divergence that stopped the stretch, if one did
-
-
 def require_tension_drive(shell_params: ShellParams) -> None:
     """Where the cable tension drives the shell (the drive's answer, or a prescribed tension), refuse the
     shell's own stroke mode, which would leave the mantle without that actuation."""
@@ -136,7 +123,6 @@ class CoupledVehicle:
         self._drive_constants = np.zeros(0)
         self._phi_gamma: tuple[np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0))
         self._loop: Callable[..., tuple[int, int]] | None = None   # coupled_steps' entry point for these types
-        self._rows: tuple[np.ndarray, np.ndarray] | None = None   # hold's buffers
 
     @property
     def t(self) -> float:
@@ -200,49 +186,37 @@ class CoupledVehicle:
         data.update({name: shell_rows[:, j].copy() for j, name in enumerate(SHELL_TRACE_FIELDS)})
         return Trace(**data)
 
-    def hold(self, steps: int, voltage: float) -> Held:
-        """Step ``steps`` sub-steps of h from the present state under a held ``voltage`` (V), in the compiled loop
-        as ``run``; the stretch's end state and its electrical totals (:class:`Held`).
+    def kernel_arguments(self) -> tuple[tuple[np.ndarray, ...], bool]:
+        """What ``coupled_steps`` takes to step this vehicle in place, after the run's own arguments: the
+        drive's constants, its state vector (layout drive_kernels.S; ``kernel_done`` writes it back), Phi,
+        Gamma, then the shell's ``kernel_arguments()``; and whether the shell's outputs are filled already."""
+        if self._drive_params is not self.drive.params:
+            self._drive_params = self.drive.params
+            self._drive_constants = drive_kernels.pack(self.drive.params)
+            self._phi_gamma = drive_kernels.transition(self.drive, self.coupling_step)
+        filled = self.shell.outputs_filled   # read before the shell's kernel_arguments, which clears it
+        return (self._drive_constants, drive_kernels.state_of(self.drive), *self._phi_gamma,
+                *self.shell.kernel_arguments()), filled
 
-        A divergence is returned in ``Held.error`` (not raised): the vehicle keeps its last good state and
-        the totals cover the exchanges the shell completed.
-        """
-        if steps < 1:
-            raise ValueError(f"steps: {steps!r}; at least one coupling step")
-        if not math.isfinite(voltage):
-            raise ValueError(f"voltage_command must be finite, got {voltage!r}")
-        exchanges = -(-steps // self.substeps)
-        if self._rows is None or self._rows[0].shape[0] < exchanges:
-            self._rows = (np.empty((exchanges, len(drive_kernels.OUT))), np.empty((exchanges, len(SHELL_SLOTS))))
-        drive_rows, shell_rows = self._rows
-        totals = np.zeros(2)
-        done, status = self._advance(np.full(steps, float(voltage)), drive_rows, shell_rows, totals)
-        return Held(steps=min(done * self.substeps, steps), electrical_energy=float(totals[0]),
-                    voltage_time=float(totals[1]),
-                    drive=drive_rows[done - 1].copy() if done else None,
-                    shell=shell_rows[done - 1].copy() if done else None,
-                    error=None if status == OK else self.shell.divergence(status))
+    def kernel_done(self, drive_state: np.ndarray, filled: bool) -> None:
+        """A compiled loop has stepped this vehicle from its ``kernel_arguments``: the drive takes the state it
+        left, and the shell knows whether the loop ended with its outputs filled (not on a divergence)."""
+        drive_kernels.restore(self.drive, drive_state)
+        self.shell.filled_by_kernel(filled)
+        self._out = None   # the shell's outputs, computed afresh when step() needs them
 
     def _advance(self, voltages: np.ndarray, drive_rows: np.ndarray, shell_rows: np.ndarray,
                  totals: np.ndarray) -> tuple[int, int]:
         """The compiled coupling loop over ``voltages`` (one per sub-step) from the present state, in place;
-        (exchanges done, integrator status). The drive keeps the state the loop leaves."""
-        dt = self.coupling_step
-        if self._drive_params is not self.drive.params:
-            self._drive_params = self.drive.params
-            self._drive_constants = drive_kernels.pack(self.drive.params)
-            self._phi_gamma = drive_kernels.transition(self.drive, dt)
-        state = drive_kernels.state_of(self.drive)
-        filled = self.shell.outputs_filled
-        arguments = (voltages, dt, self.substeps, self._drive_constants, state, *self._phi_gamma, SHELL_SLOTS,
-                     drive_rows, shell_rows, totals, filled, *self.shell.kernel_arguments())
+        (exchanges done, integrator status)."""
+        vehicle, filled = self.kernel_arguments()
+        drive_constants, drive_state, phi, gamma, *shell = vehicle
+        arguments = (voltages, self.coupling_step, self.substeps, drive_constants, drive_state, phi, gamma,
+                     SHELL_SLOTS, drive_rows, shell_rows, totals, filled, *shell)
         if self._loop is None:
             self._loop = entry_point(coupled_steps, *arguments)
         done, status = self._loop(*arguments)
-        drive_kernels.restore(self.drive, state)
-        if status == OK:
-            self.shell.filled_by_kernel()
-        self._out = None   # the shell's outputs, computed afresh when step() needs them
+        self.kernel_done(drive_state, status == OK)
         return done, status
 
 

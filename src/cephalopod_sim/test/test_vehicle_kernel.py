@@ -84,27 +84,3 @@ def test_k_substeps_extrapolate_the_band_and_k_one_is_one_exchange_per_step() ->
 def test_a_bad_exchange_is_refused_by_name(kwargs, name) -> None:
     with pytest.raises(ParameterError, match=rf"^{name}: .*(range|sub-steps)"):
         CoupledVehicle(ShellParams(), DriveParams(), n_nodes=21, **kwargs)
-
-
-@pytest.mark.parametrize("substeps", [1, 7])
-def test_hold_is_run_under_a_held_voltage_with_its_electrical_totals(substeps) -> None:
-    """hold(n, V) leaves the state run(n h, V) leaves, in stretches; with K = 1 its totals are the trace's sums."""
-    held = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=21, substeps=substeps)
-    ran = CoupledVehicle(ShellParams(), DriveParams(), n_nodes=21, substeps=substeps)
-    for steps, voltage in ((30, 9.0), (45, -4.0), (25, 11.0)):   # 45: no multiple of K = 7
-        result = held.hold(steps, voltage)
-        trace = ran.run(steps * 1e-3, voltage)
-        assert result.steps == steps and result.error is None
-        last = [getattr(trace, name)[-1] for name in SHELL_TRACE_FIELDS]
-        np.testing.assert_array_equal(result.shell, last)
-        assert result.drive[DRIVE_SLOT.tension] == trace.tension[-1]
-        if substeps == 1:
-            assert result.electrical_energy == pytest.approx(float(np.sum(trace.electrical_power)) * 1e-3, rel=1e-12)
-            assert result.voltage_time == pytest.approx(float(np.sum(trace.voltage)) * 1e-3, rel=1e-12)
-    np.testing.assert_array_equal(held.shell.state[0], ran.shell.state[0])
-    assert held.drive.crank_angle == ran.drive.crank_angle and held.t == ran.t
-    with pytest.raises(ValueError, match="steps"):
-        held.hold(0, 1.0)
-    with pytest.raises(ValueError, match="voltage_command must be finite"):
-        held.hold(5, math.inf)
-

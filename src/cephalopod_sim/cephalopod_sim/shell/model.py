@@ -107,6 +107,9 @@ class ShellModel:
         self._ramp = ws.ramp
         self._a, self._G, self._D = np.zeros(3 * g.n), ws.Gv, ws.Dv
         self._an = self._a.reshape(g.n, 3)
+        self._q, self._v, self._state = np.empty(3 * g.n), np.zeros(3 * g.n), np.zeros(len(ST))
+        self._qn, self._vn = self._q.reshape(-1, 3), self._v.reshape(-1, 3)   # (N, 3) views: columns R, Z, TH
+        self._filled = False      # whether D holds the outputs at the present state and inputs
         self._scalars = self._D[:len(SCALAR_NAMES)]   # the outputs' slots of D (a view)
 
     @property
@@ -126,22 +129,18 @@ class ShellModel:
                 "jacobians": int(st[ST.jacobians])}
 
     def reset(self) -> None:
-        """Back to the unstrained state at rest, t = 0, zero tension and stroke."""
+        """Back to the unstrained state at rest, t = 0, zero tension and stroke (in the model's own buffers,
+        which keep their identity for its life: a compiled loop may hold them)."""
         g = self.grid
-        self._q, self._v = np.empty(3 * g.n), np.zeros(3 * g.n)
-        self._nodal_views()
         self._qn[:, R], self._qn[:, Z], self._qn[:, TH] = g.r0, g.z0, g.th0
+        self._v[:] = 0.0
+        self._filled = False
         self._P[P.TENSION] = 0.0
         self._P[P.STROKE] = 0.0
         self._P[P.AXIAL_FORCE] = 0.0
-        self._state = np.zeros(len(ST))
+        self._state[:] = 0.0
         self._state[ST.h] = min(1e-4, self.params.numerics.max_step)
         self._state[ST.need_jacobian] = 1.0
-
-    def _nodal_views(self) -> None:
-        """The (N, 3) views of q and v that the kernels take (columns R, Z, TH)."""
-        self._qn, self._vn = self._q.reshape(-1, 3), self._v.reshape(-1, 3)
-        self._filled = False      # whether D holds the outputs at the present state and inputs
 
     # --- inputs -------------------------------------------------------------------------
     def set_cable_tension(self, F: float) -> None:
@@ -227,9 +226,10 @@ class ShellModel:
         ``kernel_arguments``: a compiled loop may then skip filling it afresh)."""
         return self._filled
 
-    def filled_by_kernel(self) -> None:
-        """A compiled loop that stepped this model ended with ``kernels.fill_outputs`` at its present state."""
-        self._filled = True
+    def filled_by_kernel(self, filled: bool = True) -> None:
+        """Whether a compiled loop that stepped this model ended with ``kernels.fill_outputs`` at its present
+        state (``False``: it stopped on a divergence, so the outputs are computed afresh)."""
+        self._filled = filled
 
     # --- outputs ------------------------------------------------------------------------
     def evaluate(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -255,8 +255,8 @@ class ShellModel:
         """Replace the state (same layout as ``state``); the Jacobian is refreshed."""
         if q.shape != self._q.shape or v.shape != self._v.shape:
             raise ParameterError("state", f"arrays of shape {self._q.shape}")
-        self._q, self._v = np.array(q, dtype=float, order="C"), np.array(v, dtype=float, order="C")
-        self._nodal_views()
+        self._q[:], self._v[:] = q, v
+        self._filled = False
         self._state[ST.need_jacobian] = 1.0
         self._state[ST.h_factored] = -1.0
 

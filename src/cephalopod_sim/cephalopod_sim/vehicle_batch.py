@@ -1,0 +1,175 @@
+"""Many coupled vehicles stepped in one compiled call: the batch dimension of ``CoupledVehicle.run``.
+
+    from cephalopod_sim.vehicle_batch import VehicleBatch
+    batch = VehicleBatch([CoupledVehicle(shell, drive, n_nodes=21) for shell in shells], workers=2)
+    held = batch.hold(np.full(len(batch), 20), voltages)    # each its own sub-steps under its own voltage
+    held.shell[i], held.drive[i], held.electrical_energy[i], held.status[i]
+    batch.vehicle(i).t                                       # a vehicle, its drive state brought up to date
+
+Each vehicle runs ``vehicle.coupled_steps`` (the coupling rule, its own parameters and grid) for its
+stretch under one held voltage, in ``held_stretches``: one compiled call per worker thread, each over a
+contiguous block of the vehicles, with the GIL released, so no Python runs per vehicle. The batch holds
+each vehicle's kernel arguments (``CoupledVehicle.kernel_arguments``) in a numba typed list; a vehicle's
+buffers keep their identity for its life (``ShellModel.reset`` works in place), so the list stays valid
+through ``reset``. A vehicle stepped outside the batch (``run``, ``step``) must be handed back with
+``replace``. The batch equals each vehicle's own ``run`` (test_vehicle_batch.py, bit for bit).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple
+
+import numba
+import numpy as np
+from numba import njit
+from numba.typed import List
+
+from cephalopod_driver import kernels as drive_kernels
+
+from .shell import ShellDivergenceError
+from .shell.integrator import OK
+from .shell.model import entry_point
+from .vehicle import SHELL_SLOTS, SHELL_TRACE_FIELDS, CoupledVehicle, coupled_steps
+
+
+class Held(NamedTuple):
+    """What ``VehicleBatch.hold`` did, one row per vehicle (SI units). The arrays are the batch's own,
+    overwritten by its next ``hold``."""
+
+    steps: np.ndarray              # sub-steps taken: all asked for, fewer where the shell diverged
+    electrical_energy: np.ndarray  # J into the motor terminals: voltage * current * h summed over them
+    voltage_time: np.ndarray       # V s: the terminal voltage * h summed over them
+    drive: np.ndarray              # (N, len(drive_kernels.OUT)): the drive's output row at the present state
+                                   # (at rest: zeros; a vehicle adopted elsewhere in its run: NaN until a step)
+    shell: np.ndarray              # (N, len(SHELL_TRACE_FIELDS)): the shell's outputs at the present state
+    status: np.ndarray             # the integrator's status: integrator.OK, or why the stretch stopped
+
+
+class VehicleBatch:
+    """CoupledVehicles (one coupling step and K) stepped together on ``workers`` threads (the module's doc)."""
+
+    def __init__(self, vehicles: Sequence[CoupledVehicle], workers: int = 1) -> None:
+        if not vehicles:
+            raise ValueError("vehicles: at least one CoupledVehicle")
+        if not (isinstance(workers, int) and workers >= 1):
+            raise ValueError(f"workers: {workers!r}; a whole number of threads >= 1")
+        self.coupling_step, self.substeps = vehicles[0].coupling_step, vehicles[0].substeps
+        n = len(vehicles)
+        self._vehicles: list[CoupledVehicle] = []
+        self._drive_states: list[np.ndarray] = []
+        self._arguments: List | None = None
+        self._filled = np.zeros(n, dtype=np.bool_)
+        self._steps, self._voltages = np.zeros(n, dtype=np.int64), np.zeros(n)
+        self._held = Held(np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n),
+                          np.zeros((n, len(drive_kernels.OUT))), np.zeros((n, len(SHELL_TRACE_FIELDS))),
+                          np.full(n, OK, dtype=np.int64))
+        self._totals = np.zeros((n, 2))
+        for vehicle in vehicles:
+            self._adopt(len(self._vehicles), vehicle)
+        self.workers = min(workers, n)
+        self._blocks = [(int(b[0]), int(b[-1]) + 1) for b in np.array_split(np.arange(n), self.workers)]
+        self._pool = ThreadPoolExecutor(self.workers) if self.workers > 1 else None
+        self._loop: Callable[..., None] | None = None
+
+    def __len__(self) -> int:
+        return len(self._vehicles)
+
+    def vehicle(self, i: int) -> CoupledVehicle:
+        """Vehicle ``i``, its drive's state that of the batch (read it; step it here, or ``replace`` it after)."""
+        vehicle = self._vehicles[i]
+        vehicle.kernel_done(self._drive_states[i], bool(self._filled[i]))
+        return vehicle
+
+    def replace(self, i: int, vehicle: CoupledVehicle) -> None:
+        """Vehicle ``i`` is now ``vehicle``, from its present state (also: a vehicle stepped outside the batch)."""
+        self._adopt(i, vehicle)
+
+    def reset(self, i: int) -> None:
+        """Vehicle ``i`` back to rest (``CoupledVehicle.reset``)."""
+        self._vehicles[i].reset()
+        self._adopt(i, self._vehicles[i])
+
+    def _adopt(self, i: int, vehicle: CoupledVehicle) -> None:
+        if (vehicle.coupling_step, vehicle.substeps) != (self.coupling_step, self.substeps):
+            raise ValueError(f"vehicles: coupling step {vehicle.coupling_step} s and {vehicle.substeps} sub-steps; "
+                             f"the batch's are {self.coupling_step} s and {self.substeps}")
+        out = vehicle.shell.outputs()   # the present state's rows, until a step replaces them
+        self._held.shell[i] = [getattr(out, name) for name in SHELL_TRACE_FIELDS]
+        at_rest = not drive_kernels.state_of(vehicle.drive).any()
+        self._held.drive[i] = 0.0 if at_rest else np.nan   # a drive's output row is known at rest, else after a step
+        arguments, filled = vehicle.kernel_arguments()
+        if self._arguments is None:
+            self._arguments = List.empty_list(numba.typeof(arguments))
+        if i == len(self._vehicles):
+            self._vehicles.append(vehicle)
+            self._drive_states.append(arguments[1])
+            self._arguments.append(arguments)
+        else:
+            self._vehicles[i], self._drive_states[i], self._arguments[i] = vehicle, arguments[1], arguments
+        self._filled[i] = filled
+
+    def hold(self, steps: np.ndarray, voltages: np.ndarray) -> Held:
+        """Vehicle i steps ``steps[i]`` sub-steps of h (0: it stands) under the held ``voltages[i]`` (V), from
+        its present state; what the stretches did (:class:`Held`). A vehicle whose shell diverges keeps its
+        last good state and its rows there, ``status`` saying why (``error``)."""
+        self._steps[:] = steps
+        self._voltages[:] = voltages
+        if self._steps.min() < 0:
+            raise ValueError(f"steps: {steps!r}; whole numbers of coupling steps >= 0")
+        if not np.isfinite(self._voltages).all():
+            raise ValueError(f"voltage_command must be finite, got {voltages!r}")
+        held = self._held
+        arguments = (0, len(self), self._steps, self._voltages, self.coupling_step, self.substeps, SHELL_SLOTS,
+                     self._arguments, self._filled, held.drive, held.shell, self._totals, held.steps, held.status)
+        if self._loop is None:
+            self._loop = entry_point(held_stretches, *arguments)
+        if self._pool is None:
+            self._loop(*arguments)
+        else:
+            for future in [self._pool.submit(self._loop, start, stop, *arguments[2:]) for start, stop in self._blocks]:
+                future.result()
+        held.electrical_energy[:], held.voltage_time[:] = self._totals[:, 0], self._totals[:, 1]
+        return held
+
+    def error(self, i: int) -> ShellDivergenceError | None:
+        """The divergence that stopped vehicle ``i``'s last stretch, if one did."""
+        status = int(self._held.status[i])
+        return None if status == OK else self._vehicles[i].shell.divergence(status)
+
+    def close(self) -> None:
+        """Stop the worker threads."""
+        if self._pool is not None:
+            self._pool.shutdown()
+
+
+@njit(cache=True, nogil=True)
+def held_stretches(start, stop, steps, voltages, dt, substeps, shell_slots, vehicles, filled, drive_rows,
+                   shell_rows, totals, done, status):
+    """Vehicles [start, stop) of ``vehicles`` (``CoupledVehicle.kernel_arguments`` tuples), each ``steps[b]``
+    sub-steps of ``dt`` under ``voltages[b]`` by ``coupled_steps``, in place. Rows b of ``drive_rows`` and
+    ``shell_rows`` receive the vehicle's rows at the end of its last completed exchange (unchanged if it
+    completed none), ``totals[b]`` its electrical sums, ``done[b]`` the sub-steps taken, ``status[b]`` the
+    integrator's status, ``filled[b]`` whether its shell's outputs are filled (the loop ended without a
+    divergence). The GIL is released: threads step blocks side by side."""
+    for b in range(start, stop):
+        totals[b, 0] = 0.0
+        totals[b, 1] = 0.0
+        done[b] = 0
+        status[b] = OK
+        n = steps[b]
+        if n == 0:
+            continue
+        a = vehicles[b]
+        exchanges = (n + substeps - 1) // substeps
+        drive_end = np.empty((exchanges, drive_rows.shape[1]))
+        shell_end = np.empty((exchanges, shell_rows.shape[1]))
+        k, st = coupled_steps(np.full(n, voltages[b]), dt, substeps, a[0], a[1], a[2], a[3], shell_slots,
+                              drive_end, shell_end, totals[b], filled[b], a[4], a[5], a[6], a[7], a[8], a[9],
+                              a[10], a[11], a[12], a[13], a[14], a[15])
+        if k > 0:
+            drive_rows[b] = drive_end[k - 1]
+            shell_rows[b] = shell_end[k - 1]
+        done[b] = min(k * substeps, n)
+        status[b] = st
+        filled[b] = st == OK
