@@ -6,16 +6,16 @@
     obs, info = envs.reset(seed=0)                      # seeds 0..7, as gymnasium's SyncVectorEnv gives them
     obs, rewards, terminated, truncated, info = envs.step(np.full((8, 1), 8.67))
 
-Each copy is a :class:`cephalopod_control.env.SwimEnv` (the same step, observation and reward), so
-the batch equals N single environments with the same seeds (test_vector_env.py, also across an
-autoreset). ``workers`` (default: the CPUs this process may use) share the copies, by ``backend``:
+The copies are one :class:`cephalopod_control.swimming.Swimmers`, the task that SwimEnv runs for
+one copy (the same step, observation and reward), so the batch equals N single environments with
+the same seeds (test_vector_env.py, also across an autoreset). ``workers`` (default: the CPUs this
+process may use) share the copies, by ``backend``:
 
-- ``"threads"`` (the default): threads of this process, each stepping its share in turn. The coupled
-  loop (``CoupledVehicle.hold``) releases the GIL, so the vehicles' physics runs side by side while
-  the Python around it (the observation, reward and info of each copy) takes turns.
-- ``"processes"``: one worker process per share (spawned), each a one-thread SwimVectorEnv of its
-  block of copies; a step sends each its actions and gathers the results, so the Python runs side by
-  side too, for one message per process and step. docs/CONTROL.md measures the two.
+- ``"threads"`` (the default): a step is one compiled call per thread over its block of the copies
+  (``cephalopod_sim.vehicle_batch``), the GIL released, then array operations over all copies; no
+  Python runs per copy but a reset, a controller's sample or a noise draw.
+- ``"processes"``: one worker process per block of copies (spawned), each a one-thread SwimVectorEnv;
+  a step sends each its actions and gathers the results. docs/CONTROL.md measures the two.
 
 Gymnasium 1.x semantics: ``metadata["autoreset_mode"]`` is ``AutoresetMode.NEXT_STEP`` (the step
 after an episode's end resets that copy and returns its first observation, reward 0, and neither
@@ -30,16 +30,16 @@ from __future__ import annotations
 import multiprocessing
 import os
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
 from multiprocessing.connection import Connection
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from .env import SwimEnv
+from .swimming import StepResult, Swimmers
 
 Overrides = Mapping[str, Any] | Sequence[Mapping[str, Any]] | None
 BACKENDS = ("threads", "processes")
@@ -59,12 +59,12 @@ def per_env_overrides(overrides: Overrides, num_envs: int) -> list[dict[str, Any
 
 
 class SwimVectorEnv(gym.vector.VectorEnv):
-    """N SwimEnv copies stepped together on ``workers`` threads (the module's doc says what is what)."""
+    """N copies of the swimming task stepped together (the module's doc says what is what)."""
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int, *, overrides: Overrides = None, workers: int | None = None,
-                 backend: str = "threads", **env_kwargs: Any) -> None:
+                 backend: str = "threads", render_mode: str | None = None, **task: Any) -> None:
         if not (isinstance(num_envs, int) and num_envs >= 1):
             raise ValueError(f"num_envs: {num_envs!r}; a whole number >= 1")
         available = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
@@ -73,24 +73,24 @@ class SwimVectorEnv(gym.vector.VectorEnv):
             raise ValueError(f"workers: {workers!r}; a whole number of threads >= 1")
         if backend not in BACKENDS:
             raise ValueError(f"backend: {backend!r}; one of {', '.join(BACKENDS)}")
-        env_kwargs.pop("max_episode_steps", None)   # make_vec's; the episode's end is episode_duration
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode: {render_mode!r}: only 'rgb_array' (or None)")
+        task.pop("max_episode_steps", None)   # make_vec's; the episode's end is episode_duration
         each = per_env_overrides(overrides, num_envs)
         self.num_envs = num_envs
         self.workers = min(workers, num_envs)
         self.backend = backend
-        self._group = _ProcessGroup(each, self.workers, env_kwargs) \
+        self.render_mode = render_mode
+        self._group = _ProcessGroup(each, self.workers, {**task, "render_mode": render_mode}) \
             if backend == "processes" and self.workers > 1 else None
-        self.envs = [SwimEnv(overrides=o, **env_kwargs) for o in each] if self._group is None else []
-        first = self.envs[0] if self.envs else SwimEnv(**env_kwargs)   # a process group's spaces
-        self.metadata = {**first.metadata, "autoreset_mode": AutoresetMode.NEXT_STEP}
-        self.render_mode = first.render_mode
-        self.single_observation_space, self.single_action_space = first.observation_space, first.action_space
+        self.swimmers = Swimmers(each if self._group is None else each[:1],
+                                 workers=self.workers if self._group is None else 1, **task)
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.swimmers.control_period)}
+        self.single_observation_space, self.single_action_space = self.swimmers.spaces()
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self._chunks = [range(i, num_envs, self.workers) for i in range(self.workers)]   # copy i on thread i % W
-        self._pool = ThreadPoolExecutor(self.workers) if self.workers > 1 and self._group is None else None
-        self._observations = np.zeros((num_envs, len(first.channels)), dtype=np.float64)
         self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._every = np.ones(num_envs, dtype=bool)
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
@@ -102,72 +102,58 @@ class SwimVectorEnv(gym.vector.VectorEnv):
         elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)):
             raise ValueError(f"options['reset_mask']: a numpy bool array of shape ({self.num_envs},)")
         overrides = per_env_overrides(options.pop("overrides"), self.num_envs) if "overrides" in options else None
+        if options:
+            raise ValueError(f"options: unknown key(s) {sorted(options)}; known: reset_mask, overrides")
         if self._group is not None:
-            self._observations[:], merged = self._group.reset(seeds, mask, overrides, options)
-            return self._observations.copy(), merged
-        infos: dict[str, Any] = {}
+            return self._group.reset(seeds, mask, overrides)
         for i in np.flatnonzero(mask):
-            env_options = {**options, "overrides": overrides[i]} if overrides is not None else (options or None)
-            self._observations[i], info = self.envs[i].reset(seed=seeds[i], options=env_options)
-            infos = self._add_info(infos, info, int(i))
+            if seeds[i] is not None:
+                self.swimmers.rngs[i] = seeding.np_random(seeds[i])[0]   # as gymnasium's Env.reset seeds
+            self.swimmers.reset(int(i), overrides[i] if overrides is not None else None)
         self._autoreset[mask] = False
-        return self._observations.copy(), infos
+        return self.swimmers.observations.copy(), self._infos(mask)
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
         if self._group is not None:
             return self._group.step(actions)
-        results: list[Any] = [None] * self.num_envs
+        starting = self._autoreset   # NEXT_STEP: this step starts these copies' next episodes
+        stepping = ~starting
+        step = self.swimmers.step(actions[:, 0], stepping)
+        for i in np.flatnonzero(starting):
+            self.swimmers.reset(int(i))
+        self._autoreset = step.terminated | step.truncated
+        infos = self._infos(self._every)
+        if stepping.any():
+            result = StepResult(*step.results.T)
+            for key, values in (("step_speed", result.speed), ("step_power", result.power),
+                                ("step_voltage", result.voltage)):
+                infos[key], infos[f"_{key}"] = np.where(stepping, values, 0.0), stepping.copy()
+        for i in np.flatnonzero(step.terminated):
+            infos = self._add_info(infos, {"termination": self.swimmers.termination[i]}, int(i))
+        return (self.swimmers.observations.copy(), step.rewards.copy(), step.terminated.copy(), step.truncated.copy(),
+                infos)
 
-        def run(indices: range) -> None:
-            for i in indices:
-                if self._autoreset[i]:   # NEXT_STEP: this step starts the copy's next episode
-                    obs, info = self.envs[i].reset()
-                    results[i] = (obs, 0.0, False, False, info)
-                else:
-                    results[i] = self.envs[i].step(actions[i])
-
-        if self._pool is None:
-            run(range(self.num_envs))
-        else:
-            for future in [self._pool.submit(run, chunk) for chunk in self._chunks]:
-                future.result()   # re-raises a copy's exception here
-        rewards = np.zeros(self.num_envs)
-        terminated = np.zeros(self.num_envs, dtype=bool)
-        truncated = np.zeros(self.num_envs, dtype=bool)
-        for i, (obs, reward, term, trunc, _) in enumerate(results):
-            self._observations[i], rewards[i], terminated[i], truncated[i] = obs, reward, term, trunc
-        self._autoreset = terminated | truncated
-        return self._observations.copy(), rewards, terminated, truncated, self._batch_infos([r[4] for r in results])
-
-    def _batch_infos(self, infos: list[dict[str, Any]]) -> dict[str, Any]:
-        """The copies' infos as ``VectorEnv._add_info`` batches them: a float every copy has becomes one
-        float64 array with an all-True ``_key`` mask at once; any other key goes through ``_add_info``."""
-        batched: dict[str, Any] = {}
-        for key in infos[0]:
-            values = [info.get(key) for info in infos]
-            if all(type(v) in (float, np.float64) for v in values):
-                batched[key], batched[f"_{key}"] = np.array(values, dtype=float), np.ones(self.num_envs, dtype=bool)
-        done = set(batched)
-        for i, info in enumerate(infos):
-            rest = {k: v for k, v in info.items() if k not in done}
-            if rest:
-                batched = self._add_info(batched, rest, i)
-        return batched
+    def _infos(self, mask: np.ndarray) -> dict[str, Any]:
+        """The info of the copies in ``mask`` as gymnasium batches it: each key's float64 values (0 where
+        the mask is False) and its ``_key`` mask."""
+        infos: dict[str, Any] = {}
+        for key, values in self.swimmers.info().items():
+            infos[key], infos[f"_{key}"] = np.where(mask, values, 0.0), mask.copy()
+        return infos
 
     def render(self) -> tuple[Any, ...] | None:
         """Each copy's frame (``render_mode="rgb_array"``), as gymnasium's vector environments give them."""
         if self.render_mode is None:
             return None
-        return self._group.render() if self._group is not None else tuple(env.render() for env in self.envs)
+        if self._group is not None:
+            return self._group.render()
+        return tuple(self.swimmers.frame(i) for i in range(self.num_envs))
 
     def close_extras(self, **kwargs: Any) -> None:
-        if self._pool is not None:
-            self._pool.shutdown()
         if self._group is not None:
             self._group.close()
-        for env in self.envs:
-            env.close()
+        self.swimmers.close()
 
 
 class _ProcessGroup:
@@ -216,10 +202,10 @@ class _ProcessGroup:
                 raise RuntimeError(self._ended(i)) from exc
         return self._gather()
 
-    def reset(self, seeds: list[int | None], mask: np.ndarray, overrides: list[dict[str, Any]] | None,
-              options: dict[str, Any]) -> tuple[np.ndarray, dict[str, Any]]:
+    def reset(self, seeds: list[int | None], mask: np.ndarray,
+              overrides: list[dict[str, Any]] | None) -> tuple[np.ndarray, dict[str, Any]]:
         payloads = [{"seed": [seeds[i] for i in block],
-                     "options": {**options, "reset_mask": mask[block],
+                     "options": {"reset_mask": mask[block],
                                  **({"overrides": [overrides[i] for i in block]} if overrides is not None else {})}}
                     for block in self.blocks]
         replies = self._send("reset", payloads)

@@ -25,11 +25,13 @@ def test_make_vec_gives_the_native_vector_env_with_gymnasium_spaces_and_a_checke
     try:
         assert isinstance(envs.unwrapped, SwimVectorEnv) and envs.num_envs == 3
         assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
-        assert envs.single_observation_space == envs.unwrapped.envs[0].observation_space
+        single = SwimEnv(**FAST)
+        assert envs.single_observation_space == single.observation_space
+        assert envs.single_action_space == single.action_space
         assert envs.observation_space.shape == (3, len(CHANNEL_NAMES)) and envs.action_space.shape == (3, 1)
         obs, info = envs.reset(seed=0)
         assert envs.observation_space.contains(obs) and info["_t"].all() and info["t"].shape == (3,)
-        check_env(envs.unwrapped.envs[0])
+        check_env(single)
     finally:
         envs.close()
 

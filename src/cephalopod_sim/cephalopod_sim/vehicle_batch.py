@@ -60,20 +60,23 @@ class VehicleBatch:
         self._drive_states: list[np.ndarray] = []
         self._arguments: List | None = None
         self._filled = np.zeros(n, dtype=np.bool_)
-        self._steps, self._voltages = np.zeros(n, dtype=np.int64), np.zeros(n)
         self._held = Held(np.zeros(n, dtype=np.int64), np.zeros(n), np.zeros(n),
                           np.zeros((n, len(drive_kernels.OUT))), np.zeros((n, len(SHELL_TRACE_FIELDS))),
                           np.full(n, OK, dtype=np.int64))
-        self._totals = np.zeros((n, 2))
         for vehicle in vehicles:
             self._adopt(len(self._vehicles), vehicle)
         self.workers = min(workers, n)
         self._blocks = [(int(b[0]), int(b[-1]) + 1) for b in np.array_split(np.arange(n), self.workers)]
         self._pool = ThreadPoolExecutor(self.workers) if self.workers > 1 else None
-        self._loop: Callable[..., None] | None = None
+        self._loop: Callable[..., int] | None = None
 
     def __len__(self) -> int:
         return len(self._vehicles)
+
+    def rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each vehicle's drive and shell output rows at its present state (``Held.drive``, ``Held.shell``:
+        the batch's own arrays, updated in place by ``hold``, ``reset`` and ``replace``)."""
+        return self._held.drive, self._held.shell
 
     def vehicle(self, i: int) -> CoupledVehicle:
         """Vehicle ``i``, its drive's state that of the batch (read it; step it here, or ``replace`` it after)."""
@@ -112,24 +115,26 @@ class VehicleBatch:
     def hold(self, steps: np.ndarray, voltages: np.ndarray) -> Held:
         """Vehicle i steps ``steps[i]`` sub-steps of h (0: it stands) under the held ``voltages[i]`` (V), from
         its present state; what the stretches did (:class:`Held`). A vehicle whose shell diverges keeps its
-        last good state and its rows there, ``status`` saying why (``error``)."""
-        self._steps[:] = steps
-        self._voltages[:] = voltages
-        if self._steps.min() < 0:
-            raise ValueError(f"steps: {steps!r}; whole numbers of coupling steps >= 0")
-        if not np.isfinite(self._voltages).all():
-            raise ValueError(f"voltage_command must be finite, got {voltages!r}")
+        last good state and its rows there, ``status`` saying why (``error``). A negative step count or a
+        voltage that is not finite is refused before any vehicle steps."""
+        n = len(self)
+        steps, voltages = np.ascontiguousarray(steps, dtype=np.int64), np.ascontiguousarray(voltages, dtype=float)
+        if steps.shape != (n,) or voltages.shape != (n,):
+            raise ValueError(f"steps, voltages: one per vehicle, shape ({n},); got {steps.shape} and {voltages.shape}")
         held = self._held
-        arguments = (0, len(self), self._steps, self._voltages, self.coupling_step, self.substeps, SHELL_SLOTS,
-                     self._arguments, self._filled, held.drive, held.shell, self._totals, held.steps, held.status)
+        arguments = (0, n, steps, voltages, self.coupling_step, self.substeps, SHELL_SLOTS, self._arguments,
+                     self._filled, held.drive, held.shell, held.electrical_energy, held.voltage_time, held.steps,
+                     held.status)
         if self._loop is None:
             self._loop = entry_point(held_stretches, *arguments)
         if self._pool is None:
-            self._loop(*arguments)
+            bad = self._loop(*arguments)
         else:
-            for future in [self._pool.submit(self._loop, start, stop, *arguments[2:]) for start, stop in self._blocks]:
-                future.result()
-        held.electrical_energy[:], held.voltage_time[:] = self._totals[:, 0], self._totals[:, 1]
+            bad = max(future.result() for future in [self._pool.submit(self._loop, start, stop, *arguments[2:])
+                                                     for start, stop in self._blocks])
+        if bad >= 0:
+            raise ValueError(f"vehicle {bad}: steps {int(steps[bad])} must be a whole number >= 0 and the "
+                             f"voltage_command finite, got {float(voltages[bad])!r}")
         return held
 
     def error(self, i: int) -> ShellDivergenceError | None:
@@ -145,31 +150,39 @@ class VehicleBatch:
 
 @njit(cache=True, nogil=True)
 def held_stretches(start, stop, steps, voltages, dt, substeps, shell_slots, vehicles, filled, drive_rows,
-                   shell_rows, totals, done, status):
+                   shell_rows, energy, voltage_time, done, status):
     """Vehicles [start, stop) of ``vehicles`` (``CoupledVehicle.kernel_arguments`` tuples), each ``steps[b]``
-    sub-steps of ``dt`` under ``voltages[b]`` by ``coupled_steps``, in place. Rows b of ``drive_rows`` and
-    ``shell_rows`` receive the vehicle's rows at the end of its last completed exchange (unchanged if it
-    completed none), ``totals[b]`` its electrical sums, ``done[b]`` the sub-steps taken, ``status[b]`` the
-    integrator's status, ``filled[b]`` whether its shell's outputs are filled (the loop ended without a
-    divergence). The GIL is released: threads step blocks side by side."""
+    sub-steps of ``dt`` under ``voltages[b]`` by ``coupled_steps``, in place; -1, or the first vehicle whose
+    steps are negative or voltage not finite (then none steps: every block checks them all first).
+
+    Rows b of ``drive_rows`` and ``shell_rows`` receive the vehicle's rows at the end of its last completed
+    exchange (unchanged if it completed none), ``energy[b]`` and ``voltage_time[b]`` its electrical sums,
+    ``done[b]`` the sub-steps taken, ``status[b]`` the integrator's status, ``filled[b]`` whether its
+    shell's outputs are filled (the loop ended without a divergence). The GIL is released: threads step
+    blocks side by side."""
+    for b in range(steps.shape[0]):
+        if steps[b] < 0 or not np.isfinite(voltages[b]):
+            return b
+    totals = np.zeros(2)
     for b in range(start, stop):
-        totals[b, 0] = 0.0
-        totals[b, 1] = 0.0
+        totals[:] = 0.0
         done[b] = 0
         status[b] = OK
         n = steps[b]
-        if n == 0:
-            continue
-        a = vehicles[b]
-        exchanges = (n + substeps - 1) // substeps
-        drive_end = np.empty((exchanges, drive_rows.shape[1]))
-        shell_end = np.empty((exchanges, shell_rows.shape[1]))
-        k, st = coupled_steps(np.full(n, voltages[b]), dt, substeps, a[0], a[1], a[2], a[3], shell_slots,
-                              drive_end, shell_end, totals[b], filled[b], a[4], a[5], a[6], a[7], a[8], a[9],
-                              a[10], a[11], a[12], a[13], a[14], a[15])
-        if k > 0:
-            drive_rows[b] = drive_end[k - 1]
-            shell_rows[b] = shell_end[k - 1]
-        done[b] = min(k * substeps, n)
-        status[b] = st
-        filled[b] = st == OK
+        if n > 0:
+            a = vehicles[b]
+            exchanges = (n + substeps - 1) // substeps
+            drive_end = np.empty((exchanges, drive_rows.shape[1]))
+            shell_end = np.empty((exchanges, shell_rows.shape[1]))
+            k, st = coupled_steps(np.full(n, voltages[b]), dt, substeps, a[0], a[1], a[2], a[3], shell_slots,
+                                  drive_end, shell_end, totals, filled[b], a[4], a[5], a[6], a[7], a[8], a[9],
+                                  a[10], a[11], a[12], a[13], a[14], a[15])
+            if k > 0:
+                drive_rows[b] = drive_end[k - 1]
+                shell_rows[b] = shell_end[k - 1]
+            done[b] = min(k * substeps, n)
+            status[b] = st
+            filled[b] = st == OK
+        energy[b] = totals[0]
+        voltage_time[b] = totals[1]
+    return -1

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from cephalopod_driver.kernels import OUT as DRIVE_SLOT
 from cephalopod_common.parameters import rebuild
+from cephalopod_driver.kernels import OUT as DRIVE_SLOT
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.shell.integrator import OK
@@ -77,8 +77,8 @@ def test_reset_and_replace_keep_the_batch_in_step_with_its_vehicles() -> None:
 
 def test_a_divergence_stops_only_its_own_vehicle_and_bad_input_is_named() -> None:
     collapsing = CoupledVehicle(ShellParams().replace(material={"young_modulus": 6000.0}),
-                                rebuild(DriveParams(), "", {"crank.max_stroke": 0.05, "crank.guide_distance": 0.08}), n_nodes=21,
-                                substeps=1)
+                                rebuild(DriveParams(), "", {"crank.max_stroke": 0.05, "crank.guide_distance": 0.08}),
+                                n_nodes=21, substeps=1)
     batch = VehicleBatch([collapsing, *_vehicles(1)[:1]], workers=2)
     try:
         held = batch.hold(np.full(2, 3000), np.full(2, 12.0))
@@ -86,10 +86,14 @@ def test_a_divergence_stops_only_its_own_vehicle_and_bad_input_is_named() -> Non
         error = batch.error(0)
         assert error is not None and error.time == batch.vehicle(0).t
         assert np.isfinite(held.shell[0]).all() and held.shell[0, SHELL_TRACE_FIELDS.index("t")] == error.time
-        with pytest.raises(ValueError, match="steps"):
+        before = held.shell.copy()
+        with pytest.raises(ValueError, match=r"vehicle 0: steps -1 must be a whole number >= 0"):
             batch.hold(np.array([-1, 2]), np.zeros(2))
-        with pytest.raises(ValueError, match="voltage_command must be finite"):
+        with pytest.raises(ValueError, match="vehicle 1: .* voltage_command finite, got inf"):
             batch.hold(np.full(2, 5), np.array([1.0, math.inf]))
+        with pytest.raises(ValueError, match=r"shape \(2,\)"):
+            batch.hold(np.full(3, 5), np.zeros(3))
+        np.testing.assert_array_equal(batch.rows()[1], before)   # refused before any vehicle stepped
     finally:
         batch.close()
     with pytest.raises(ValueError, match="coupling step"):

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from cephalopod_common.parameters import ParameterError
-from cephalopod_driver.kernels import OUT as DRIVE_SLOT
 from cephalopod_driver.params import DriveParams
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import DRIVE_FIELDS, SHELL_TRACE_FIELDS, CoupledVehicle, Trace
