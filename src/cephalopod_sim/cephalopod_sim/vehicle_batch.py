@@ -7,8 +7,10 @@
     batch.vehicle(i).t                                       # a vehicle, its drive state brought up to date
 
 Each vehicle runs ``vehicle.coupled_steps`` (the coupling rule, its own parameters and grid) for its
-stretch under one held voltage, in ``held_stretches``: one compiled call per worker thread, each over a
-contiguous block of the vehicles, with the GIL released, so no Python runs per vehicle. The batch holds
+stretch under one held voltage, in ``held_stretches``: one compiled call per block of the vehicles,
+with the GIL released, so no Python runs per vehicle. With ``workers`` > 1, the calling thread and a
+pool's take the blocks (BLOCKS_PER_WORKER each, contiguous) in turn, so that a core the shared
+machine slows down takes fewer of them instead of holding the others up at the step's end. The batch holds
 each vehicle's kernel arguments (``CoupledVehicle.kernel_arguments``) in a numba typed list; a vehicle's
 buffers keep their identity for its life (``ShellModel.reset`` works in place), so the list stays valid
 through ``reset``. A vehicle stepped outside the batch (``run``, ``step``) must be handed back with
@@ -16,6 +18,7 @@ through ``reset``. A vehicle stepped outside the batch (``run``, ``step``) must 
 """
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
@@ -31,6 +34,8 @@ from .shell import ShellDivergenceError
 from .shell.integrator import OK
 from .shell.model import entry_point
 from .vehicle import SHELL_SLOTS, SHELL_TRACE_FIELDS, CoupledVehicle, coupled_steps
+
+BLOCKS_PER_WORKER = 4   # a worker's share of a batch in blocks: the faster core takes more of them
 
 
 class Held(NamedTuple):
@@ -66,8 +71,9 @@ class VehicleBatch:
         for vehicle in vehicles:
             self._adopt(len(self._vehicles), vehicle)
         self.workers = min(workers, n)
-        self._blocks = [(int(b[0]), int(b[-1]) + 1) for b in np.array_split(np.arange(n), self.workers)]
-        self._pool = ThreadPoolExecutor(self.workers) if self.workers > 1 else None
+        blocks = np.array_split(np.arange(n), min(n, BLOCKS_PER_WORKER * self.workers))
+        self._blocks = [(int(b[0]), int(b[-1]) + 1) for b in blocks]
+        self._pool = ThreadPoolExecutor(self.workers - 1) if self.workers > 1 else None
         self._loop: Callable[..., int] | None = None
 
     def __len__(self) -> int:
@@ -129,9 +135,17 @@ class VehicleBatch:
             self._loop = entry_point(held_stretches, *arguments)
         if self._pool is None:
             bad = self._loop(*arguments)
-        else:
-            bad = max(future.result() for future in [self._pool.submit(self._loop, start, stop, *arguments[2:])
-                                                     for start, stop in self._blocks])
+        else:   # this thread and the pool's take the blocks in turn, so a core that runs slower takes fewer
+            taken = itertools.count()
+
+            def work() -> int:
+                bad = -1
+                while (block := next(taken)) < len(self._blocks):
+                    bad = max(bad, self._loop(*self._blocks[block], *arguments[2:]))
+                return bad
+
+            others = [self._pool.submit(work) for _ in range(self.workers - 1)]
+            bad = max(work(), *(future.result() for future in others))
         if bad >= 0:
             raise ValueError(f"vehicle {bad}: steps {int(steps[bad])} must be a whole number >= 0 and the "
                              f"voltage_command finite, got {float(voltages[bad])!r}")
