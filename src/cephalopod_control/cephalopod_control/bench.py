@@ -2,17 +2,15 @@
 
     python -m cephalopod_control.bench [--n-nodes 21 63] [--seconds 2] [--repeats 5] [--before PATH]
                                        [--envs 1 8 64] [--vector-steps 5] [--workers 1 2]
-                                       [--backends threads processes]
 
 For each grid it times, alternately and ``--repeats`` times each (the median is printed, so that a
 burst of the shared machine's load hits all cases alike): ``CoupledVehicle.run`` under a constant
 8.67 V for ``--seconds`` of simulated time in one call, and one ``SwimEnv`` stepping the same
 simulated time in 20 ms actions of 8.67 V. ``--before`` names another env.py (e.g. the main branch's,
 loaded from its path, its relative imports from this package) to time beside them. Then the vector
-environment (SwimVectorEnv) of each ``--envs`` size on each ``--workers`` count and ``--backends``
-(threads of this process, or worker processes), alternately: environment steps per wall second and per
-CPU second of this process (all its threads; a process backend's workers are not in it). Beside
-them, the machine's own ceiling for this work: the wall time of one ``CoupledVehicle.run`` in a worker
+environment (SwimVectorEnv) of each ``--envs`` size on each ``--workers`` count (threads of this
+process), alternately: environment steps per wall second and per CPU second of this process (all its
+threads). Beside them, the machine's own ceiling for this work: the wall time of one ``CoupledVehicle.run`` in a worker
 process against two at once in two workers, 2 x t_one / t_two (2.0 on two free cores). Figures are steps
 per CPU second (a step is the 20 ms control period) and times real time; the machine's yardstick
 (a Python loop of 1e7 additions in a function, CPU s) and load average are printed before and after.
@@ -86,19 +84,18 @@ def median_rates(cases: dict[str, Callable[[], object]], steps: int, repeats: in
     return {name: steps / statistics.median(values) for name, values in times.items()}
 
 
-def vector_rates(n_nodes: int, num_envs: int, workers: Sequence[tuple[str, int]], steps: int,
-                 repeats: int) -> dict[tuple[str, int], tuple[float, float]]:
-    """(environment steps per wall s, per CPU s) of a SwimVectorEnv per (backend, workers): medians, alternating."""
+def vector_rates(n_nodes: int, num_envs: int, workers: Sequence[int], steps: int,
+                 repeats: int) -> dict[int, tuple[float, float]]:
+    """(environment steps per wall s, per CPU s) of a SwimVectorEnv per worker count: medians, alternating."""
     from .vector_env import SwimVectorEnv
 
-    envs = {(b, w): SwimVectorEnv(num_envs, workers=w, backend=b, n_nodes=n_nodes, episode_duration=1e5)
-            for b, w in workers}
+    envs = {w: SwimVectorEnv(num_envs, workers=w, n_nodes=n_nodes, episode_duration=1e5) for w in workers}
     action = np.full((num_envs, 1), VOLTAGE)
     for env in envs.values():
         env.reset(seed=0)
         env.step(action)
-    walls: dict[tuple[str, int], list[float]] = {w: [] for w in workers}
-    cpus: dict[tuple[str, int], list[float]] = {w: [] for w in workers}
+    walls: dict[int, list[float]] = {w: [] for w in workers}
+    cpus: dict[int, list[float]] = {w: [] for w in workers}
     try:
         for _ in range(repeats):
             for w, env in envs.items():
@@ -155,8 +152,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--envs", type=int, nargs="*", default=[1, 8, 64], help="vector sizes (none: skip)")
     parser.add_argument("--vector-steps", type=int, default=5, help="vector steps per timing (default 5)")
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2], help="worker counts (default 1 2)")
-    parser.add_argument("--backends", nargs="+", default=["threads", "processes"],
-                        choices=["threads", "processes"], help="vector backends (default both)")
     args = parser.parse_args(argv)
     if not (args.seconds >= CONTROL_PERIOD and args.repeats >= 1 and args.vector_steps >= 1):
         parser.error(f"--seconds must be >= {CONTROL_PERIOD}, --repeats and --vector-steps >= 1")
@@ -178,13 +173,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                   f"{rate / rates['CoupledVehicle.run']:>6.2f}")
     if args.envs:
         print(f"{'nodes':>5}  {'vector env':<32} {'steps/wall s':>12} {'steps/CPU s':>11} {'wall / first':>12}")
-    combos = [(b, w) for b in args.backends for w in args.workers if w > 1 or b == args.backends[0]]
     for n in args.n_nodes:
         for num_envs in args.envs:
-            rates_w = vector_rates(n, num_envs, combos, args.vector_steps, args.repeats)
-            base = rates_w[combos[0]][0]
-            for (b, w), (wall, cpu) in rates_w.items():
-                print(f"{n:>5}  {f'N = {num_envs}, {w} {b}':<32} {wall:>12.0f} {cpu:>11.0f} {wall / base:>12.2f}")
+            rates_w = vector_rates(n, num_envs, args.workers, args.vector_steps, args.repeats)
+            base = rates_w[args.workers[0]][0]
+            for w, (wall, cpu) in rates_w.items():
+                print(f"{n:>5}  {f'N = {num_envs}, {w} threads':<32} {wall:>12.0f} {cpu:>11.0f} {wall / base:>12.2f}")
         if args.envs and max(args.workers) > 1:
             print(f"{n:>5}  {'the machine: 2 runs at once':<32} {'':>12} {'':>11} "
                   f"{parallel_capacity(n, 60.0, args.repeats):>12.2f}")

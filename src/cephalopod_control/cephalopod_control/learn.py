@@ -103,15 +103,17 @@ class SB3VecEnv(VecEnv):
         self.env.close()
 
     def get_attr(self, attr_name: str, indices: Any = None) -> list[Any]:
-        return [getattr(self.env.envs[i], attr_name) for i in self._get_indices(indices)]   # type: ignore[attr-defined]
+        """The native vector environment's attribute, once per copy (its copies share it)."""
+        return [getattr(self.env, attr_name) for _ in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices: Any = None) -> None:
-        for i in self._get_indices(indices):
-            setattr(self.env.envs[i], attr_name, value)   # type: ignore[attr-defined]
+        """Set the native vector environment's attribute (its copies share it)."""
+        setattr(self.env, attr_name, value)
 
     def env_method(self, method_name: str, *method_args: Any, indices: Any = None, **method_kwargs: Any) -> list[Any]:
-        return [getattr(self.env.envs[i], method_name)(*method_args, **method_kwargs)   # type: ignore[attr-defined]
-                for i in self._get_indices(indices)]
+        """The native vector environment's method, called once, its result given to each copy asked."""
+        result = getattr(self.env, method_name)(*method_args, **method_kwargs)
+        return [result for _ in self._get_indices(indices)]
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: Any = None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]

@@ -117,14 +117,19 @@ class Swimmers:
 
     def __init__(self, overrides: Sequence[Mapping[str, Any]], *, workers: int = 1, shell_config: str = "prototype",
                  drive_config: str | None = None, n_nodes: int | None = None, coupling_step: float = 1e-3,
-                 control_period: float = 0.02, episode_duration: float = 20.0, action_type: str = "voltage",
+                 control_period: float = 0.02, episode_duration: float | Sequence[float] = 20.0,
+                 action_type: str = "voltage",
                  controller: SpeedControllerParams | None = None, observations: tuple[str, ...] | None = None,
                  noise: bool | Mapping[str, float] = False, reward: str | RewardFunction = "speed_minus_cost",
                  cost_weight: float = 0.1, target_speed: float = 0.09, speed_window: float = 1.0) -> None:
         _check(action_type in ACTION_TYPES, "action_type", f"{action_type!r} is not one of {ACTION_TYPES}")
         _check(callable(reward) or reward in REWARDS, "reward", f"{reward!r} is not one of {REWARDS} or a function")
+        n = len(overrides)
+        durations = np.atleast_1d(np.asarray(episode_duration, dtype=float))
+        _check(durations.shape in ((1,), (n,)), "episode_duration", f"{len(durations)} durations for {n} copies; "
+               "give one for all or one per copy")
         for name, value, low, high in (("control_period", control_period, coupling_step, 10.0),
-                                       ("episode_duration", episode_duration, control_period, 1e5),
+                                       *(("episode_duration", d, control_period, 1e5) for d in durations),
                                        ("cost_weight", cost_weight, 0.0, 1e3),
                                        ("target_speed", target_speed, -2.0, 2.0),
                                        ("speed_window", speed_window, control_period, 1e3)):
@@ -142,13 +147,13 @@ class Swimmers:
         self.drive_params = DriveParams.from_yaml(drive_config) if drive_config else _drive_config()
         supply = self.drive_params.amplifier.supply_voltage
         self.action_range = (-supply, supply) if action_type == "voltage" else (0.0, MAX_PULSE_RATE)
-        self.control_period, self.episode_duration = float(control_period), float(episode_duration)
+        self.control_period = float(control_period)
+        self.episode_duration = np.broadcast_to(durations, (n,)).copy()   # s, each copy's (a vector env's may differ)
         self.action_type, self.controller_params = action_type, controller
         self.reward_function: RewardFunction | None = reward if callable(reward) else None   # else a built-in
         self._reward = np.array([-1.0 if callable(reward) else REWARDS.index(reward), cost_weight, target_speed])
         self.speed_window = float(speed_window)
         self._n_nodes, self._coupling_step = n_nodes, coupling_step
-        n = len(overrides)
         self.num_envs = n
         self.overrides: list[dict[str, Any]] = [{} for _ in range(n)]
         self.vehicle_mass = np.zeros(n)   # kg, of the cost of transport
@@ -290,8 +295,9 @@ class Swimmers:
         crank_angle and, for the pulse-rate action, the controller's measured_pulse_rate."""
         drive, shell = self.batch.rows()
         copies = slice(None) if i is None else i
-        values = {"t": shell[copies, TIME], "position": shell[copies, POSITION],
-                  "electrical_energy": self.electrical_energy[copies], "crank_angle": drive[copies, OUT.crank_angle]}
+        values: dict[str, Any] = {"t": shell[copies, TIME], "position": shell[copies, POSITION],
+                                  "electrical_energy": self.electrical_energy[copies],
+                                  "crank_angle": drive[copies, OUT.crank_angle]}
         if self.action_type == "pulse_rate":
             rates = [_controller(c).output.measured_rate for c in self.controllers]
             values["measured_pulse_rate"] = np.array(rates) if i is None else rates[i]
@@ -340,7 +346,7 @@ def settle(active, drive, shell, energy, volt_time, diverged, start, ring_t, rin
     its speed-window ring advanced (the window speed: the mean speed since the oldest step end within
     ``window`` s); its episode's ``electrical_energy``; its observation; its reward (``reward``: the
     built-in's index in REWARDS, cost_weight, target_speed; index -1: a user's, left to Python);
-    terminated where its shell ``diverged`` (a non-OK status), else truncated at ``episode_duration``."""
+    terminated where its shell ``diverged`` (a non-OK status), else truncated at its ``episode_duration``."""
     slots = ring_t.shape[1]
     ended = 0
     for b in range(active.shape[0]):
@@ -369,7 +375,7 @@ def settle(active, drive, shell, energy, volt_time, diverged, start, ring_t, rin
         start[b, 0], start[b, 1] = t, x
         electrical_energy[b] += energy[b]
         terminated[b] = diverged[b] != 0   # integrator.OK is 0
-        truncated[b] = not terminated[b] and t >= episode_duration - 1e-9
+        truncated[b] = not terminated[b] and t >= episode_duration[b] - 1e-9
         ended += terminated[b]
     observe(active, drive, shell, columns, transforms, noise, low, high, observations)
     return ended

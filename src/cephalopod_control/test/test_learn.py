@@ -25,10 +25,7 @@ DURATIONS = (0.1, 0.16)   # s: 5 and 8 steps of 20 ms, so that the copies' episo
 
 
 def native(durations: tuple[float, ...]) -> SwimVectorEnv:
-    env = SwimVectorEnv(len(durations), **FAST)
-    for copy, duration in zip(env.envs, durations, strict=True):
-        copy.episode_duration = duration
-    return env
+    return SwimVectorEnv(len(durations), episode_duration=durations, **FAST)
 
 
 def test_the_adapter_maps_unit_actions_onto_the_voltage_range():

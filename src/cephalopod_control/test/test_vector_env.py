@@ -36,13 +36,19 @@ def test_make_vec_gives_the_native_vector_env_with_gymnasium_spaces_and_a_checke
         envs.close()
 
 
-@pytest.mark.parametrize(("backend", "workers"), [("threads", 1), ("threads", 2), ("processes", 2)])
-def test_the_batch_equals_n_single_environments_across_an_autoreset(backend, workers):
-    steps = 13   # two episode ends: the steps after them reset
+DURATIONS = (0.1, 0.14, 0.1)   # s: episodes of 5, 7 and 5 steps, so that copies end and reset apart
+# the pulse-rate action (a controller per copy) with a reward function of the user's (called per copy)
+CONTROLLED = {"action_type": "pulse_rate", "reward": lambda r: r.distance - 0.01 * r.electrical_energy}
+
+
+@pytest.mark.parametrize(("workers", "task"), [(1, {}), (2, {}), (2, CONTROLLED)])
+def test_the_batch_equals_n_single_environments_across_an_autoreset(workers, task):
+    steps = 13   # each copy's episodes end once or twice: the steps after them reset
     rng = np.random.default_rng(5)
-    actions = rng.uniform(-12.0, 12.0, size=(steps, 3, 1))
-    batch = SwimVectorEnv(3, overrides=STIFFNESS, workers=workers, backend=backend, **FAST)
-    single = gym.vector.SyncVectorEnv([lambda o=o: SwimEnv(overrides=o, **FAST) for o in STIFFNESS])
+    actions = rng.uniform(-12.0, 12.0, size=(steps, 3, 1)) if not task else rng.uniform(0.5, 2.0, size=(steps, 3, 1))
+    batch = SwimVectorEnv(3, overrides=STIFFNESS, workers=workers, **{**FAST, "episode_duration": DURATIONS}, **task)
+    single = gym.vector.SyncVectorEnv([lambda o=o, d=d: SwimEnv(overrides=o, **{**FAST, "episode_duration": d}, **task)
+                                       for o, d in zip(STIFFNESS, DURATIONS, strict=True)])
     try:
         got, expected = [batch.reset(seed=7)], [single.reset(seed=7)]
         for action in actions:
@@ -59,12 +65,11 @@ def test_the_batch_equals_n_single_environments_across_an_autoreset(backend, wor
         for key in theirs[-1]:
             np.testing.assert_allclose(mine[-1][key], theirs[-1][key], rtol=1e-12, atol=0, err_msg=key)
         ends += int(np.sum(mine[3])) if len(mine) == 5 else 0
-    assert ends == 6   # every copy truncated twice; the reference has each copy's own stiffness too
+    assert ends == 5   # copies 0 and 2 truncated twice, copy 1 once; each its own stiffness, as the reference
 
 
-@pytest.mark.parametrize("backend", ["threads", "processes"])
-def test_partial_reset_and_bad_arguments_name_the_parameter(backend):
-    envs = SwimVectorEnv(2, backend=backend, workers=2, **FAST)
+def test_partial_reset_and_bad_arguments_name_the_parameter():
+    envs = SwimVectorEnv(2, workers=2, **FAST)
     try:
         envs.reset(seed=1)
         for _ in range(3):
@@ -82,21 +87,5 @@ def test_partial_reset_and_bad_arguments_name_the_parameter(backend):
         SwimVectorEnv(2, overrides=STIFFNESS, **FAST)
     with pytest.raises(ValueError, match="workers"):
         SwimVectorEnv(2, workers=0, **FAST)
-    with pytest.raises(ValueError, match="backend: 'gpu'; one of threads, processes"):
-        SwimVectorEnv(2, backend="gpu", **FAST)
-    if backend == "processes":   # a worker's error is raised in the parent, naming its cause
-        with pytest.raises(RuntimeError, match="no_such_name"):
-            SwimVectorEnv(2, backend=backend, workers=2, overrides={"shell.no_such_name": 1.0}, **FAST)
-
-
-def test_a_killed_worker_process_is_named_and_the_environment_closes():
-    envs = SwimVectorEnv(4, backend="processes", workers=2, **FAST)
-    try:
-        envs.reset(seed=0)
-        worker = envs._group._processes[1]
-        worker.kill()
-        worker.join(timeout=10.0)
-        with pytest.raises(RuntimeError, match="worker of copies 2 to 3 .* has ended, exit code -9"):
-            envs.step(np.full((4, 1), 8.0))
-    finally:
-        envs.close()
+    with pytest.raises(ValueError, match="episode_duration: 3 durations for 2 copies"):
+        SwimVectorEnv(2, **{**FAST, "episode_duration": (0.1, 0.2, 0.3)})

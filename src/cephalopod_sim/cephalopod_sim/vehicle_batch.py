@@ -133,15 +133,16 @@ class VehicleBatch:
                      held.status)
         if self._loop is None:
             self._loop = entry_point(held_stretches, *arguments)
+        loop = self._loop
         if self._pool is None:
-            bad = self._loop(*arguments)
+            bad = loop(*arguments)
         else:   # this thread and the pool's take the blocks in turn, so a core that runs slower takes fewer
             taken = itertools.count()
 
             def work() -> int:
                 bad = -1
                 while (block := next(taken)) < len(self._blocks):
-                    bad = max(bad, self._loop(*self._blocks[block], *arguments[2:]))
+                    bad = max(bad, loop(*self._blocks[block], *arguments[2:]))
                 return bad
 
             others = [self._pool.submit(work) for _ in range(self.workers - 1)]
