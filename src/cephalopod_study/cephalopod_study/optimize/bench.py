@@ -2,6 +2,7 @@
 
     python -m cephalopod_study.optimize.bench [--nodes 21] [--rates 0.8,1.05,1.3] [--morphologies prototype,modified]
     python -m cephalopod_study.optimize.bench --executors pool,threads --config CONFIG [--designs 8] [--workers 2]
+    python -m cephalopod_study.optimize.bench --batched --config CONFIG [--designs 8] [--workers 2] [--seconds 8]
 
 The first prints CPU seconds and simulated seconds of ``evaluate.run_point`` (stops once the pulses are
 periodic) and of the study's ``runs.run`` (70 s, the steady window after 45 s) on the same design, and the
@@ -9,7 +10,9 @@ differences of their cost of transport and mean speed. The second runs the same 
 designs drawn uniformly, seeded, within the problem file's bounds, at its search nodes) on each executor
 and prints each one's wall time and CPU time (this process's and its finished children's: the pool's
 spawned workers, their start-up and kernel loading included), and the largest difference of their results
-(the CPU time each run measured left out). Both print the machine's yardstick and load.
+(the CPU time each run measured left out). The third times the same designs' physics (a fixed voltage
+from rest, no root-find) as optimize runs it, a compiled run per design on the threads executor,
+against one ``VehicleBatch`` of them all (the batched kernel). Each prints the machine's yardstick and load.
 """
 from __future__ import annotations
 
@@ -30,6 +33,7 @@ from cephalopod_runs.voltage import VoltageSearch
 from cephalopod_sim.morphologies import config_path
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.vehicle import compile_kernels
+from cephalopod_sim.vehicle_batch import VehicleBatch
 
 from ..study.runs import RunSpec, run
 from .design import check_at_rest, tasks_of
@@ -94,6 +98,45 @@ def compare_executors(kinds: list[str], tasks: list[PointTask], workers: int) ->
     return results
 
 
+def compare_batched(tasks: list[PointTask], workers: int, seconds: float, voltage: float) -> None:
+    """The designs' physics two ways, side by side, three times in alternating order: one ``CoupledVehicle.run``
+    of ``seconds`` per design on the threads executor (optimize's path), and one ``VehicleBatch`` of all
+    the designs held ``seconds`` in one call (the batched kernel), both under ``voltage`` from rest on
+    ``workers``; a row of wall and CPU seconds each, and the largest difference of their end states."""
+    compile_kernels()
+    warm = VehicleBatch([tasks[0].spec.vehicle()])   # the batched kernel compiled (or loaded) outside the timing
+    warm.hold(np.ones(1, dtype=np.int64), np.full(1, voltage))
+    steps = round(seconds / tasks[0].spec.coupling_step)
+    print(f"{machine()}; {len(tasks)} designs at {tasks[0].spec.n_nodes} nodes, {seconds:g} s each under "
+          f"{voltage:g} V, on {workers} workers")
+    print("| path | wall s | CPU s | load after |\n|---|---|---|---|")
+
+    def runs() -> list[np.ndarray]:
+        def one(task: PointTask) -> np.ndarray:
+            vehicle = task.spec.vehicle()
+            vehicle.run(seconds, voltage)
+            return vehicle.shell.state[0]
+        with make_executor("threads", workers) as executor:
+            done = dict(executor.map_unordered(one, tasks))
+        return [done[i] for i in range(len(tasks))]
+
+    def batched() -> list[np.ndarray]:
+        batch = VehicleBatch([task.spec.vehicle() for task in tasks], workers=workers)
+        batch.hold(np.full(len(tasks), steps), np.full(len(tasks), voltage))
+        batch.close()
+        return [batch.vehicle(i).shell.state[0] for i in range(len(tasks))]
+
+    ends: dict[str, list[np.ndarray]] = {}
+    for name, work in (("threads, a run per design", runs), ("VehicleBatch", batched)) * 3:
+        cpu, start = time.process_time(), time.perf_counter()
+        ends[name] = work()
+        print(f"| {name} | {time.perf_counter() - start:.2f} | {time.process_time() - cpu:.2f} | "
+              f"{os.getloadavg()[0]:.1f} |", flush=True)
+    first, second = ends.values()
+    worst = max(float(np.abs(a - b).max()) for a, b in zip(first, second, strict=True))
+    print(f"largest difference of the end states: {worst:.3g}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="optimize-bench", description=__doc__.split("\n\n")[0])
     parser.add_argument("--nodes", type=int, default=21)
@@ -104,7 +147,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--designs", type=int, default=8, help="designs of --executors")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="workers of --executors")
     parser.add_argument("--seed", type=int, default=0, help="seed of the designs of --executors")
+    parser.add_argument("--batched", action="store_true",
+                        help="with --config: the designs' physics on the threads executor against one VehicleBatch")
+    parser.add_argument("--seconds", type=float, default=8.0, help="simulated seconds per design of --batched")
     args = parser.parse_args(argv)
+    if args.batched:
+        if args.config is None:
+            parser.error("--batched needs --config")
+        compare_batched(sample_tasks(args.config, args.designs, args.seed), args.workers, args.seconds, 8.67)
+        return 0
     if args.executors:
         if args.config is None:
             parser.error("--executors needs --config")
