@@ -7,11 +7,12 @@
 
 What each option means is the environment's (env.py's module doc). The copies' vehicles are one
 ``cephalopod_sim.vehicle_batch.VehicleBatch``: a step holds each copy's action for the control
-period in one compiled call per worker thread (the pulse-rate action: in stretches between its
-controller's 10 ms samples), and the observations, rewards and episode ends of all copies come from
-its output rows in a few array operations. Python runs per copy only where a copy's own object is
-involved: a reset, a controller's sample, a sensor-noise draw from the copy's generator, a
-reward function given by the user (called with each copy's :class:`StepResult` of floats).
+period in one compiled call per block of copies (the pulse-rate action: in stretches between its
+controller's 10 ms samples), and the StepResults, speed windows, built-in rewards, observations and
+episode ends of all copies come from its output rows in one more compiled call (``settle``). Python
+runs per copy only where a copy's own object is involved: a reset, a controller's sample, a
+sensor-noise draw from the copy's generator, a reward function given by the user (called with each
+copy's :class:`StepResult` of floats).
 """
 from __future__ import annotations
 
@@ -103,7 +104,8 @@ RewardFunction = Callable[[StepResult], float]
 
 
 class Step(NamedTuple):
-    """One step of the copies that were active: arrays over all copies (the others' entries are 0)."""
+    """One step of the copies that were active, arrays over all copies: the others keep their last
+    observation, with reward 0 and neither terminated nor truncated."""
 
     observations: np.ndarray   # (N, channels): a copy
     rewards: np.ndarray
