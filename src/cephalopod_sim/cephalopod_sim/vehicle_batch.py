@@ -13,8 +13,8 @@ pool's take the blocks (BLOCKS_PER_WORKER each, contiguous) in turn, so that a c
 machine slows down takes fewer of them instead of holding the others up at the step's end. The batch holds
 each vehicle's kernel arguments (``CoupledVehicle.kernel_arguments``) in a numba typed list; a vehicle's
 buffers keep their identity for its life (``ShellModel.reset`` works in place), so the list stays valid
-through ``reset``. A vehicle stepped outside the batch (``run``, ``step``) must be handed back with
-``replace``. The batch equals each vehicle's own ``run`` (test_vehicle_batch.py, bit for bit).
+through ``reset``. A vehicle stepped outside the batch (``run``, ``step``) or given new drive
+parameters (``DriveTrain.set_params``) must be handed back with ``replace``. The batch equals each vehicle's own ``run`` (test_vehicle_batch.py, bit for bit).
 """
 from __future__ import annotations
 
