@@ -55,6 +55,7 @@ from .swimming import (
     CHANNEL_NAMES,
     CHANNELS,
     MAX_PULSE_RATE,
+    RENDER_MODES,
     REWARDS,
     Channel,
     RewardFunction,
@@ -71,16 +72,14 @@ class SwimEnv(gym.Env):
     """The coupled vehicle as a Gymnasium environment (the module's doc says what is what): one copy of
     :class:`cephalopod_control.swimming.Swimmers`, whose keyword arguments it takes."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 50}
 
     def __init__(self, *, overrides: Mapping[str, Any] | None = None, render_mode: str | None = None,
                  **task: Any) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode: {render_mode!r}: only 'rgb_array' (or None)")
         self.swimmers = Swimmers([dict(overrides or {})], **task)
+        self.metadata = {**self.metadata, **self.swimmers.render_metadata(render_mode)}
         self.observation_space, self.action_space = self.swimmers.spaces()
         self.render_mode = render_mode
-        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.swimmers.control_period)}
         self.swimmers.reset(0)
 
     @property

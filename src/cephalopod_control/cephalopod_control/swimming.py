@@ -43,6 +43,7 @@ from .render import ProfileFrame
 ACTION_TYPES = ("voltage", "pulse_rate")
 REWARDS = ("speed_minus_cost", "forward_speed", "target_speed", "target_speed_minus_cost")
 MAX_PULSE_RATE = 3.0   # 1/s, the pulse-rate action's upper bound
+RENDER_MODES = ("rgb_array",)   # the mantle profile drawn (render.ProfileFrame)
 
 
 @dataclass(frozen=True)
@@ -179,6 +180,11 @@ class Swimmers:
         self._rewards, self._terminated, self._truncated = np.zeros(n), np.zeros(n, np.bool_), np.zeros(n, np.bool_)
         self._frames: dict[int, ProfileFrame] = {}
         self._settle: Callable[..., int] | None = None   # settle's compiled entry point for these arrays
+
+    def render_metadata(self, render_mode: str | None) -> dict[str, Any]:
+        """The environments' rendering metadata (frames at real time), ``render_mode`` checked against it."""
+        _check(render_mode in (None, *RENDER_MODES), "render_mode", f"{render_mode!r}: only 'rgb_array' (or None)")
+        return {"render_modes": list(RENDER_MODES), "render_fps": round(1.0 / self.control_period)}
 
     def spaces(self) -> tuple[gym.spaces.Box, gym.spaces.Box]:
         """One copy's observation and action spaces."""

@@ -35,7 +35,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from .swimming import StepResult, Swimmers
+from .swimming import RENDER_MODES, StepResult, Swimmers
 
 Overrides = Mapping[str, Any] | Sequence[Mapping[str, Any]] | None
 
@@ -56,7 +56,7 @@ def per_env_overrides(overrides: Overrides, num_envs: int) -> list[dict[str, Any
 class SwimVectorEnv(gym.vector.VectorEnv):
     """N copies of the swimming task stepped together on ``workers`` threads (the module's doc says what is what)."""
 
-    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    metadata = {"render_modes": list(RENDER_MODES), "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int, *, overrides: Overrides = None, workers: int | None = None,
                  render_mode: str | None = None, **task: Any) -> None:
@@ -66,15 +66,13 @@ class SwimVectorEnv(gym.vector.VectorEnv):
         workers = available if workers is None else workers
         if not (isinstance(workers, int) and workers >= 1):
             raise ValueError(f"workers: {workers!r}; a whole number of threads >= 1")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode: {render_mode!r}: only 'rgb_array' (or None)")
         task.pop("max_episode_steps", None)   # make_vec's; the episode's end is episode_duration
         each = per_env_overrides(overrides, num_envs)
         self.num_envs = num_envs
         self.workers = min(workers, num_envs)
         self.render_mode = render_mode
         self.swimmers = Swimmers(each, workers=self.workers, **task)
-        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.swimmers.control_period)}
+        self.metadata = {**self.metadata, **self.swimmers.render_metadata(render_mode)}
         self.single_observation_space, self.single_action_space = self.swimmers.spaces()
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)

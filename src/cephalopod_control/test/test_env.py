@@ -136,6 +136,20 @@ def test_the_pulse_rate_action_samples_the_controller_every_10_ms_as_step_by_ste
     assert len(loop.log.t) == 150 and np.ptp(loop.log.voltage) > 1.0   # sampled every 10 ms; the command moved
 
 
+def test_a_nan_action_is_refused_by_name_and_the_episode_goes_on_as_if_it_had_not_come():
+    refused, plain = SwimEnv(**FAST), SwimEnv(**FAST)
+    for env in (refused, plain):
+        env.reset(seed=0)
+        env.step(np.array([9.0]))
+    with pytest.raises(ValueError, match="voltage_command must be finite, got nan"):
+        refused.step(np.array([math.nan]))
+    np.testing.assert_array_equal(refused.step(np.array([9.0]))[0], plain.step(np.array([9.0]))[0])
+    controlled = SwimEnv(**FAST, action_type="pulse_rate")
+    controlled.reset(seed=0)
+    with pytest.raises(ValueError, match="target_pulse_rate"):
+        controlled.step(np.array([math.nan]))
+
+
 def test_a_shell_divergence_terminates_with_the_reason_in_info():
     env = SwimEnv(**FAST, overrides=COLLAPSE, episode_duration=5.0)
     env.reset(seed=0)

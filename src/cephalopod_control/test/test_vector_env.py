@@ -5,6 +5,8 @@ N single environments under Gymnasium's own autoreset.
 """
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -89,3 +91,17 @@ def test_partial_reset_and_bad_arguments_name_the_parameter():
         SwimVectorEnv(2, workers=0, **FAST)
     with pytest.raises(ValueError, match="episode_duration: 3 durations for 2 copies"):
         SwimVectorEnv(2, **{**FAST, "episode_duration": (0.1, 0.2, 0.3)})
+
+
+def test_a_nan_action_is_refused_by_copy_before_any_copy_steps():
+    refused, plain = SwimVectorEnv(2, workers=2, **FAST), SwimVectorEnv(2, workers=2, **FAST)
+    try:
+        for envs in (refused, plain):
+            envs.reset(seed=3)
+            envs.step(np.full((2, 1), 9.0))
+        with pytest.raises(ValueError, match="vehicle 1: voltage_command must be finite, got nan"):
+            refused.step(np.array([[9.0], [math.nan]]))
+        np.testing.assert_array_equal(refused.step(np.full((2, 1), 9.0))[0], plain.step(np.full((2, 1), 9.0))[0])
+    finally:
+        refused.close()
+        plain.close()

@@ -10,11 +10,13 @@ Each vehicle runs ``vehicle.coupled_steps`` (the coupling rule, its own paramete
 stretch under one held voltage, in ``held_stretches``: one compiled call per block of the vehicles,
 with the GIL released, so no Python runs per vehicle. With ``workers`` > 1, the calling thread and a
 pool's take the blocks (BLOCKS_PER_WORKER each, contiguous) in turn, so that a core the shared
-machine slows down takes fewer of them instead of holding the others up at the step's end. The batch holds
-each vehicle's kernel arguments (``CoupledVehicle.kernel_arguments``) in a numba typed list; a vehicle's
-buffers keep their identity for its life (``ShellModel.reset`` works in place), so the list stays valid
-through ``reset``. A vehicle stepped outside the batch (``run``, ``step``) or given new drive
-parameters (``DriveTrain.set_params``) must be handed back with ``replace``. The batch equals each vehicle's own ``run`` (test_vehicle_batch.py, bit for bit).
+machine slows down takes fewer of them instead of holding the others up at the step's end.
+
+The batch holds each vehicle's kernel arguments (``CoupledVehicle.kernel_arguments``) in a numba
+typed list; a vehicle's buffers keep their identity for its life (``ShellModel.reset`` works in
+place), so the list stays valid through ``reset``. A vehicle stepped outside the batch (``run``,
+``step``) or given new drive parameters (``DriveTrain.set_params``) must be handed back with
+``replace``. The batch equals each vehicle's own ``run`` (test_vehicle_batch.py, bit for bit).
 """
 from __future__ import annotations
 
@@ -147,9 +149,10 @@ class VehicleBatch:
 
             others = [self._pool.submit(work) for _ in range(self.workers - 1)]
             bad = max(work(), *(future.result() for future in others))
+        if bad >= 0 and steps[bad] < 0:
+            raise ValueError(f"vehicle {bad}: steps {int(steps[bad])}; a whole number of coupling steps >= 0")
         if bad >= 0:
-            raise ValueError(f"vehicle {bad}: steps {int(steps[bad])} must be a whole number >= 0 and the "
-                             f"voltage_command finite, got {float(voltages[bad])!r}")
+            raise ValueError(f"vehicle {bad}: voltage_command must be finite, got {float(voltages[bad])!r}")
         return held
 
     def error(self, i: int) -> ShellDivergenceError | None:

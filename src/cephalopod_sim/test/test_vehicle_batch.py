@@ -87,9 +87,9 @@ def test_a_divergence_stops_only_its_own_vehicle_and_bad_input_is_named() -> Non
         assert error is not None and error.time == batch.vehicle(0).t
         assert np.isfinite(held.shell[0]).all() and held.shell[0, SHELL_TRACE_FIELDS.index("t")] == error.time
         before = held.shell.copy()
-        with pytest.raises(ValueError, match=r"vehicle 0: steps -1 must be a whole number >= 0"):
+        with pytest.raises(ValueError, match=r"vehicle 0: steps -1; a whole number of coupling steps >= 0"):
             batch.hold(np.array([-1, 2]), np.zeros(2))
-        with pytest.raises(ValueError, match="vehicle 1: .* voltage_command finite, got inf"):
+        with pytest.raises(ValueError, match="vehicle 1: voltage_command must be finite, got inf"):
             batch.hold(np.full(2, 5), np.array([1.0, math.inf]))
         with pytest.raises(ValueError, match=r"shape \(2,\)"):
             batch.hold(np.full(3, 5), np.zeros(3))
