@@ -17,17 +17,22 @@ typed list; a vehicle's buffers keep their identity for its life (``ShellModel.r
 place), so the list stays valid through ``reset``. A vehicle stepped outside the batch (``run``,
 ``step``) or given new drive parameters (``DriveTrain.set_params``) must be handed back with
 ``replace``. The batch equals each vehicle's own ``run`` (test_vehicle_batch.py, bit for bit).
+
+A task that ends each stretch with compiled work of its own (cephalopod_control.swimming: a step's
+rewards and observations) composes it with ``step_vehicles`` in its own block kernel, run by
+``in_blocks`` with the batch's ``state`` (a BatchState): one compiled call per block for the whole step.
 """
 from __future__ import annotations
 
 import itertools
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.experimental import structref
 from numba.typed import List
 
 from cephalopod_driver import kernels as drive_kernels
@@ -38,6 +43,29 @@ from .shell.model import entry_point
 from .vehicle import SHELL_SLOTS, SHELL_TRACE_FIELDS, CoupledVehicle, coupled_steps
 
 BLOCKS_PER_WORKER = 4   # a worker's share of a batch in blocks: the faster core takes more of them
+
+
+@structref.register
+class BatchStateType(types.StructRef):
+    """numba's type of a :class:`BatchState`."""
+
+
+class BatchState(structref.StructRefProxy):
+    """A batch's coupling, its vehicles' kernel arguments and its Held arrays, as one argument of a compiled
+    call (numba unboxes a StructRef as one pointer, not a dozen arrays: some microseconds a call). Its
+    arrays are the batch's own; a kernel given it steps the vehicles in place."""
+
+
+BATCH_FIELDS = ("dt", "substeps", "shell_slots", "vehicles", "filled", "drive", "shell", "energy", "voltage_time",
+                "done", "status")
+structref.define_proxy(BatchState, BatchStateType, list(BATCH_FIELDS))
+
+
+@njit(cache=True)
+def batch_state(*values):
+    """A BatchState of the values of BATCH_FIELDS, in order (compiled and cached: define_proxy's own
+    constructor compiles anew in each process)."""
+    return BatchState(*values)
 
 
 class Held(NamedTuple):
@@ -76,15 +104,20 @@ class VehicleBatch:
         blocks = np.array_split(np.arange(n), min(n, BLOCKS_PER_WORKER * self.workers))
         self._blocks = [(int(b[0]), int(b[-1]) + 1) for b in blocks]
         self._pool = ThreadPoolExecutor(self.workers - 1) if self.workers > 1 else None
+        held = self._held
+        self._state = batch_state(self.coupling_step, self.substeps, SHELL_SLOTS, self._arguments, self._filled,
+                                  held.drive, held.shell, held.electrical_energy, held.voltage_time, held.steps,
+                                  held.status)
         self._loop: Callable[..., int] | None = None
 
     def __len__(self) -> int:
         return len(self._vehicles)
 
-    def rows(self) -> tuple[np.ndarray, np.ndarray]:
-        """Each vehicle's drive and shell output rows at its present state (``Held.drive``, ``Held.shell``:
-        the batch's own arrays, updated in place by ``hold``, ``reset`` and ``replace``)."""
-        return self._held.drive, self._held.shell
+    @property
+    def held(self) -> Held:
+        """The batch's own arrays, updated in place by ``hold``, ``reset`` and ``replace`` (and a kernel given
+        its ``state``): each vehicle's drive and shell rows at its present state, and its last stretch's."""
+        return self._held
 
     def vehicle(self, i: int) -> CoupledVehicle:
         """Vehicle ``i``, its drive's state that of the batch (read it; step it here, or ``replace`` it after)."""
@@ -129,31 +162,40 @@ class VehicleBatch:
         steps, voltages = np.ascontiguousarray(steps, dtype=np.int64), np.ascontiguousarray(voltages, dtype=float)
         if steps.shape != (n,) or voltages.shape != (n,):
             raise ValueError(f"steps, voltages: one per vehicle, shape ({n},); got {steps.shape} and {voltages.shape}")
-        held = self._held
-        arguments = (0, n, steps, voltages, self.coupling_step, self.substeps, SHELL_SLOTS, self._arguments,
-                     self._filled, held.drive, held.shell, held.electrical_energy, held.voltage_time, held.steps,
-                     held.status)
+        arguments = (steps, voltages, self._state)
         if self._loop is None:
-            self._loop = entry_point(held_stretches, *arguments)
-        loop = self._loop
-        if self._pool is None:
-            bad = loop(*arguments)
-        else:   # this thread and the pool's take the blocks in turn, so a core that runs slower takes fewer
-            taken = itertools.count()
-
-            def work() -> int:
-                bad = -1
-                while (block := next(taken)) < len(self._blocks):
-                    bad = max(bad, loop(*self._blocks[block], *arguments[2:]))
-                return bad
-
-            others = [self._pool.submit(work) for _ in range(self.workers - 1)]
-            bad = max(work(), *(future.result() for future in others))
-        if bad >= 0 and steps[bad] < 0:
-            raise ValueError(f"vehicle {bad}: steps {int(steps[bad])}; a whole number of coupling steps >= 0")
+            self._loop = self.block_entry_point(held_stretches, arguments)
+        bad = self.in_blocks(self._loop, arguments)
         if bad >= 0:
-            raise ValueError(f"vehicle {bad}: voltage_command must be finite, got {float(voltages[bad])!r}")
-        return held
+            raise ValueError(refusal(bad, steps, voltages))
+        return self._held
+
+    @property
+    def state(self) -> BatchState:
+        """What ``step_vehicles`` takes after a block's bounds, the steps and the voltages (:class:`BatchState`)."""
+        return self._state
+
+    @staticmethod
+    def block_entry_point(kernel: Any, arguments: tuple[Any, ...]) -> Callable[..., int]:
+        """``kernel``'s compiled entry point for ``in_blocks`` with these ``arguments`` (``entry_point``)."""
+        return entry_point(kernel, 0, 0, *arguments)
+
+    def in_blocks(self, loop: Callable[..., int], arguments: tuple[Any, ...]) -> int:
+        """``loop(start, stop, *arguments)`` over the batch's blocks, on its threads (taken in turn, so that a
+        core that runs slower takes fewer; one thread: one call over all vehicles); the largest return.
+        ``loop`` is a compiled block kernel (``held_stretches`` or one that calls ``step_vehicles``)."""
+        if self._pool is None:
+            return loop(0, len(self), *arguments)
+        taken = itertools.count()
+
+        def work() -> list[int]:
+            returns = []
+            while (block := next(taken)) < len(self._blocks):
+                returns.append(loop(*self._blocks[block], *arguments))
+            return returns
+
+        others = [self._pool.submit(work) for _ in range(self.workers - 1)]
+        return max(itertools.chain(work(), *(future.result() for future in others)))
 
     def error(self, i: int) -> ShellDivergenceError | None:
         """The divergence that stopped vehicle ``i``'s last stretch, if one did."""
@@ -166,41 +208,61 @@ class VehicleBatch:
             self._pool.shutdown()
 
 
-@njit(cache=True, nogil=True)
-def held_stretches(start, stop, steps, voltages, dt, substeps, shell_slots, vehicles, filled, drive_rows,
-                   shell_rows, energy, voltage_time, done, status):
-    """Vehicles [start, stop) of ``vehicles`` (``CoupledVehicle.kernel_arguments`` tuples), each ``steps[b]``
-    sub-steps of ``dt`` under ``voltages[b]`` by ``coupled_steps``, in place; -1, or the first vehicle whose
-    steps are negative or voltage not finite (then none steps: every block checks them all first).
+def refusal(vehicle: int, steps: np.ndarray, voltages: np.ndarray) -> str:
+    """Why ``first_refused`` refused ``vehicle``, by field."""
+    if steps[vehicle] < 0:
+        return f"vehicle {vehicle}: steps {int(steps[vehicle])}; a whole number of coupling steps >= 0"
+    return f"vehicle {vehicle}: voltage_command must be finite, got {float(voltages[vehicle])!r}"
 
-    Rows b of ``drive_rows`` and ``shell_rows`` receive the vehicle's rows at the end of its last completed
+
+@njit(cache=True, nogil=True)
+def first_refused(steps, voltages):
+    """The first vehicle whose steps are negative or whose voltage is not finite; -1 if none is."""
+    for b in range(steps.shape[0]):
+        if steps[b] < 0 or not np.isfinite(voltages[b]):
+            return b
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def held_stretches(start, stop, steps, voltages, batch):
+    """``step_vehicles`` for vehicles [start, stop), after every block has checked them all
+    (``first_refused``: then none steps, and that vehicle is returned; else -1)."""
+    bad = first_refused(steps, voltages)
+    if bad < 0:
+        step_vehicles(start, stop, steps, voltages, batch)
+    return bad
+
+
+@njit(cache=True, nogil=True)
+def step_vehicles(start, stop, steps, voltages, batch):
+    """Vehicles [start, stop) of the BatchState ``batch``, each ``steps[b]`` (>= 0) sub-steps of ``batch.dt``
+    under ``voltages[b]`` (finite) by ``coupled_steps``, in place.
+
+    Rows b of ``batch.drive`` and ``batch.shell`` receive the vehicle's rows at the end of its last completed
     exchange (unchanged if it completed none), ``energy[b]`` and ``voltage_time[b]`` its electrical sums,
     ``done[b]`` the sub-steps taken, ``status[b]`` the integrator's status, ``filled[b]`` whether its
     shell's outputs are filled (the loop ended without a divergence). The GIL is released: threads step
     blocks side by side."""
-    for b in range(steps.shape[0]):
-        if steps[b] < 0 or not np.isfinite(voltages[b]):
-            return b
     totals = np.zeros(2)
     for b in range(start, stop):
         totals[:] = 0.0
-        done[b] = 0
-        status[b] = OK
+        batch.done[b] = 0
+        batch.status[b] = OK
         n = steps[b]
         if n > 0:
-            a = vehicles[b]
-            exchanges = (n + substeps - 1) // substeps
-            drive_end = np.empty((exchanges, drive_rows.shape[1]))
-            shell_end = np.empty((exchanges, shell_rows.shape[1]))
-            k, st = coupled_steps(np.full(n, voltages[b]), dt, substeps, a[0], a[1], a[2], a[3], shell_slots,
-                                  drive_end, shell_end, totals, filled[b], a[4], a[5], a[6], a[7], a[8], a[9],
-                                  a[10], a[11], a[12], a[13], a[14], a[15])
+            a = batch.vehicles[b]
+            exchanges = (n + batch.substeps - 1) // batch.substeps
+            drive_end = np.empty((exchanges, batch.drive.shape[1]))
+            shell_end = np.empty((exchanges, batch.shell.shape[1]))
+            k, st = coupled_steps(np.full(n, voltages[b]), batch.dt, batch.substeps, a[0], a[1], a[2], a[3],
+                                  batch.shell_slots, drive_end, shell_end, totals, batch.filled[b], a[4], a[5], a[6],
+                                  a[7], a[8], a[9], a[10], a[11], a[12], a[13], a[14], a[15])
             if k > 0:
-                drive_rows[b] = drive_end[k - 1]
-                shell_rows[b] = shell_end[k - 1]
-            done[b] = min(k * substeps, n)
-            status[b] = st
-            filled[b] = st == OK
-        energy[b] = totals[0]
-        voltage_time[b] = totals[1]
-    return -1
+                batch.drive[b] = drive_end[k - 1]
+                batch.shell[b] = shell_end[k - 1]
+            batch.done[b] = min(k * batch.substeps, n)
+            batch.status[b] = st
+            batch.filled[b] = st == OK
+        batch.energy[b] = totals[0]
+        batch.voltage_time[b] = totals[1]

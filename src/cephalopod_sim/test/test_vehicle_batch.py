@@ -93,7 +93,7 @@ def test_a_divergence_stops_only_its_own_vehicle_and_bad_input_is_named() -> Non
             batch.hold(np.full(2, 5), np.array([1.0, math.inf]))
         with pytest.raises(ValueError, match=r"shape \(2,\)"):
             batch.hold(np.full(3, 5), np.zeros(3))
-        np.testing.assert_array_equal(batch.rows()[1], before)   # refused before any vehicle stepped
+        np.testing.assert_array_equal(batch.held.shell, before)   # refused before any vehicle stepped
     finally:
         batch.close()
     with pytest.raises(ValueError, match="coupling step"):
