@@ -6,7 +6,8 @@
 For each grid it times, alternately and ``--repeats`` times each (the median is printed, so that a
 burst of the shared machine's load hits all cases alike): ``CoupledVehicle.run`` under a constant
 8.67 V for ``--seconds`` of simulated time in one call, and one ``SwimEnv`` stepping the same
-simulated time in 20 ms actions of 8.67 V. ``--before`` names another env.py (e.g. the main branch's,
+simulated time in 20 ms actions of 8.67 V. Its "/ run" is the median of each round's ratio to the
+run, timed a fraction of a second apart. ``--before`` names another env.py (e.g. the main branch's,
 loaded from its path, its relative imports from this package) to time beside them. Then the vector
 environment (SwimVectorEnv) of each ``--envs`` size on each ``--workers`` count (threads of this
 process), alternately: environment steps per wall second and per CPU second of this process (all its
@@ -75,13 +76,19 @@ def run_work(n_nodes: int, seconds: float) -> Callable[[], object]:
     return lambda: vehicle.run(seconds, VOLTAGE)
 
 
-def median_rates(cases: dict[str, Callable[[], object]], steps: int, repeats: int) -> dict[str, float]:
-    """Steps per CPU second of each case: the median over ``repeats`` rounds, the cases alternating."""
+def median_rates(cases: dict[str, Callable[[], object]], steps: int,
+                 repeats: int) -> dict[str, tuple[float, float]]:
+    """Each case's steps per CPU second and its speed relative to the first case: the medians over ``repeats``
+    rounds, the cases alternating; the relative speed is each round's own ratio (the cases a fraction of a
+    second apart), so that the machine's slower spells cancel in it."""
     times: dict[str, list[float]] = {name: [] for name in cases}
     for _ in range(repeats):
         for name, work in cases.items():
             times[name].append(cpu_seconds(work))
-    return {name: steps / statistics.median(values) for name, values in times.items()}
+    first = next(iter(times.values()))
+    return {name: (steps / statistics.median(values),
+                   statistics.median(base / value for base, value in zip(first, values, strict=True)))
+            for name, values in times.items()}
 
 
 def vector_rates(n_nodes: int, num_envs: int, workers: Sequence[int], steps: int,
@@ -167,10 +174,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         cases = {"CoupledVehicle.run": run_work(n, steps * CONTROL_PERIOD), "SwimEnv": env_work(SwimEnv, n, steps)}
         if before is not None:
             cases["SwimEnv before (--before)"] = env_work(before, n, steps)
-        rates = median_rates(cases, steps, args.repeats)
-        for name, rate in rates.items():
-            print(f"{n:>5}  {name:<28} {rate:>11.0f} {rate * CONTROL_PERIOD:>11.1f} "
-                  f"{rate / rates['CoupledVehicle.run']:>6.2f}")
+        for name, (rate, relative) in median_rates(cases, steps, args.repeats).items():
+            print(f"{n:>5}  {name:<28} {rate:>11.0f} {rate * CONTROL_PERIOD:>11.1f} {relative:>6.2f}")
     if args.envs:
         print(f"{'nodes':>5}  {'vector env':<32} {'steps/wall s':>12} {'steps/CPU s':>11} {'wall / first':>12}")
     for n in args.n_nodes:

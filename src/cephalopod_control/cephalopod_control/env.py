@@ -66,6 +66,7 @@ from .swimming import (
 __all__ = ["ACTION_TYPES", "CHANNELS", "CHANNEL_NAMES", "MAX_PULSE_RATE", "REWARDS", "Channel", "RewardFunction",
            "StepResult", "SwimEnv"]
 _ONE = np.ones(1, dtype=bool)
+_SPEED, _POWER, _VOLTAGE = (StepResult._fields.index(name) for name in ("speed", "power", "voltage"))
 
 
 class SwimEnv(gym.Env):
@@ -113,9 +114,10 @@ class SwimEnv(gym.Env):
 
     def step(self, action):
         step = self.swimmers.step(np.asarray(action, dtype=float).reshape(-1)[:1], _ONE)
-        result = StepResult(*step.results[0].tolist())
+        result = step.results[0]
         info = self._info()
-        info["step_speed"], info["step_power"], info["step_voltage"] = result.speed, result.power, result.voltage
+        info["step_speed"], info["step_power"], info["step_voltage"] = (result[_SPEED], result[_POWER],
+                                                                        result[_VOLTAGE])
         return (step.observations[0].copy(), float(step.rewards[0]), bool(step.terminated[0]),
                 bool(step.truncated[0]), info)
 

@@ -6,10 +6,11 @@
     step.observations, step.rewards, step.terminated, step.truncated
 
 What each option means is the environment's (env.py's module doc). The copies' vehicles are one
-``cephalopod_sim.vehicle_batch.VehicleBatch``: a step holds each copy's action for the control
-period in one compiled call per block of copies (the pulse-rate action: in stretches between its
-controller's 10 ms samples), and the StepResults, speed windows, built-in rewards, observations and
-episode ends of all copies come from its output rows in one more compiled call (``settle``). Python
+``cephalopod_sim.vehicle_batch.VehicleBatch``. A step of the voltage action is one compiled call per
+block of copies (``voltage_step``): each copy's action clipped and held for the control period
+(``step_vehicles``), then the step's end from the output rows (``settle``: the StepResults, speed
+windows, built-in rewards, observations and episode ends). The pulse-rate action holds its
+stretches between its controller's 10 ms samples, then ``settle`` ends the step of all copies. Python
 runs per copy only where a copy's own object is involved: a reset, a controller's sample, a
 sensor-noise draw from the copy's generator, a reward function given by the user (called with each
 copy's :class:`StepResult` of floats).
@@ -23,7 +24,8 @@ from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.experimental import structref
 
 from cephalopod_common.nodes import shipped_file
 from cephalopod_driver.kernels import OUT
@@ -34,7 +36,7 @@ from cephalopod_sim.morphologies import config_path
 from cephalopod_sim.shell import ShellParams
 from cephalopod_sim.shell.model import entry_point
 from cephalopod_sim.vehicle import SHELL_TRACE_FIELDS, CoupledVehicle
-from cephalopod_sim.vehicle_batch import Held, VehicleBatch
+from cephalopod_sim.vehicle_batch import VehicleBatch, step_vehicles
 
 from .closed_loop import ControlledVoltage
 from .controller import SpeedController, SpeedControllerParams
@@ -44,6 +46,7 @@ ACTION_TYPES = ("voltage", "pulse_rate")
 REWARDS = ("speed_minus_cost", "forward_speed", "target_speed", "target_speed_minus_cost")
 MAX_PULSE_RATE = 3.0   # 1/s, the pulse-rate action's upper bound
 RENDER_MODES = ("rgb_array",)   # the mantle profile drawn (render.ProfileFrame)
+STEPPED, TERMINATED = -2, -1    # voltage_step's outcome for a block (>= 0: the copy whose action it refused)
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,29 @@ CHANNELS: tuple[Channel, ...] = (
 CHANNEL_NAMES = tuple(c.name for c in CHANNELS)
 TRANSFORMS = ("", "sin", "cos")   # a channel's transform, by its code in the compiled observation
 TIME, POSITION = (SHELL_TRACE_FIELDS.index(name) for name in ("t", "position"))   # columns of a shell row
+
+
+@structref.register
+class TaskStateType(types.StructRef):
+    """numba's type of a :class:`TaskState`."""
+
+
+class TaskState(structref.StructRefProxy):
+    """The copies' task arrays as one argument of the compiled step (one pointer to unbox, not two dozen
+    arrays); the Swimmers' own arrays, so the kernels write them in place."""
+
+
+TASK_FIELDS = ("action_low", "action_high", "steps_per_action", "commands", "steps", "begun", "ring_t", "ring_x",
+               "ring_next", "window", "episode_duration", "vehicle_mass", "reward", "columns", "transforms", "noise",
+               "low", "high", "electrical_energy", "observations", "results", "rewards", "terminated", "truncated")
+structref.define_proxy(TaskState, TaskStateType, list(TASK_FIELDS))
+
+
+@njit(cache=True)
+def task_state(*values):
+    """A TaskState of the values of TASK_FIELDS, in order (compiled and cached: define_proxy's own
+    constructor compiles anew in each process)."""
+    return TaskState(*values)
 
 
 class StepResult(NamedTuple):
@@ -169,7 +195,7 @@ class Swimmers:
         self.observations = np.zeros((n, len(self.channels)))
         # each copy's (t, position) at its last reset or step's end, and at the ends of its steps in the
         # speed window (a ring, -inf: no entry)
-        self._start = np.zeros((n, 2))
+        self._begun = np.zeros((n, 2))
         self._ring = int(math.floor((self.speed_window + 1e-9) / self.control_period)) + 2
         self._ring_t, self._ring_x = np.full((n, self._ring), -np.inf), np.zeros((n, self._ring))
         self._ring_next = np.zeros(n, dtype=np.int64)
@@ -178,8 +204,16 @@ class Swimmers:
         self._commands = np.zeros(n)
         self._results = np.zeros((n, len(StepResult._fields)))
         self._rewards, self._terminated, self._truncated = np.zeros(n), np.zeros(n, np.bool_), np.zeros(n, np.bool_)
+        self._step = Step(self.observations, self._rewards, self._terminated, self._truncated, self._results)
         self._frames: dict[int, ProfileFrame] = {}
-        self._settle: Callable[..., int] | None = None   # settle's compiled entry point for these arrays
+        self._task = task_state(*self.action_range, self.steps_per_action, self._commands, self._steps, self._begun,
+                                self._ring_t, self._ring_x, self._ring_next, self.speed_window, self.episode_duration,
+                                self.vehicle_mass, self._reward, self._columns, self._transforms, self._draws,
+                                self.low, self.high, self.electrical_energy, self.observations, self._results,
+                                self._rewards, self._terminated, self._truncated)
+        # the compiled entry points for these arrays: the pulse-rate action's settle, the voltage action's step
+        self._settle: Callable[..., int] | None = None
+        self._voltage_step: Callable[..., int] | None = None
 
     def render_metadata(self, render_mode: str | None) -> dict[str, Any]:
         """The environments' rendering metadata (frames at real time), ``render_mode`` checked against it."""
@@ -216,7 +250,7 @@ class Swimmers:
         self.batch.reset(i)
         self.electrical_energy[i] = 0.0
         self.termination[i] = None
-        self._start[i] = 0.0
+        self._begun[i] = 0.0
         self._ring_t[i], self._ring_x[i], self._ring_next[i] = -np.inf, 0.0, 1
         self._ring_t[i, 0] = 0.0
         if self.action_type == "pulse_rate":
@@ -225,9 +259,7 @@ class Swimmers:
         copy = np.zeros(self.num_envs, dtype=np.bool_)
         copy[i] = True
         self._draw(copy)
-        drive, shell = self.batch.rows()
-        observe(copy, drive, shell, self._columns, self._transforms, self._draws, self.low, self.high,
-                self.observations)
+        observe(i, i + 1, copy, self.batch.held.drive, self.batch.held.shell, self._task)
 
     def _draw(self, copies: np.ndarray) -> None:
         """The sensor noise of the copies' next observations, each from its own generator (none: zeros)."""
@@ -244,34 +276,46 @@ class Swimmers:
     # -- a step -------------------------------------------------------------------------------------
     def step(self, actions: np.ndarray, active: np.ndarray) -> Step:
         """Hold each active copy's action (clipped to the action space) for the control period; the arrays
-        returned are the swimmers' own, overwritten by the next step."""
-        np.minimum(np.maximum(actions, self.action_range[0]), self.action_range[1], out=self._commands)
-        np.multiply(active, self.steps_per_action, out=self._steps)
-        if self.action_type == "pulse_rate":
-            held, energy, volt_time, diverged = self._controlled()
-        else:
-            held = self.batch.hold(self._steps, self._commands)
-            energy, volt_time, diverged = held.electrical_energy, held.voltage_time, held.status
+        returned are the swimmers' own, overwritten by the next step. An action that is not a number is
+        refused, by copy, before any copy steps or draws its noise."""
+        n = self.num_envs
+        actions, active = np.ascontiguousarray(actions, dtype=float), np.ascontiguousarray(active, dtype=np.bool_)
+        if actions.shape != (n,) or active.shape != (n,):
+            raise ValueError(f"actions, active: one per copy, shape ({n},); got {actions.shape} and {active.shape}")
+        if self._noise is not None or self.action_type == "pulse_rate":
+            self._refuse(first_not_finite(actions), actions)   # before the noise draws and the controllers
         self._draw(active)
-        arguments = (active, held.drive, held.shell, energy, volt_time, diverged, self._start, self._ring_t,
-                     self._ring_x, self._ring_next, self.speed_window, self.episode_duration, self.vehicle_mass,
-                     self._reward, self._columns, self._transforms, self._draws, self.low, self.high,
-                     self.electrical_energy, self.observations, self._results, self._rewards, self._terminated,
-                     self._truncated)
-        if self._settle is None:
-            self._settle = entry_point(settle, *arguments)
-        if self._settle(*arguments):   # some copies terminated
+        if self.action_type == "pulse_rate":
+            np.minimum(np.maximum(actions, self.action_range[0]), self.action_range[1], out=self._commands)
+            np.multiply(active, self.steps_per_action, out=self._steps)
+            ending = (0, n, active, *self._controlled(), self._task)
+            if self._settle is None:
+                self._settle = entry_point(settle, *ending)
+            outcome = TERMINATED if self._settle(*ending) else STEPPED
+        else:   # the whole step in one compiled call per block of copies
+            stepping = (actions, active, self.batch.state, self._task)
+            if self._voltage_step is None:
+                self._voltage_step = self.batch.block_entry_point(voltage_step, stepping)
+            outcome = self.batch.in_blocks(self._voltage_step, stepping)
+            self._refuse(outcome, actions)
+        if outcome == TERMINATED:
             for i in np.flatnonzero(self._terminated):
                 if self.termination[i] is None:
                     self.termination[i] = f"shell divergence: {self.batch.error(int(i))}"
         if self.reward_function is not None:
             for i in np.flatnonzero(active):
                 self._rewards[i] = self.reward_function(StepResult(*self._results[i].tolist()))
-        return Step(self.observations, self._rewards, self._terminated, self._truncated, self._results)
+        return self._step
 
-    def _controlled(self) -> tuple[Held, np.ndarray, np.ndarray, np.ndarray]:
+    def _refuse(self, copy: int, actions: np.ndarray) -> None:
+        """A copy's action that is not a number (``copy`` >= 0; -1: none), refused by the field it sets."""
+        if copy >= 0:
+            field = "voltage_command" if self.action_type == "voltage" else "target_pulse_rate"
+            raise ValueError(f"vehicle {copy}: {field} must be finite, got {float(actions[copy])!r}")
+
+    def _controlled(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The pulse-rate action: each copy's stretches under its controller's commands, sampled every 10 ms;
-        the last stretch's Held, and over all stretches the energy, the voltage time and where one diverged."""
+        the rows after them, and over all stretches the energy, the voltage time and where one diverged."""
         remaining = self._steps.copy()
         energy, volt_time, diverged = np.zeros(self.num_envs), np.zeros(self.num_envs), np.zeros_like(remaining)
         while remaining.any():
@@ -285,7 +329,7 @@ class Swimmers:
                 diverged[i] = held.status[i]
                 self.termination[i] = f"shell divergence: {self.batch.error(int(i))}"
             remaining = np.where(diverged, 0, remaining - stretch)
-        return held, energy, volt_time, diverged
+        return self.batch.held.drive, self.batch.held.shell, energy, volt_time, diverged
 
     def _sample(self, i: int, target: float, remaining: int) -> tuple[float, int]:
         """Copy i's controller, its target set, asked for the command from the present instant (sampling the
@@ -299,9 +343,9 @@ class Swimmers:
 
     # -- what the environments report -----------------------------------------------------------------
     def info(self, i: int | None = None) -> dict[str, Any]:
-        """The info values of copy ``i`` (floats), or of every copy (arrays): t, position, electrical_energy,
-        crank_angle and, for the pulse-rate action, the controller's measured_pulse_rate."""
-        drive, shell = self.batch.rows()
+        """The info values of copy ``i`` (floats: numpy's float64), or of every copy (arrays): t, position,
+        electrical_energy, crank_angle and, for the pulse-rate action, the controller's measured_pulse_rate."""
+        drive, shell = self.batch.held.drive, self.batch.held.shell
         copies = slice(None) if i is None else i
         values: dict[str, Any] = {"t": shell[copies, TIME], "position": shell[copies, POSITION],
                                   "electrical_energy": self.electrical_energy[copies],
@@ -309,7 +353,7 @@ class Swimmers:
         if self.action_type == "pulse_rate":
             rates = [_controller(c).output.measured_rate for c in self.controllers]
             values["measured_pulse_rate"] = np.array(rates) if i is None else rates[i]
-        return values if i is None else {key: float(value) for key, value in values.items()}
+        return values
 
     def frame(self, i: int) -> np.ndarray:
         """Copy i's mantle profile as an RGB image (height, width, 3)."""
@@ -324,72 +368,102 @@ class Swimmers:
         self.batch.close()
 
 
-@njit(cache=True)
-def observe(copies, drive, shell, columns, transforms, noise, low, high, observations):
-    """The observations of the copies in ``copies`` from their drive and shell rows: each channel's column
-    (a drive row followed by a shell row) through its transform (TRANSFORMS), plus the copy's sensor
-    noise, clipped to the channel's bounds as a sensor's range clips."""
+@njit(cache=True, nogil=True)
+def first_not_finite(actions):
+    """The first copy whose action is not a finite number; -1 if none is."""
+    for b in range(actions.shape[0]):
+        if not np.isfinite(actions[b]):
+            return b
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def voltage_step(start, stop, actions, active, batch, task):
+    """The voltage action's whole step for copies [start, stop), in place: each active copy's action clipped
+    to [task.action_low, task.action_high] (``task.commands``) and held for ``task.steps_per_action``
+    coupling steps (``task.steps``; an inactive copy stands) by ``step_vehicles`` (``batch``: the
+    VehicleBatch's state), then ``settle``. TERMINATED where a copy of the block terminated, else STEPPED;
+    or the first copy whose action is not finite (then no copy steps: every block checks them all first).
+    The GIL is released: threads run blocks side by side."""
+    bad = first_not_finite(actions)
+    if bad >= 0:
+        return bad
+    for b in range(start, stop):
+        task.commands[b] = min(max(actions[b], task.action_low), task.action_high)
+        task.steps[b] = task.steps_per_action if active[b] else 0
+    step_vehicles(start, stop, task.steps, task.commands, batch)
+    ended = settle(start, stop, active, batch.drive, batch.shell, batch.energy, batch.voltage_time, batch.status, task)
+    return TERMINATED if ended else STEPPED
+
+
+@njit(cache=True, nogil=True)
+def observe(start, stop, copies, drive, shell, task):
+    """The observations of the copies in [start, stop) that ``copies`` marks, from their drive and shell rows
+    (``task.observations``): each channel's column (``task.columns``: a drive row followed by a shell row)
+    through its transform (``task.transforms``, TRANSFORMS), plus the copy's sensor noise (``task.noise``),
+    clipped to the channel's bounds (``task.low``, ``task.high``) as a sensor's range clips."""
     n_drive = drive.shape[1]
-    for b in range(copies.shape[0]):
+    for b in range(start, stop):
         if not copies[b]:
             continue
-        for j in range(columns.shape[0]):
-            c = columns[j]
+        for j in range(task.columns.shape[0]):
+            c = task.columns[j]
             value = drive[b, c] if c < n_drive else shell[b, c - n_drive]
-            if transforms[j] == 1:
+            if task.transforms[j] == 1:
                 value = math.sin(value)
-            elif transforms[j] == 2:
+            elif task.transforms[j] == 2:
                 value = math.cos(value)
-            observations[b, j] = min(max(value + noise[b, j], low[j]), high[j])
+            task.observations[b, j] = min(max(value + task.noise[b, j], task.low[j]), task.high[j])
 
 
-@njit(cache=True)
-def settle(active, drive, shell, energy, volt_time, diverged, start, ring_t, ring_x, ring_next, window,
-           episode_duration, vehicle_mass, reward, columns, transforms, noise, low, high, electrical_energy,
-           observations, results, rewards, terminated, truncated):
-    """The end of a step for the active copies, in place; the number of them that terminated.
+@njit(cache=True, nogil=True)
+def settle(start, stop, active, drive, shell, energy, volt_time, diverged, task):
+    """The end of a step for copies [start, stop), in place (the TaskState ``task``'s arrays); the number
+    of them that terminated.
 
     Each active copy's StepResult row (``results``, in StepResult's field order) from its rows now, its
-    step's ``energy`` and ``volt_time`` and its (t, x) at the step's start (``start``, then set to now);
+    step's ``energy`` and ``volt_time`` and its (t, x) at the step's start (``begun``, then set to now);
     its speed-window ring advanced (the window speed: the mean speed since the oldest step end within
     ``window`` s); its episode's ``electrical_energy``; its observation; its reward (``reward``: the
     built-in's index in REWARDS, cost_weight, target_speed; index -1: a user's, left to Python);
-    terminated where its shell ``diverged`` (a non-OK status), else truncated at its ``episode_duration``."""
+    terminated where its shell ``diverged`` (a non-OK status), else truncated at its ``episode_duration``.
+    An inactive copy's reward is 0, neither terminated nor truncated."""
+    ring_t, ring_x, ring_next, begun, reward = task.ring_t, task.ring_x, task.ring_next, task.begun, task.reward
     slots = ring_t.shape[1]
     ended = 0
-    for b in range(active.shape[0]):
-        terminated[b] = False
-        truncated[b] = False
-        rewards[b] = 0.0
+    for b in range(start, stop):
+        task.terminated[b] = False
+        task.truncated[b] = False
+        task.rewards[b] = 0.0
         if not active[b]:
             continue
         t, x = shell[b, TIME], shell[b, POSITION]
-        duration, distance = t - start[b, 0], x - start[b, 1]
+        duration, distance = t - begun[b, 0], x - begun[b, 1]
         ring_t[b, ring_next[b] % slots], ring_x[b, ring_next[b] % slots] = t, x
         ring_next[b] += 1
         t_old, x_old = t, x
         for j in range(slots):
-            if t - window - 1e-9 <= ring_t[b, j] < t_old:
+            if t - task.window - 1e-9 <= ring_t[b, j] < t_old:
                 t_old, x_old = ring_t[b, j], ring_x[b, j]
-        row = results[b]
+        row = task.results[b]
         row[0], row[1], row[2], row[3] = t, duration, distance, energy[b]
         row[4] = volt_time[b] / duration if duration > 0 else 0.0
         row[5] = (x - x_old) / (t - t_old) if t > t_old else 0.0
-        row[6] = vehicle_mass[b]
+        row[6] = task.vehicle_mass[b]
         row[7] = distance / duration if duration > 0 else 0.0
         row[8] = energy[b] / duration if duration > 0 else 0.0
         if reward[0] >= 0:
-            rewards[b] = builtin_reward(int(reward[0]), row, reward[1], reward[2])
-        start[b, 0], start[b, 1] = t, x
-        electrical_energy[b] += energy[b]
-        terminated[b] = diverged[b] != 0   # integrator.OK is 0
-        truncated[b] = not terminated[b] and t >= episode_duration[b] - 1e-9
-        ended += terminated[b]
-    observe(active, drive, shell, columns, transforms, noise, low, high, observations)
+            task.rewards[b] = builtin_reward(int(reward[0]), row, reward[1], reward[2])
+        begun[b, 0], begun[b, 1] = t, x
+        task.electrical_energy[b] += energy[b]
+        task.terminated[b] = diverged[b] != 0   # integrator.OK is 0
+        task.truncated[b] = not task.terminated[b] and t >= task.episode_duration[b] - 1e-9
+        ended += task.terminated[b]
+    observe(start, stop, active, drive, shell, task)
     return ended
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def builtin_reward(index, row, cost_weight, target_speed):
     """The reward REWARDS[index] of a StepResult row: ``speed_minus_cost`` (the step's speed minus
     cost_weight times its power over m g), ``forward_speed``, ``target_speed`` (minus the window speed's

@@ -20,9 +20,6 @@ from cephalopod_runs.dotted_names import OverrideError
 from cephalopod_sim.vehicle import CoupledVehicle
 
 FAST = {"n_nodes": 21}
-# A long crank stroke pulling a very soft mantle: a node reaches the axis within a fraction of a second.
-COLLAPSE = {"drive.crank.max_stroke": 0.05, "drive.crank.guide_distance": 0.08,
-            "shell.material.young_modulus": 6000.0}
 
 
 def rollout(env: gym.Env, seed: int, actions: np.ndarray) -> np.ndarray:
@@ -150,8 +147,8 @@ def test_a_nan_action_is_refused_by_name_and_the_episode_goes_on_as_if_it_had_no
         controlled.step(np.array([math.nan]))
 
 
-def test_a_shell_divergence_terminates_with_the_reason_in_info():
-    env = SwimEnv(**FAST, overrides=COLLAPSE, episode_duration=5.0)
+def test_a_shell_divergence_terminates_with_the_reason_in_info(collapse):
+    env = SwimEnv(**FAST, overrides=collapse, episode_duration=5.0)
     env.reset(seed=0)
     for _ in range(250):
         obs, reward, terminated, truncated, info = env.step(np.array([12.0]))

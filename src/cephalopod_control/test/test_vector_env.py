@@ -105,3 +105,23 @@ def test_a_nan_action_is_refused_by_copy_before_any_copy_steps():
     finally:
         refused.close()
         plain.close()
+
+
+def test_a_divergence_ends_its_own_copy_only_and_a_noiseless_step_refuses_a_nan_before_any_copy_steps(collapse):
+    envs = SwimVectorEnv(4, overrides=[{}, collapse, {}, {}], workers=2, n_nodes=21, episode_duration=5.0)
+    try:
+        envs.reset(seed=0)
+        with pytest.raises(ValueError, match="vehicle 2: voltage_command must be finite, got inf"):
+            envs.step(np.array([[9.0], [9.0], [math.inf], [9.0]]))
+        assert not envs.swimmers.info()["t"].any()   # refused in the compiled step, before any copy stepped
+        for _ in range(250):
+            _, _, terminated, truncated, info = envs.step(np.full((4, 1), 12.0))
+            if terminated.any():
+                break
+        assert terminated.tolist() == [False, True, False, False] and not truncated.any()
+        assert info["_termination"].tolist() == [False, True, False, False]
+        assert info["termination"][1].startswith("shell divergence") and "axis" in info["termination"][1]
+        _, _, terminated, _, info = envs.step(np.full((4, 1), 12.0))   # the copy resets, the others swim on
+        assert info["t"][1] == 0.0 and (info["t"][[0, 2, 3]] > 0.1).all() and not terminated.any()
+    finally:
+        envs.close()
