@@ -11,10 +11,12 @@ run, timed a fraction of a second apart. ``--before`` names another env.py (e.g.
 loaded from its path, its relative imports from this package) to time beside them. Then the vector
 environment (SwimVectorEnv) of each ``--envs`` size on each ``--workers`` count (threads of this
 process), alternately: environment steps per wall second and per CPU second of this process (all its
-threads). Beside them, the machine's own ceiling for this work: the wall time of one ``CoupledVehicle.run`` in a worker
-process against two at once in two workers, 2 x t_one / t_two (2.0 on two free cores). Figures are steps
-per CPU second (a step is the 20 ms control period) and times real time; the machine's yardstick
-(a Python loop of 1e7 additions in a function, CPU s) and load average are printed before and after.
+threads), and "wall / first", the median of each round's ratio to the first worker count. Beside
+them, the machine's own ceiling for this work: the wall time of one ``CoupledVehicle.run`` in a
+worker process against two at once in two workers, 2 x t_one / t_two (2.0 on two free cores).
+Figures are steps per CPU second (a step is the 20 ms control period) and times real time; the
+machine's yardstick (a Python loop of 1e7 additions in a function, CPU s) and load average are
+printed before and after.
 A figure holds for this machine at this load only.
 """
 from __future__ import annotations
@@ -92,8 +94,10 @@ def median_rates(cases: dict[str, Callable[[], object]], steps: int,
 
 
 def vector_rates(n_nodes: int, num_envs: int, workers: Sequence[int], steps: int,
-                 repeats: int) -> dict[int, tuple[float, float]]:
-    """(environment steps per wall s, per CPU s) of a SwimVectorEnv per worker count: medians, alternating."""
+                 repeats: int) -> dict[int, tuple[float, float, float]]:
+    """A SwimVectorEnv's (environment steps per wall s, per CPU s, wall speed relative to the first worker
+    count) per worker count: medians over the rounds, the counts alternating; the relative speed is each
+    round's own ratio, as in ``median_rates``."""
     from .vector_env import SwimVectorEnv
 
     envs = {w: SwimVectorEnv(num_envs, workers=w, n_nodes=n_nodes, episode_duration=1e5) for w in workers}
@@ -115,7 +119,10 @@ def vector_rates(n_nodes: int, num_envs: int, workers: Sequence[int], steps: int
         for env in envs.values():
             env.close()
     done = num_envs * steps
-    return {w: (done / statistics.median(walls[w]), done / statistics.median(cpus[w])) for w in workers}
+    first = walls[workers[0]]
+    return {w: (done / statistics.median(walls[w]), done / statistics.median(cpus[w]),
+                statistics.median(base / value for base, value in zip(first, walls[w], strict=True)))
+            for w in workers}
 
 
 def _timed_run(n_nodes: int, seconds: float, start: float) -> float:
@@ -180,10 +187,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{'nodes':>5}  {'vector env':<32} {'steps/wall s':>12} {'steps/CPU s':>11} {'wall / first':>12}")
     for n in args.n_nodes:
         for num_envs in args.envs:
-            rates_w = vector_rates(n, num_envs, args.workers, args.vector_steps, args.repeats)
-            base = rates_w[args.workers[0]][0]
-            for w, (wall, cpu) in rates_w.items():
-                print(f"{n:>5}  {f'N = {num_envs}, {w} threads':<32} {wall:>12.0f} {cpu:>11.0f} {wall / base:>12.2f}")
+            for w, (wall, cpu, relative) in vector_rates(n, num_envs, args.workers, args.vector_steps,
+                                                         args.repeats).items():
+                print(f"{n:>5}  {f'N = {num_envs}, {w} threads':<32} {wall:>12.0f} {cpu:>11.0f} {relative:>12.2f}")
         if args.envs and max(args.workers) > 1:
             print(f"{n:>5}  {'the machine: 2 runs at once':<32} {'':>12} {'':>11} "
                   f"{parallel_capacity(n, 60.0, args.repeats):>12.2f}")

@@ -388,10 +388,12 @@ def voltage_step(start, stop, actions, active, batch, task):
     bad = first_not_finite(actions)
     if bad >= 0:
         return bad
+    commands, steps, low, high = task.commands, task.steps, task.action_low, task.action_high
+    held_steps = task.steps_per_action
     for b in range(start, stop):
-        task.commands[b] = min(max(actions[b], task.action_low), task.action_high)
-        task.steps[b] = task.steps_per_action if active[b] else 0
-    step_vehicles(start, stop, task.steps, task.commands, batch)
+        commands[b] = min(max(actions[b], low), high)
+        steps[b] = held_steps if active[b] else 0
+    step_vehicles(start, stop, steps, commands, batch)
     ended = settle(start, stop, active, batch.drive, batch.shell, batch.energy, batch.voltage_time, batch.status, task)
     return TERMINATED if ended else STEPPED
 
@@ -402,18 +404,20 @@ def observe(start, stop, copies, drive, shell, task):
     (``task.observations``): each channel's column (``task.columns``: a drive row followed by a shell row)
     through its transform (``task.transforms``, TRANSFORMS), plus the copy's sensor noise (``task.noise``),
     clipped to the channel's bounds (``task.low``, ``task.high``) as a sensor's range clips."""
+    columns, transforms, noise, low, high = task.columns, task.transforms, task.noise, task.low, task.high
+    observations = task.observations
     n_drive = drive.shape[1]
     for b in range(start, stop):
         if not copies[b]:
             continue
-        for j in range(task.columns.shape[0]):
-            c = task.columns[j]
+        for j in range(columns.shape[0]):
+            c = columns[j]
             value = drive[b, c] if c < n_drive else shell[b, c - n_drive]
-            if task.transforms[j] == 1:
+            if transforms[j] == 1:
                 value = math.sin(value)
-            elif task.transforms[j] == 2:
+            elif transforms[j] == 2:
                 value = math.cos(value)
-            task.observations[b, j] = min(max(value + task.noise[b, j], task.low[j]), task.high[j])
+            observations[b, j] = min(max(value + noise[b, j], low[j]), high[j])
 
 
 @njit(cache=True, nogil=True)
@@ -428,13 +432,16 @@ def settle(start, stop, active, drive, shell, energy, volt_time, diverged, task)
     built-in's index in REWARDS, cost_weight, target_speed; index -1: a user's, left to Python);
     terminated where its shell ``diverged`` (a non-OK status), else truncated at its ``episode_duration``.
     An inactive copy's reward is 0, neither terminated nor truncated."""
-    ring_t, ring_x, ring_next, begun, reward = task.ring_t, task.ring_x, task.ring_next, task.begun, task.reward
+    ring_t, ring_x, ring_next, begun, window = task.ring_t, task.ring_x, task.ring_next, task.begun, task.window
+    reward, results, rewards, electrical_energy = task.reward, task.results, task.rewards, task.electrical_energy
+    terminated, truncated, episode_duration, vehicle_mass = (task.terminated, task.truncated, task.episode_duration,
+                                                             task.vehicle_mass)
     slots = ring_t.shape[1]
     ended = 0
     for b in range(start, stop):
-        task.terminated[b] = False
-        task.truncated[b] = False
-        task.rewards[b] = 0.0
+        terminated[b] = False
+        truncated[b] = False
+        rewards[b] = 0.0
         if not active[b]:
             continue
         t, x = shell[b, TIME], shell[b, POSITION]
@@ -443,22 +450,22 @@ def settle(start, stop, active, drive, shell, energy, volt_time, diverged, task)
         ring_next[b] += 1
         t_old, x_old = t, x
         for j in range(slots):
-            if t - task.window - 1e-9 <= ring_t[b, j] < t_old:
+            if t - window - 1e-9 <= ring_t[b, j] < t_old:
                 t_old, x_old = ring_t[b, j], ring_x[b, j]
-        row = task.results[b]
+        row = results[b]
         row[0], row[1], row[2], row[3] = t, duration, distance, energy[b]
         row[4] = volt_time[b] / duration if duration > 0 else 0.0
         row[5] = (x - x_old) / (t - t_old) if t > t_old else 0.0
-        row[6] = task.vehicle_mass[b]
+        row[6] = vehicle_mass[b]
         row[7] = distance / duration if duration > 0 else 0.0
         row[8] = energy[b] / duration if duration > 0 else 0.0
         if reward[0] >= 0:
-            task.rewards[b] = builtin_reward(int(reward[0]), row, reward[1], reward[2])
+            rewards[b] = builtin_reward(int(reward[0]), row, reward[1], reward[2])
         begun[b, 0], begun[b, 1] = t, x
-        task.electrical_energy[b] += energy[b]
-        task.terminated[b] = diverged[b] != 0   # integrator.OK is 0
-        task.truncated[b] = not task.terminated[b] and t >= task.episode_duration[b] - 1e-9
-        ended += task.terminated[b]
+        electrical_energy[b] += energy[b]
+        terminated[b] = diverged[b] != 0   # integrator.OK is 0
+        truncated[b] = not terminated[b] and t >= episode_duration[b] - 1e-9
+        ended += terminated[b]
     observe(start, stop, active, drive, shell, task)
     return ended
 

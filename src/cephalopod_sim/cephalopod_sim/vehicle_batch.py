@@ -244,25 +244,29 @@ def step_vehicles(start, stop, steps, voltages, batch):
     ``done[b]`` the sub-steps taken, ``status[b]`` the integrator's status, ``filled[b]`` whether its
     shell's outputs are filled (the loop ended without a divergence). The GIL is released: threads step
     blocks side by side."""
+    dt, substeps, shell_slots, vehicles = batch.dt, batch.substeps, batch.shell_slots, batch.vehicles
+    filled = batch.filled
+    drive_rows, shell_rows, energy, voltage_time, done, status = (batch.drive, batch.shell, batch.energy,
+                                                                   batch.voltage_time, batch.done, batch.status)
     totals = np.zeros(2)
     for b in range(start, stop):
         totals[:] = 0.0
-        batch.done[b] = 0
-        batch.status[b] = OK
+        done[b] = 0
+        status[b] = OK
         n = steps[b]
         if n > 0:
-            a = batch.vehicles[b]
-            exchanges = (n + batch.substeps - 1) // batch.substeps
-            drive_end = np.empty((exchanges, batch.drive.shape[1]))
-            shell_end = np.empty((exchanges, batch.shell.shape[1]))
-            k, st = coupled_steps(np.full(n, voltages[b]), batch.dt, batch.substeps, a[0], a[1], a[2], a[3],
-                                  batch.shell_slots, drive_end, shell_end, totals, batch.filled[b], a[4], a[5], a[6],
-                                  a[7], a[8], a[9], a[10], a[11], a[12], a[13], a[14], a[15])
+            a = vehicles[b]
+            exchanges = (n + substeps - 1) // substeps
+            drive_end = np.empty((exchanges, drive_rows.shape[1]))
+            shell_end = np.empty((exchanges, shell_rows.shape[1]))
+            k, st = coupled_steps(np.full(n, voltages[b]), dt, substeps, a[0], a[1], a[2], a[3], shell_slots,
+                                  drive_end, shell_end, totals, filled[b], a[4], a[5], a[6], a[7], a[8], a[9],
+                                  a[10], a[11], a[12], a[13], a[14], a[15])
             if k > 0:
-                batch.drive[b] = drive_end[k - 1]
-                batch.shell[b] = shell_end[k - 1]
-            batch.done[b] = min(k * batch.substeps, n)
-            batch.status[b] = st
-            batch.filled[b] = st == OK
-        batch.energy[b] = totals[0]
-        batch.voltage_time[b] = totals[1]
+                drive_rows[b] = drive_end[k - 1]
+                shell_rows[b] = shell_end[k - 1]
+            done[b] = min(k * substeps, n)
+            status[b] = st
+            filled[b] = st == OK
+        energy[b] = totals[0]
+        voltage_time[b] = totals[1]
