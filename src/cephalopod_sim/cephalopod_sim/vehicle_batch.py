@@ -167,7 +167,7 @@ class VehicleBatch:
             self._loop = self.block_entry_point(held_stretches, arguments)
         bad = self.in_blocks(self._loop, arguments)
         if bad >= 0:
-            raise ValueError(refusal(bad, steps, voltages))
+            raise ValueError(_refusal(bad, steps, voltages))
         return self._held
 
     @property
@@ -208,7 +208,7 @@ class VehicleBatch:
             self._pool.shutdown()
 
 
-def refusal(vehicle: int, steps: np.ndarray, voltages: np.ndarray) -> str:
+def _refusal(vehicle: int, steps: np.ndarray, voltages: np.ndarray) -> str:
     """Why ``first_refused`` refused ``vehicle``, by field."""
     if steps[vehicle] < 0:
         return f"vehicle {vehicle}: steps {int(steps[vehicle])}; a whole number of coupling steps >= 0"
