@@ -113,7 +113,10 @@ class SwimEnv(gym.Env):
         return self.swimmers.observations[0].copy(), self._info()
 
     def step(self, action):
-        step = self.swimmers.step(np.asarray(action, dtype=float).reshape(-1)[:1], _ONE)
+        values = np.asarray(action, dtype=float).reshape(-1)
+        if values.shape != (1,):
+            raise ValueError(f"action: one {self.swimmers.action_type} value, shape (1,); got shape {np.shape(action)}")
+        step = self.swimmers.step(values, _ONE)
         result = step.results[0]
         info = self._info()
         info["step_speed"], info["step_power"], info["step_voltage"] = (result[_SPEED], result[_POWER],

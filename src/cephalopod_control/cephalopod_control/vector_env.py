@@ -99,10 +99,12 @@ class SwimVectorEnv(gym.vector.VectorEnv):
         return self.swimmers.observations.copy(), self._infos(mask)
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.size != self.num_envs:
+            raise ValueError(f"actions: one per copy, shape ({self.num_envs}, 1); got shape {actions.shape}")
         starting = self._autoreset   # NEXT_STEP: this step starts these copies' next episodes
         stepping = ~starting
-        step = self.swimmers.step(actions[:, 0], stepping)
+        step = self.swimmers.step(actions.reshape(-1), stepping)
         for i in np.flatnonzero(starting):
             self.swimmers.reset(int(i))
         self._autoreset = step.terminated | step.truncated

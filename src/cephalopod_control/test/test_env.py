@@ -140,6 +140,8 @@ def test_a_nan_action_is_refused_by_name_and_the_episode_goes_on_as_if_it_had_no
         env.step(np.array([9.0]))
     with pytest.raises(ValueError, match="voltage_command must be finite, got nan"):
         refused.step(np.array([math.nan]))
+    with pytest.raises(ValueError, match=r"action: one voltage value, shape \(1,\); got shape \(2,\)"):
+        refused.step(np.array([9.0, 9.0]))
     np.testing.assert_array_equal(refused.step(np.array([9.0]))[0], plain.step(np.array([9.0]))[0])
     controlled = SwimEnv(**FAST, action_type="pulse_rate")
     controlled.reset(seed=0)

@@ -83,6 +83,8 @@ def test_partial_reset_and_bad_arguments_name_the_parameter():
             envs.reset(options={"reset_mask": [True, False]})
         with pytest.raises(ValueError, match="seed"):
             envs.reset(seed=[1, 2, 3])
+        with pytest.raises(ValueError, match=r"actions: one per copy, shape \(2, 1\); got shape \(3, 1\)"):
+            envs.step(np.zeros((3, 1)))
     finally:
         envs.close()
     with pytest.raises(ValueError, match="overrides: 3 mappings for num_envs = 2"):
